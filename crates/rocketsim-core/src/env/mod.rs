@@ -1,0 +1,1 @@
+//! Environment: WGS84 Earth, frames, gravity, atmosphere, wind.
