@@ -1,1 +1,240 @@
-fn main() {}
+//! `rocketsim`: fly declared launch vehicles from the terminal.
+//!
+//! A thin layer over `rocketsim-core`: parse arguments, call the core, print.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use rocketsim_core::{
+    Error, Fidelity, Flight, RunOptions, Source, Vehicle,
+    env::{Atmosphere, Geodetic, GravityModel, environment::gravity_ned},
+    record::Outcome,
+};
+use serde_json::json;
+
+#[derive(Parser)]
+#[command(name = "rocketsim", version, about = "Flight simulator for multi-stage launch vehicles whose structure changes in flight")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fly a vehicle (default: the embedded paper vehicle) and print how it went.
+    Run {
+        /// Vehicle file (TOML); without it, the paper's two-stage rocket with four boosters.
+        vehicle: Option<PathBuf>,
+        /// Granularity: point-mass, rigid-body or multibody.
+        #[arg(long, default_value = "point-mass")]
+        fidelity: String,
+        /// Physics step, s (default: the vehicle's).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Stop at this time, s.
+        #[arg(long)]
+        until: Option<f64>,
+        /// Characterized points, s (default: the vehicle's, for the paper 30,60,90,120).
+        #[arg(long, value_delimiter = ',')]
+        at: Option<Vec<f64>>,
+        /// Master seed of the random streams.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write trajectory.csv and events.csv into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check a vehicle file: a summary and exit 0, or every error found and exit 1.
+    Validate {
+        /// Vehicle file (TOML).
+        path: PathBuf,
+    },
+    /// Atmosphere (US Standard Atmosphere 1976) and J2 gravitation at a point.
+    Env {
+        /// Geodetic latitude, degrees.
+        #[arg(long, allow_hyphen_values = true)]
+        lat: f64,
+        /// Longitude, degrees east.
+        #[arg(long, allow_hyphen_values = true)]
+        lon: f64,
+        /// Height above the WGS84 ellipsoid, m.
+        #[arg(long, allow_hyphen_values = true)]
+        alt: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { vehicle, fidelity, dt, until, at, seed, out, json } => run(vehicle, &fidelity, dt, until, at, seed, out, json),
+        Command::Validate { path } => validate(&path),
+        Command::Env { lat, lon, alt, json } => env(lat, lon, alt, json),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", e.to_string().replace('\n', "\nerror: "));
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn load(vehicle: Option<PathBuf>) -> Result<Vehicle, Error> {
+    let source = match vehicle {
+        Some(p) => Source::file(p),
+        None => Source::Embedded,
+    };
+    Ok(Vehicle::from_source(&source, &[])?)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    vehicle: Option<PathBuf>,
+    fidelity: &str,
+    dt: Option<f64>,
+    until: Option<f64>,
+    at: Option<Vec<f64>>,
+    seed: u64,
+    out: Option<PathBuf>,
+    as_json: bool,
+) -> Result<ExitCode, Error> {
+    let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
+        rocketsim_core::InputError::new(
+            "<option>",
+            format!("unknown fidelity `{fidelity}` (one of: {})", Fidelity::NAMES.join(", ")),
+        )
+        .with_key("--fidelity")
+    })?;
+    let v = load(vehicle)?;
+    let at = at.unwrap_or_else(|| v.sim.characterized_s.clone());
+    let opts = RunOptions { fidelity, dt_s: dt, until_s: until, seed, sample_at_s: at.clone() };
+    let flight = rocketsim_core::simulate(&v, &opts)?;
+    if let Some(dir) = &out {
+        flight.write_csv(dir)?;
+    }
+    if as_json {
+        println!("{}", serde_json::to_string(&flight.to_json(&at)).unwrap_or_default());
+    } else {
+        print_report(&v, &flight, &at);
+        if let Some(dir) = &out {
+            println!("\nwrote {} and {}", dir.join("trajectory.csv").display(), dir.join("events.csv").display());
+        }
+    }
+    Ok(match flight.outcome {
+        Outcome::Completed => ExitCode::SUCCESS,
+        Outcome::Stopped(m) => {
+            eprintln!("error: the flight stopped: {m}");
+            ExitCode::from(3)
+        }
+    })
+}
+
+fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
+    println!("{} — {} flight, dt {} s, seed {}", v.name, f.fidelity.name(), f.dt_s, f.seed);
+    let reference = v.reference.as_ref();
+    let labels = ["X/m", "Y/m", "Z/m", "Vx/(m/s)", "Vy/(m/s)", "Vz/(m/s)"];
+    for &t in at {
+        let Some(s) = f.at(0, t) else {
+            println!("\n{t} s: not reached (the run ended at {:.3} s)", f.samples.last().map_or(0.0, |s| s.time_s));
+            continue;
+        };
+        let sim = [s.position_m.x, s.position_m.y, s.position_m.z, s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z];
+        let std = reference.and_then(|r| r.points.iter().find(|p| (p.time_s - t).abs() < 1e-9)).map(|p| {
+            [p.position_m.x, p.position_m.y, p.position_m.z, p.velocity_m_s.x, p.velocity_m_s.y, p.velocity_m_s.z]
+        });
+        println!();
+        match (&std, reference) {
+            (Some(_), Some(r)) => println!("{:>10}  {:>14} {:>14} {:>12} {:>9}   t = {t} s", "", "rocketsim", r.source, "difference", "%"),
+            _ => println!("{:>10}  {:>14}   t = {t} s", "", "rocketsim"),
+        }
+        for k in 0..6 {
+            match std {
+                Some(p) => {
+                    let d = sim[k] - p[k];
+                    println!("{:>10}  {:>14.3} {:>14.3} {:>+12.3} {:>+9.4}", labels[k], sim[k], p[k], d, 100.0 * d / p[k]);
+                }
+                None => println!("{:>10}  {:>14.3}", labels[k], sim[k]),
+            }
+        }
+    }
+    if let Some(note) = reference.and_then(|r| r.note.as_ref()) {
+        println!("\nnote: {note}");
+    }
+    println!("\nevents");
+    for e in &f.events {
+        println!("  {:>10.4} s  {:<20} {}", e.time_s, e.name, e.cause);
+    }
+    if let Some(c) = f.cutoff() {
+        println!("\ncut-off point at {:.4} s", c.time_s);
+        println!("  position  ({:.2}, {:.2}, {:.2}) m", c.position_m.x, c.position_m.y, c.position_m.z);
+        println!("  velocity  ({:.3}, {:.3}, {:.3}) m/s", c.velocity_m_s.x, c.velocity_m_s.y, c.velocity_m_s.z);
+        println!("  mass      {:.2} kg, altitude {:.1} m", c.mass_kg, c.alt_m);
+        if let Some(p) = reference.and_then(|r| r.points.iter().find(|p| (p.time_s - c.time_s).abs() < 1e-6)) {
+            let dp = c.position_m - p.position_m;
+            let dv = c.velocity_m_s - p.velocity_m_s;
+            println!("  minus the reference's cut-off row: ({:+.2}, {:+.2}, {:+.2}) m, ({:+.3}, {:+.3}, {:+.3}) m/s", dp.x, dp.y, dp.z, dv.x, dv.y, dv.z);
+        }
+    }
+    if let Outcome::Stopped(m) = &f.outcome {
+        println!("\nstopped: {m}");
+    }
+}
+
+fn validate(path: &std::path::Path) -> Result<ExitCode, Error> {
+    match Vehicle::load(path) {
+        Ok(v) => {
+            println!("{}", v.summary());
+            println!("ok");
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(errors) => {
+            for e in &errors.0 {
+                eprintln!("error: {e}");
+            }
+            eprintln!("{} error{} in {}", errors.0.len(), if errors.0.len() == 1 { "" } else { "s" }, path.display());
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn env(lat: f64, lon: f64, alt: f64, as_json: bool) -> Result<ExitCode, Error> {
+    let bad = |k: &str, m: String| -> Error { rocketsim_core::InputError::new("<option>", m).with_key(k).into() };
+    if !(-90.0..=90.0).contains(&lat) {
+        return Err(bad("--lat", format!("latitude must be within [-90, 90] degrees (got {lat})")));
+    }
+    if !lon.is_finite() {
+        return Err(bad("--lon", format!("longitude must be a finite number of degrees (got {lon})")));
+    }
+    if !(alt.is_finite() && alt > -6.0e6) {
+        return Err(bad("--alt", format!("altitude must be a finite height above the ellipsoid (got {alt})")));
+    }
+    let air = Atmosphere::Us76.at(alt);
+    let g = gravity_ned(&GravityModel::wgs84_j2(), &Geodetic::from_deg(lat, lon, alt));
+    if as_json {
+        let v = json!({
+            "temperature_k": air.temperature_k,
+            "pressure_pa": air.pressure_pa,
+            "density_kg_m3": air.density_kg_m3,
+            "speed_of_sound_m_s": air.speed_of_sound_m_s,
+            "gravity_ned_m_s2": [g.x, g.y, g.z],
+            "gravity_m_s2": g.norm(),
+        });
+        println!("{v}");
+    } else {
+        println!("at {lat}° N, {lon}° E, {alt} m (US Standard Atmosphere 1976, WGS84 J2 gravitation)");
+        println!("  temperature      {:.3} K", air.temperature_k);
+        println!("  pressure         {:.6e} Pa", air.pressure_pa);
+        println!("  density          {:.6e} kg/m³", air.density_kg_m3);
+        println!("  speed of sound   {:.3} m/s", air.speed_of_sound_m_s);
+        println!("  gravity (NED)    ({:.6}, {:.6}, {:.6}) m/s²", g.x, g.y, g.z);
+        println!("  gravity          {:.6} m/s²", g.norm());
+    }
+    Ok(ExitCode::SUCCESS)
+}

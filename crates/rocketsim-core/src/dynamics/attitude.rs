@@ -1,0 +1,112 @@
+//! Attitude conventions of DESIGN.md §3: the launch-frame Euler angles (pitch φ about z, yaw ψ
+//! about the new y, roll γ about x_b), quaternions, and yaw/pitch/roll from north-east-down.
+
+use crate::na::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// C_BL = Rx(γ) Ry(ψ) Rz(φ): takes L components to body components (reference README §1).
+pub fn c_bl(pitch: f64, yaw: f64, roll: f64) -> Matrix3<f64> {
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    let (sr, cr) = roll.sin_cos();
+    let rz = Matrix3::new(cp, sp, 0.0, -sp, cp, 0.0, 0.0, 0.0, 1.0);
+    let ry = Matrix3::new(cy, 0.0, -sy, 0.0, 1.0, 0.0, sy, 0.0, cy);
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, sr, 0.0, -sr, cr);
+    rx * ry * rz
+}
+
+/// The body x axis in L for pitch and yaw: (cos φ cos ψ, sin φ cos ψ, −sin ψ).
+pub fn body_x(pitch: f64, yaw: f64) -> Vector3<f64> {
+    Vector3::new(pitch.cos() * yaw.cos(), pitch.sin() * yaw.cos(), -yaw.sin())
+}
+
+/// Pitch, yaw, roll (rad) of a body whose axes have L components given by the columns of
+/// C_LB = C_BLᵀ; the inverse of [`c_bl`] for |ψ| < 90°.
+pub fn euler_from_c_bl(c: &Matrix3<f64>) -> [f64; 3] {
+    // Row 0 of C_BL is x_b in L: (cφ cψ, sφ cψ, −sψ).
+    let yaw = (-c[(0, 2)]).clamp(-1.0, 1.0).asin();
+    let pitch = c[(0, 1)].atan2(c[(0, 0)]);
+    // Rows 1 and 2 carry γ through their z components: (.., .., cψ sγ) and (.., .., cψ cγ).
+    let roll = c[(1, 2)].atan2(c[(2, 2)]);
+    [pitch, yaw, roll]
+}
+
+/// The attitude quaternion: its rotation maps body components to L components (it turns the
+/// L axes onto the body axes), i.e. R(q) = C_BLᵀ.
+pub fn quaternion_l_to_b(c_bl: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(c_bl.transpose()))
+}
+
+/// Yaw, pitch, roll (rad) of the body relative to north-east-down (aerospace z-y-x order),
+/// given C_BL and the N, E, D unit vectors in L as the columns of `ned_in_l`.
+pub fn ned_euler(c_bl: &Matrix3<f64>, ned_in_l: &Matrix3<f64>) -> [f64; 3] {
+    // C_BN = C_BL · C_LN, where C_LN has the NED axes as columns.
+    let c = c_bl * ned_in_l;
+    let pitch = (-c[(0, 2)]).clamp(-1.0, 1.0).asin();
+    let yaw = c[(0, 1)].atan2(c[(0, 0)]);
+    let roll = c[(1, 2)].atan2(c[(2, 2)]);
+    [yaw, pitch, roll]
+}
+
+/// C_BL of a body given its yaw, pitch, roll from north-east-down.
+pub fn c_bl_from_ned(yaw: f64, pitch: f64, roll: f64, ned_in_l: &Matrix3<f64>) -> Matrix3<f64> {
+    let c_bn = *Rotation3::from_euler_angles(roll, pitch, yaw).matrix();
+    // from_euler_angles gives R = Rz(yaw) Ry(pitch) Rx(roll), the body-to-NED rotation.
+    c_bn.transpose() * ned_in_l.transpose()
+}
+
+/// Body rates (rad/s, body axes) of an attitude that moves from C_BL(t) to C_BL(t + h).
+pub fn rates_between(c0: &Matrix3<f64>, c1: &Matrix3<f64>, h: f64) -> Vector3<f64> {
+    // C_BL(t+h) C_BL(t)ᵀ = exp(−[ω×] h) in body axes.
+    // Through the quaternion: its log stays accurate for the tiny angles of one step, where
+    // the rotation-matrix trace loses them.
+    let d = UnitQuaternion::from_matrix(&(c1 * c0.transpose()));
+    -d.scaled_axis() / h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn on_the_pad_the_body_x_axis_is_up_and_y_points_to_minus_x() {
+        let c = c_bl(90f64.to_radians(), 0.0, 0.0);
+        let xb = c.transpose() * Vector3::x();
+        let yb = c.transpose() * Vector3::y();
+        assert!((xb - Vector3::y()).norm() < 1e-15);
+        assert!((yb + Vector3::x()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn euler_angles_round_trip() {
+        for (p, y, r) in [(0.3, 0.2, -0.4), (1.5, -0.7, 2.0), (-2.0, 0.1, 0.0)] {
+            let c = c_bl(p, y, r);
+            let [p2, y2, r2] = euler_from_c_bl(&c);
+            assert!((p - p2).abs() < 1e-12 && (y - y2).abs() < 1e-12 && (r - r2).abs() < 1e-12);
+            assert!((c.transpose() * Vector3::x() - body_x(p, y)).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn quaternion_maps_body_to_launch_axes() {
+        let c = c_bl(0.7, 0.1, 0.3);
+        let q = quaternion_l_to_b(&c);
+        let v_b = Vector3::new(1.0, 2.0, 3.0);
+        assert!((q * v_b - c.transpose() * v_b).norm() < 1e-14);
+    }
+
+    #[test]
+    fn rate_of_a_pitch_ramp_is_about_body_z() {
+        let c0 = c_bl(1.0, 0.0, 0.0);
+        let c1 = c_bl(1.0 + 0.02 * 0.01, 0.0, 0.0);
+        let w = rates_between(&c0, &c1, 0.01);
+        assert!((w - Vector3::new(0.0, 0.0, 0.02)).norm() < 1e-12, "{w}");
+    }
+
+    #[test]
+    fn ned_euler_round_trips() {
+        let ned = Matrix3::from_columns(&[Vector3::new(0.6, 0.0, -0.8), Vector3::new(0.8, 0.0, 0.6), -Vector3::y()]);
+        let c = c_bl_from_ned(0.4, 0.3, -0.2, &ned);
+        let [y, p, r] = ned_euler(&c, &ned);
+        assert!((y - 0.4).abs() < 1e-12 && (p - 0.3).abs() < 1e-12 && (r + 0.2).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,195 @@
+//! The three granularities behind one interface: point mass (3-DOF), rigid body (6-DOF) and
+//! multibody. They share the environment, the parts, the event engine and the recorder; only
+//! the equations of motion differ.
+
+pub mod attitude;
+pub mod point_mass;
+
+use crate::model::Vehicle;
+use crate::record::Sample;
+
+pub use point_mass::PointMass;
+
+/// A dynamics granularity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Fidelity {
+    /// One point; attitude is the guidance command.
+    PointMass,
+    /// One rigid body with closed-loop attitude control.
+    RigidBody,
+    /// Every segment a rapier body, joints removed at separation.
+    Multibody,
+}
+
+impl Fidelity {
+    /// All granularities, by name.
+    pub const NAMES: [&'static str; 3] = ["point-mass", "rigid-body", "multibody"];
+
+    /// Its name on the command line and in outputs.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Fidelity::PointMass => "point-mass",
+            Fidelity::RigidBody => "rigid-body",
+            Fidelity::Multibody => "multibody",
+        }
+    }
+
+    /// Parses a name of [`Fidelity::NAMES`].
+    pub fn parse(name: &str) -> Option<Fidelity> {
+        match name {
+            "point-mass" => Some(Fidelity::PointMass),
+            "rigid-body" => Some(Fidelity::RigidBody),
+            "multibody" => Some(Fidelity::Multibody),
+            _ => None,
+        }
+    }
+
+    /// Whether this build can fly it yet.
+    pub fn is_available(&self) -> bool {
+        matches!(self, Fidelity::PointMass)
+    }
+}
+
+/// State of one engine in the sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EngineState {
+    /// Ignition time, s.
+    pub ignited_at: Option<f64>,
+    /// Cut-off time, s.
+    pub cut_at: Option<f64>,
+}
+
+/// The structure and commands of the moment: which engines burn, which joints hold, which
+/// segments fly together, whether the vehicle is still held down.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Per engine.
+    pub engines: Vec<EngineState>,
+    /// Per joint: still holding.
+    pub joint_active: Vec<bool>,
+    /// Sorted segment indices of each flying body; body 0 carries the payload segment.
+    pub bodies: Vec<Vec<usize>>,
+    /// Body names, parallel to `bodies` (body 0 is `vehicle`; others take their root segment's name).
+    pub body_names: Vec<String>,
+    /// Held on the pad.
+    pub held_down: bool,
+    /// Attitude command (pitch, yaw, roll, rad) set from outside, replacing the programme.
+    pub attitude_override: Option<[f64; 3]>,
+}
+
+impl Config {
+    /// The configuration at the start of a run: every joint holds, no engine burns.
+    pub fn initial(v: &Vehicle) -> Config {
+        let mut c = Config {
+            engines: vec![EngineState::default(); v.engines.len()],
+            joint_active: vec![true; v.joints.len()],
+            bodies: Vec::new(),
+            body_names: Vec::new(),
+            held_down: v.initial.hold_down,
+            attitude_override: None,
+        };
+        c.rebuild_bodies(v);
+        c
+    }
+
+    /// Burn time of engine `i` at time `t` if it is burning, s.
+    pub fn burn_time(&self, i: usize, t: f64) -> Option<f64> {
+        let e = &self.engines[i];
+        match (e.ignited_at, e.cut_at) {
+            (Some(ti), None) if t >= ti => Some(t - ti),
+            _ => None,
+        }
+    }
+
+    /// Regroups segments into bodies from the joints still holding. Bodies that existed keep
+    /// their position in the list (a body that splits keeps the part with the lower root).
+    pub fn rebuild_bodies(&mut self, v: &Vehicle) {
+        let n = v.segments.len();
+        let mut group: Vec<usize> = (0..n).collect();
+        fn find(g: &mut [usize], i: usize) -> usize {
+            let mut r = i;
+            while g[r] != r {
+                r = g[r];
+            }
+            g[i] = r;
+            r
+        }
+        for (j, joint) in v.joints.iter().enumerate() {
+            if self.joint_active[j] {
+                let (a, b) = (find(&mut group, joint.parent), find(&mut group, joint.child));
+                if a != b {
+                    group[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        let mut sets: Vec<Vec<usize>> = Vec::new();
+        let mut root_of: Vec<usize> = Vec::new();
+        for s in 0..n {
+            let r = find(&mut group, s);
+            match root_of.iter().position(|&x| x == r) {
+                Some(k) => sets[k].push(s),
+                None => {
+                    root_of.push(r);
+                    sets.push(vec![s]);
+                }
+            }
+        }
+        // The vehicle proper first; the others in the order their bodies first appeared.
+        let proper = sets.iter().position(|s| s.contains(&v.payload_segment)).unwrap_or(0);
+        let mut ordered = vec![sets[proper].clone()];
+        let mut old: Vec<&Vec<usize>> = self.bodies.iter().skip(1).collect();
+        old.retain(|_| true);
+        let mut rest: Vec<Vec<usize>> = sets.into_iter().enumerate().filter(|(k, _)| *k != proper).map(|(_, s)| s).collect();
+        // Keep previously separated bodies in place so body indices stay stable in the record.
+        let mut kept = Vec::new();
+        for o in &old {
+            if let Some(k) = rest.iter().position(|s| s == *o) {
+                kept.push(rest.remove(k));
+            }
+        }
+        ordered.extend(kept);
+        ordered.extend(rest);
+        self.body_names = ordered
+            .iter()
+            .enumerate()
+            .map(|(k, s)| if k == 0 { "vehicle".to_string() } else { v.segments[s[0]].name.clone() })
+            .collect();
+        self.bodies = ordered;
+    }
+}
+
+/// What the event engine watches on the vehicle proper.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    /// Geodetic altitude, m.
+    pub altitude_m: f64,
+    /// Inertial speed, m/s.
+    pub speed_m_s: f64,
+    /// Air-relative speed, m/s.
+    pub airspeed_m_s: f64,
+    /// Mach number.
+    pub mach: f64,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: f64,
+}
+
+/// The interface every granularity implements.
+pub trait Dynamics: Send {
+    /// Which granularity this is.
+    fn fidelity(&self) -> Fidelity;
+    /// Saves the state, so that a trial step can be undone.
+    fn checkpoint(&mut self);
+    /// Restores the state saved by the last [`Dynamics::checkpoint`].
+    fn rollback(&mut self);
+    /// Integrates from `t` over `h` seconds with the configuration `cfg`; an error names the
+    /// body and the quantity that failed.
+    fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String>;
+    /// Observables of the vehicle proper at time `t`.
+    fn observe(&self, v: &Vehicle, cfg: &Config, t: f64) -> Observation;
+    /// Propellant left per tank, kg.
+    fn propellant(&self) -> &[f64];
+    /// The structure changed (separation): bodies in `cfg` replace those before.
+    fn restructure(&mut self, v: &Vehicle, cfg: &Config, t: f64);
+    /// One sample per flying body, the vehicle proper first.
+    fn samples(&self, v: &Vehicle, cfg: &Config, t: f64, out: &mut Vec<Sample>);
+}

@@ -1,0 +1,202 @@
+//! The environment a flight sees: the Earth's shape and rotation, the launch frame, gravity,
+//! air and wind, bundled so that dynamics ask one object for everything outside the vehicle.
+
+use crate::env::constants::WGS84_A_M;
+use crate::env::{Atmosphere, AtmosphereState, Epoch, Geodetic, GravityModel, LaunchFrame, Wind};
+use crate::model::schema::EarthShape;
+use crate::na::{Matrix3, Vector3};
+
+/// Earth, frame, gravity, atmosphere and wind of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    /// Shape of the Earth.
+    pub earth: EarthShape,
+    /// The launch-inertial frame L.
+    pub frame: LaunchFrame,
+    /// Gravity model.
+    pub gravity: GravityModel,
+    /// Atmosphere model.
+    pub atmosphere: Atmosphere,
+    /// Wind.
+    pub wind: Wind,
+    site: Geodetic,
+    azimuth_rad: f64,
+    r0: Vector3<f64>,
+    omega: Vector3<f64>,
+    pole: Vector3<f64>,
+}
+
+impl Environment {
+    /// An environment launched from `site` along `azimuth_rad` at `epoch`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        earth: EarthShape,
+        site: Geodetic,
+        azimuth_rad: f64,
+        epoch: Epoch,
+        rotation: bool,
+        gravity: GravityModel,
+        atmosphere: Atmosphere,
+        wind: Wind,
+    ) -> Self {
+        let rotates = rotation && earth != EarthShape::Flat;
+        let frame = LaunchFrame::new(site, azimuth_rad, epoch, rotates);
+        let r0 = match earth {
+            EarthShape::Wgs84 => frame.r0(),
+            // A sphere (and the flat Earth's notional centre) lies straight below the site.
+            EarthShape::Spherical | EarthShape::Flat => Vector3::new(0.0, WGS84_A_M + site.alt_m, 0.0),
+        };
+        let omega = if rotates { frame.earth_rate() } else { Vector3::zeros() };
+        let pole = frame.pole();
+        Self { earth, frame, gravity, atmosphere, wind, site, azimuth_rad, r0, omega, pole }
+    }
+
+    /// Earth's centre → launch point in L, m.
+    pub fn r0(&self) -> Vector3<f64> {
+        self.r0
+    }
+
+    /// Earth rotation vector in L, rad/s (zero when the Earth does not rotate).
+    pub fn earth_rate(&self) -> Vector3<f64> {
+        self.omega
+    }
+
+    /// Gravitational acceleration at r (in L), m/s².
+    pub fn gravity_at(&self, r: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity.acceleration(&(self.r0 + r), &self.pole, &Vector3::y())
+    }
+
+    /// Geodetic position of r (in L) at time t.
+    pub fn geodetic(&self, r: &Vector3<f64>, t: f64) -> Geodetic {
+        match self.earth {
+            EarthShape::Wgs84 => self.frame.geodetic(r, t),
+            EarthShape::Spherical => {
+                let ecef = self.frame.l_to_ecef(t) * (self.r0 + r);
+                let n = ecef.norm();
+                Geodetic {
+                    lat_rad: (ecef.z / n).clamp(-1.0, 1.0).asin(),
+                    lon_rad: ecef.y.atan2(ecef.x),
+                    alt_m: n - WGS84_A_M,
+                }
+            }
+            EarthShape::Flat => {
+                // A tangent plane: north and east distances become arc lengths on the sphere.
+                let ned = self.ned_in_l().transpose() * r;
+                Geodetic {
+                    lat_rad: self.site.lat_rad + ned.x / WGS84_A_M,
+                    lon_rad: self.site.lon_rad + ned.y / (WGS84_A_M * self.site.lat_rad.cos().max(1e-9)),
+                    alt_m: self.site.alt_m - ned.z,
+                }
+            }
+        }
+    }
+
+    /// Height above the Earth's surface of r (in L) at time t, m.
+    pub fn altitude(&self, r: &Vector3<f64>, t: f64) -> f64 {
+        match self.earth {
+            EarthShape::Flat => self.site.alt_m + r.y,
+            EarthShape::Spherical => (self.r0 + r).norm() - WGS84_A_M,
+            EarthShape::Wgs84 => self.frame.geodetic(r, t).alt_m,
+        }
+    }
+
+    /// North, east, down unit vectors at the launch site, as columns in L.
+    fn ned_in_l(&self) -> Matrix3<f64> {
+        let (s, c) = self.azimuth_rad.sin_cos();
+        let north = Vector3::new(c, 0.0, -s);
+        let east = Vector3::new(s, 0.0, c);
+        Matrix3::from_columns(&[north, east, -Vector3::y()])
+    }
+
+    /// Local north, east, down at r (in L) at time t, as columns in L.
+    pub fn ned_at(&self, r: &Vector3<f64>, t: f64) -> Matrix3<f64> {
+        match self.earth {
+            EarthShape::Flat => self.ned_in_l(),
+            _ => self.frame.ned_in_l(r, t),
+        }
+    }
+
+    /// Air at altitude h, m.
+    pub fn air(&self, alt_m: f64) -> AtmosphereState {
+        self.atmosphere.at(alt_m)
+    }
+
+    /// Velocity relative to the air at r, v (in L) at time t: v − ω × R − wind, m/s.
+    pub fn air_velocity(&self, r: &Vector3<f64>, v: &Vector3<f64>, t: f64, alt_m: f64) -> Vector3<f64> {
+        let earth = v - self.omega.cross(&(self.r0 + r));
+        match self.wind {
+            crate::env::Wind::None => earth,
+            _ => earth - self.ned_at(r, t) * self.wind.at(alt_m),
+        }
+    }
+
+    /// Position and inertial velocity in L of the Earth-fixed launch point at time t.
+    pub fn pad_state(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        match self.earth {
+            EarthShape::Wgs84 => self.frame.pad_state(t),
+            _ => {
+                // Rotate R0 about ω by ωt (Rodrigues), the pad's path in inertial space.
+                let w = self.omega.norm();
+                if w == 0.0 {
+                    return (Vector3::zeros(), Vector3::zeros());
+                }
+                let k = self.omega / w;
+                let rot = nalgebra_rotation(&k, w * t);
+                let r = rot * self.r0;
+                (r - self.r0, self.omega.cross(&r))
+            }
+        }
+    }
+
+    /// Inertial velocity in L of a point at r moving with Earth-relative velocity `v_ned`.
+    pub fn velocity_from_ned(&self, r: &Vector3<f64>, t: f64, v_ned: &Vector3<f64>) -> Vector3<f64> {
+        self.ned_at(r, t) * v_ned + self.omega.cross(&(self.r0 + r))
+    }
+}
+
+fn nalgebra_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let k = crate::na::Unit::new_normalize(*axis);
+    *crate::na::Rotation3::from_axis_angle(&k, angle).matrix()
+}
+
+/// Gravitational acceleration (no centrifugal term) at a geodetic point, in north-east-down
+/// components, m/s².
+pub fn gravity_ned(model: &GravityModel, at: &Geodetic) -> Vector3<f64> {
+    let r = at.to_ecef();
+    let g_ecef = model.acceleration(&r, &Vector3::z(), &at.enu_to_ecef().column(2).into_owned());
+    at.ned_to_ecef().transpose() * g_ecef
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn j2_gravity_at_the_equator_points_down_and_matches_the_closed_form() {
+        let g = gravity_ned(&GravityModel::wgs84_j2(), &Geodetic::from_deg(0.0, 0.0, 0.0));
+        // At the equator the J2 term adds 1.5·J2 to μ/a² (1 − 5 sin²φ = 1): an exact value.
+        let mu = crate::env::constants::MU_EARTH_M3_S2;
+        let expected = mu / (WGS84_A_M * WGS84_A_M) * (1.0 + 1.5 * crate::env::constants::J2_EARTH);
+        assert!((g.z - expected).abs() < 1e-9, "{g}");
+        assert!(g.x.abs() < 1e-12 && g.y.abs() < 1e-12);
+    }
+
+    #[test]
+    fn air_velocity_on_the_pad_is_zero() {
+        let env = Environment::new(
+            EarthShape::Wgs84,
+            Geodetic::from_deg(30.0, 120.0, 0.0),
+            53.292170909143f64.to_radians(),
+            Epoch::parse("2008-06-01 12:00:00").expect("epoch"),
+            true,
+            GravityModel::wgs84_j2(),
+            Atmosphere::Us76,
+            Wind::None,
+        );
+        for t in [0.0, 10.0, 100.0] {
+            let (r, v) = env.pad_state(t);
+            assert!(env.air_velocity(&r, &v, t, 0.0).norm() < 1e-9);
+            assert!(env.altitude(&r, t).abs() < 1e-6);
+        }
+    }
+}

@@ -1,0 +1,208 @@
+//! Reading a vehicle file: TOML text → (overrides) → [`VehicleFile`], with file:line errors.
+
+use serde::Deserialize;
+
+use super::schema::VehicleFile;
+use super::source::Source;
+use super::spans::SpanIndex;
+use crate::error::{InputError, InputErrors};
+
+/// A change to one declared value, by dotted key (`engines.core_1.thrust_scale`).
+///
+/// Array elements are addressed by index (`sequence[3].at_s`) or, for arrays of tables with a
+/// `name`, by that name (`sequence.stage2_cutoff.at_s`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// Dotted key.
+    pub key: String,
+    /// New value.
+    pub value: toml::Value,
+}
+
+impl Override {
+    /// An override of `key` with `value`.
+    pub fn new(key: impl Into<String>, value: impl Into<toml::Value>) -> Self {
+        Self { key: key.into(), value: value.into() }
+    }
+}
+
+/// A parsed vehicle file with what is needed to point at its lines.
+#[derive(Debug, Clone)]
+pub struct ParsedFile {
+    /// The declaration.
+    pub file: VehicleFile,
+    /// Lines of its keys.
+    pub spans: SpanIndex,
+    /// The file's name in messages.
+    pub name: String,
+}
+
+impl ParsedFile {
+    /// An error at a dotted key of this file.
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> InputError {
+        let mut e = InputError::new(&self.name, message).with_key(key);
+        e.line = self.spans.line_of(key);
+        e
+    }
+}
+
+/// Reads and deserializes the vehicle file of `source`, applying `overrides` first.
+pub fn parse(source: &Source, overrides: &[Override]) -> Result<ParsedFile, InputErrors> {
+    let name = source.vehicle_name();
+    let text = source.read_vehicle()?;
+    parse_text(&name, &text, overrides)
+}
+
+/// Deserializes a vehicle file's text (named `name` in messages).
+pub fn parse_text(name: &str, text: &str, overrides: &[Override]) -> Result<ParsedFile, InputErrors> {
+    let spans = SpanIndex::new(text);
+    let to_error = |e: toml::de::Error| {
+        let mut err = InputError::new(name, e.message().to_string());
+        if let Some(span) = e.span() {
+            err.line = Some(spans.line_of_offset(span.start));
+            err.key = spans.key_at(span.start).map(str::to_string);
+        }
+        err
+    };
+    let file = if overrides.is_empty() {
+        toml::from_str::<VehicleFile>(text).map_err(to_error)?
+    } else {
+        let mut table: toml::Table = toml::from_str(text).map_err(to_error)?;
+        for o in overrides {
+            apply_override(&mut table, o).map_err(|m| {
+                InputError::new("<overrides>", m).with_key(o.key.clone())
+            })?;
+        }
+        VehicleFile::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let keys: Vec<&str> = overrides.iter().map(|o| o.key.as_str()).collect();
+            InputError::new(
+                "<overrides>",
+                format!("{} (after applying the overrides {})", e.message(), keys.join(", ")),
+            )
+        })?
+    };
+    Ok(ParsedFile { file, spans, name: name.to_string() })
+}
+
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+fn split_key(key: &str) -> Result<Vec<Step<'_>>, String> {
+    let mut steps = Vec::new();
+    for part in key.split('.') {
+        let (head, mut rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if head.is_empty() && steps.is_empty() {
+            return Err(format!("`{key}` is not a dotted key (expected e.g. `engines.core_1.thrust_scale`)"));
+        }
+        if !head.is_empty() {
+            steps.push(Step::Key(head));
+        }
+        while let Some(stripped) = rest.strip_prefix('[') {
+            let end = stripped.find(']').ok_or_else(|| format!("unclosed `[` in `{key}`"))?;
+            let idx = stripped[..end]
+                .parse()
+                .map_err(|_| format!("`{}` is not an array index in `{key}`", &stripped[..end]))?;
+            steps.push(Step::Index(idx));
+            rest = &stripped[end + 1..];
+        }
+        if !rest.is_empty() {
+            return Err(format!("unexpected `{rest}` in `{key}`"));
+        }
+    }
+    Ok(steps)
+}
+
+fn apply_override(root: &mut toml::Table, o: &Override) -> Result<(), String> {
+    let steps = split_key(&o.key)?;
+    // Work on a copy so that a failed override leaves nothing half-applied.
+    let mut value = toml::Value::Table(root.clone());
+    set_path(&mut value, &steps, o)?;
+    if let toml::Value::Table(t) = value {
+        *root = t;
+    }
+    Ok(())
+}
+
+fn set_path(cur: &mut toml::Value, steps: &[Step<'_>], o: &Override) -> Result<(), String> {
+    let Some((step, rest)) = steps.split_first() else {
+        *cur = o.value.clone();
+        return Ok(());
+    };
+    let kind = cur.type_str();
+    let next = match (step, cur) {
+        (Step::Key(k), toml::Value::Table(t)) => {
+            if rest.is_empty() {
+                t.insert(k.to_string(), o.value.clone());
+                return Ok(());
+            }
+            t.get_mut(*k).ok_or_else(|| format!("no `{k}` is declared here (in `{}`)", o.key))?
+        }
+        (Step::Key(k), toml::Value::Array(a)) => a
+            .iter_mut()
+            .find(|v| v.get("name").and_then(|n| n.as_str()) == Some(*k))
+            .ok_or_else(|| format!("no element named `{k}` in the array (in `{}`)", o.key))?,
+        (Step::Index(idx), toml::Value::Array(a)) => {
+            let len = a.len();
+            a.get_mut(*idx)
+                .ok_or_else(|| format!("index {idx} is past the end of an array of {len} (in `{}`)", o.key))?
+        }
+        _ => return Err(format!("`{}` goes inside a {kind}, which has no such key", o.key)),
+    };
+    set_path(next, rest, o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str = r#"
+[vehicle]
+name = "mini"
+
+[initial]
+kind = "free"
+latitude_deg = 0.0
+longitude_deg = 0.0
+
+[segments.body]
+dry_mass_kg = 10.0
+dry_cg_m = [0.0, 0.0, 0.0]
+dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
+"#;
+
+    #[test]
+    fn unknown_key_names_its_line() {
+        let text = MINI.replace("dry_mass_kg = 10.0", "dry_mass_kg = 10.0\ndry_mas = 3.0");
+        let e = parse_text("v.toml", &text, &[]).unwrap_err();
+        let e = &e.0[0];
+        assert_eq!(e.line, Some(12), "{e}");
+        assert!(e.message.contains("unknown field `dry_mas`"), "{e}");
+    }
+
+    #[test]
+    fn overrides_change_only_what_they_name() {
+        let base = parse_text("v.toml", MINI, &[]).unwrap().file;
+        let changed = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mass_kg", 12.5)]).unwrap().file;
+        assert_eq!(changed.segments["body"].dry_mass_kg, 12.5);
+        assert_eq!(base.segments["body"].dry_mass_kg, 10.0);
+        assert_eq!(
+            toml::to_string(&base.initial).unwrap(),
+            toml::to_string(&changed.initial).unwrap()
+        );
+    }
+
+    #[test]
+    fn bad_overrides_are_refused_with_their_key() {
+        let e = parse_text("v.toml", MINI, &[Override::new("segmentz.body.dry_mass_kg", 1.0)]).unwrap_err();
+        assert_eq!(e.0[0].key.as_deref(), Some("segmentz.body.dry_mass_kg"));
+        let e = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mas", 1.0)]).unwrap_err();
+        assert!(e.0[0].message.contains("dry_mas"), "{}", e.0[0]);
+        let e = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mass_kg", "heavy")]).unwrap_err();
+        assert!(e.0[0].message.contains("invalid type"), "{}", e.0[0]);
+    }
+}

@@ -1,0 +1,752 @@
+//! The vehicle file as it is written: serde types for the TOML of DESIGN.md §5.
+//!
+//! These types mirror the file one to one (every struct denies unknown keys), so a typo is an
+//! error that names its line. Names of parts are the keys of their tables (`[engines.core_1]`),
+//! which gives every declared value a dotted key (`engines.core_1.thrust_scale`) that overrides
+//! and error messages use. Behaviour lives elsewhere: [`crate::model::Vehicle`] is the resolved,
+//! validated form the simulation flies.
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+
+/// A name-keyed table that keeps the file's declaration order (outputs list parts as declared).
+pub type Named<T> = IndexMap<String, T>;
+
+/// The whole vehicle file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    /// Identity of the vehicle.
+    pub vehicle: VehicleInfo,
+    /// Earth, gravity, atmosphere and wind options.
+    #[serde(default)]
+    pub environment: EnvironmentSpec,
+    /// Where and how the flight starts.
+    pub initial: InitialSpec,
+    /// Step sizes, start and end of the run, recording.
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+    /// Structural segments of the stack.
+    pub segments: Named<SegmentSpec>,
+    /// Propellant tanks.
+    #[serde(default)]
+    pub tanks: Named<TankSpec>,
+    /// Engine types (thrust data shared by several engines).
+    #[serde(default)]
+    pub engine_types: Named<EngineTypeSpec>,
+    /// Engine instances.
+    #[serde(default)]
+    pub engines: Named<EngineSpec>,
+    /// Aerodynamic configurations.
+    #[serde(default)]
+    pub aero: Named<AeroSpec>,
+    /// Mechanical connections between segments and their separation devices.
+    #[serde(default)]
+    pub joints: Named<JointSpec>,
+    /// Inertial measurement units and other sensors.
+    #[serde(default)]
+    pub sensors: Named<SensorSpec>,
+    /// Gimbal actuators.
+    #[serde(default)]
+    pub servos: Named<ServoSpec>,
+    /// The flight computer: guidance, navigation, control, allocation.
+    #[serde(default)]
+    pub computer: Option<ComputerSpec>,
+    /// Avionics buses.
+    #[serde(default)]
+    pub buses: Named<BusSpec>,
+    /// The event sequence.
+    #[serde(default)]
+    pub sequence: Vec<EventSpec>,
+    /// A published trajectory to compare the flight with (optional).
+    #[serde(default)]
+    pub reference: Option<ReferenceSpec>,
+}
+
+/// `[vehicle]`: identity.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleInfo {
+    /// Short name used in outputs.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The segment that defines "the vehicle proper" after separations (the body that carries
+    /// it is the one whose trajectory is reported first). Defaults to the first segment.
+    #[serde(default)]
+    pub payload_segment: Option<String>,
+}
+
+/// Shape of the Earth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EarthShape {
+    /// WGS84 ellipsoid.
+    #[default]
+    Wgs84,
+    /// A sphere of the WGS84 equatorial radius.
+    Spherical,
+    /// A flat, non-rotating Earth with constant gravity (simple test cases).
+    Flat,
+}
+
+/// Gravity model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GravitySpec {
+    /// Point mass plus J2 in the paper's form.
+    #[default]
+    J2,
+    /// Point mass only.
+    PointMass,
+    /// Constant g0 along the local up of the launch site.
+    Constant,
+}
+
+/// Atmosphere model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AtmosphereSpec {
+    /// US Standard Atmosphere 1976.
+    #[default]
+    Us76,
+    /// No air.
+    None,
+}
+
+/// `[environment]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    /// `wgs84`, `spherical` or `flat`.
+    #[serde(default)]
+    pub earth: EarthShape,
+    /// Whether the Earth rotates (ωe = 7.292115e-5 rad/s).
+    #[serde(default = "default_true")]
+    pub rotation: bool,
+    /// `j2`, `point-mass` or `constant`.
+    #[serde(default)]
+    pub gravity: GravitySpec,
+    /// `us76` or `none`.
+    #[serde(default)]
+    pub atmosphere: AtmosphereSpec,
+    /// Wind (none by default).
+    #[serde(default)]
+    pub wind: Option<WindSpec>,
+}
+
+impl Default for EnvironmentSpec {
+    fn default() -> Self {
+        Self {
+            earth: EarthShape::Wgs84,
+            rotation: true,
+            gravity: GravitySpec::J2,
+            atmosphere: AtmosphereSpec::Us76,
+            wind: None,
+        }
+    }
+}
+
+/// `[environment.wind]`: a constant wind, or a profile table against altitude.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSpec {
+    /// Constant wind speed, m/s.
+    #[serde(default)]
+    pub speed_m_s: Option<f64>,
+    /// Direction the constant wind blows from, degrees clockwise from north.
+    #[serde(default)]
+    pub from_deg: Option<f64>,
+    /// CSV profile with columns `alt_m,north_m_s,east_m_s` (velocity the air moves with).
+    #[serde(default)]
+    pub profile: Option<String>,
+}
+
+/// `[initial]`: a launch site, or a free state for simple cases.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// `launch-site` or `free`.
+    pub kind: InitialKind,
+    /// Geodetic latitude, degrees.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
+    /// Height above the ellipsoid, m.
+    #[serde(default)]
+    pub altitude_m: f64,
+    /// Launch azimuth, degrees from north toward east (defines the launch frame's x axis).
+    #[serde(default)]
+    pub azimuth_deg: f64,
+    /// UTC date and time of lift-off, `YYYY-MM-DD HH:MM:SS` (fixes the Earth rotation angle).
+    #[serde(default = "default_epoch")]
+    pub epoch: String,
+    /// Launch site only: the vehicle is held on the pad until the sequence's `release` action.
+    #[serde(default)]
+    pub hold_down: bool,
+    /// Free state: Earth-relative velocity in north-east-down, m/s.
+    #[serde(default)]
+    pub velocity_ned_m_s: Option<[f64; 3]>,
+    /// Free state: attitude as yaw, pitch, roll from north-east-down, degrees.
+    #[serde(default)]
+    pub attitude_ned_deg: Option<[f64; 3]>,
+    /// Free state: body rates relative to inertial space, rad/s.
+    #[serde(default)]
+    pub body_rates_rad_s: Option<[f64; 3]>,
+}
+
+/// Kind of initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialKind {
+    /// On a launch pad, attitude vertical (pitch 90° in the launch frame).
+    LaunchSite,
+    /// A free state: position, velocity, attitude and rates declared.
+    Free,
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Physics step, s.
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Time the run starts (s from lift-off; negative for events on the pad).
+    #[serde(default)]
+    pub start_s: f64,
+    /// Time the run ends unless an `end` action comes first, s.
+    #[serde(default = "default_end")]
+    pub end_s: f64,
+    /// Interval between recorded rows, s (a multiple of dt).
+    #[serde(default = "default_record")]
+    pub record_interval_s: f64,
+    /// Times of the characterized points, s.
+    #[serde(default)]
+    pub characterized_s: Vec<f64>,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            dt_s: default_dt(),
+            start_s: 0.0,
+            end_s: default_end(),
+            record_interval_s: default_record(),
+            characterized_s: Vec::new(),
+        }
+    }
+}
+
+/// A segment: a structural body with its dry mass properties.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    /// The segment this one is placed on (none for the root of the stack).
+    #[serde(default)]
+    pub parent: Option<String>,
+    /// Origin of this segment's frame in its parent's frame, m (axes parallel).
+    #[serde(default)]
+    pub origin_m: [f64; 3],
+    /// Dry mass, kg.
+    pub dry_mass_kg: f64,
+    /// Dry centre of mass in the segment frame, m.
+    pub dry_cg_m: [f64; 3],
+    /// Dry inertia about the dry centre of mass, segment axes, kg·m².
+    pub dry_inertia_kg_m2: InertiaSpec,
+    /// Length along x, m (geometry, for clearance and tumbling drag).
+    #[serde(default)]
+    pub length_m: Option<f64>,
+    /// Diameter, m.
+    #[serde(default)]
+    pub diameter_m: Option<f64>,
+}
+
+/// An inertia tensor's six components, kg·m².
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaSpec {
+    /// I_xx.
+    pub xx: f64,
+    /// I_yy.
+    pub yy: f64,
+    /// I_zz.
+    pub zz: f64,
+    /// I_xy (tensor component, not the product of inertia with a minus sign).
+    #[serde(default)]
+    pub xy: f64,
+    /// I_xz.
+    #[serde(default)]
+    pub xz: f64,
+    /// I_yz.
+    #[serde(default)]
+    pub yz: f64,
+}
+
+/// A tank: an equivalent upright cylinder with the propellant settled at its bottom.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Segment that carries it.
+    pub segment: String,
+    /// Propellant in the tank at the start of the run, kg.
+    pub propellant_kg: f64,
+    /// Bulk density of the propellant, kg/m³.
+    pub density_kg_m3: f64,
+    /// Inner radius, m.
+    pub radius_m: f64,
+    /// Height of the cylinder, m.
+    pub height_m: f64,
+    /// Centre of the tank bottom in the segment frame, m.
+    pub bottom_m: [f64; 3],
+    /// Height of the level sensor above the bottom, m ("exhausted cut-off").
+    #[serde(default)]
+    pub level_sensor_m: Option<f64>,
+}
+
+/// Engine type: thrust data shared by identical engines.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineTypeSpec {
+    /// CSV of vacuum thrust and mass flow against burn time
+    /// (`burn_time_s,thrust_vac_N,mass_flow_kg_s`); or give the rated values below.
+    #[serde(default)]
+    pub thrust_table: Option<String>,
+    /// Rated vacuum thrust, N (with `isp_vac_s`, when there is no table).
+    #[serde(default)]
+    pub thrust_vac_n: Option<f64>,
+    /// Vacuum specific impulse, s.
+    #[serde(default)]
+    pub isp_vac_s: Option<f64>,
+    /// Linear start transient from ignition to full thrust, s (rated engines).
+    #[serde(default)]
+    pub start_transient_s: f64,
+    /// Nozzle exit area, m² (altitude compensation F = F_vac − p·A_e).
+    #[serde(default)]
+    pub nozzle_exit_area_m2: f64,
+    /// CSV of throttle against flight time (`time_s,throttle`), multiplies thrust and flow.
+    #[serde(default)]
+    pub throttle_table: Option<String>,
+    /// Gimbal limit per axis, degrees.
+    #[serde(default)]
+    pub gimbal_limit_deg: f64,
+}
+
+/// An engine on a segment.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineSpec {
+    /// Its engine type.
+    #[serde(rename = "type")]
+    pub engine_type: String,
+    /// Segment it is mounted on.
+    pub segment: String,
+    /// Tank that feeds it.
+    pub tank: String,
+    /// Gimbal point in the segment frame, m.
+    #[serde(default)]
+    pub gimbal_point_m: [f64; 3],
+    /// Servo that swings it (none: fixed).
+    #[serde(default)]
+    pub servo: Option<String>,
+    /// Thrust and mass-flow scale (1 nominal).
+    #[serde(default = "one")]
+    pub thrust_scale: f64,
+    /// Specific impulse scale at the same mass flow (1 nominal).
+    #[serde(default = "one")]
+    pub isp_scale: f64,
+    /// Fixed thrust misalignment (about body z, about body y), degrees.
+    #[serde(default)]
+    pub misalignment_deg: [f64; 2],
+}
+
+/// Kind of aerodynamic model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AeroKind {
+    /// An axisymmetric vehicle: axial, normal force and centre of pressure, pitch damping.
+    #[default]
+    Axisymmetric,
+    /// A tumbling body: drag only along the air-relative velocity.
+    Tumbling,
+}
+
+/// An aerodynamic configuration (the paper's equations 3–6).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// Model kind.
+    #[serde(default)]
+    pub kind: AeroKind,
+    /// Each set of segments flying together that this configuration describes.
+    pub stacks: Vec<Vec<String>>,
+    /// Segment the forces act on (the stack's frame; default: the stack's root).
+    #[serde(default)]
+    pub acts_on: Option<String>,
+    /// Reference area, m².
+    pub reference_area_m2: f64,
+    /// Reference length, m.
+    #[serde(default)]
+    pub reference_length_m: f64,
+    /// CSV of coefficients against Mach: `mach` and `ca` (or `cd`), and for axisymmetric
+    /// vehicles `cn_alpha_per_rad`, `x_cp_m` (in the acting segment's frame), `cmq_per_rad`.
+    pub table: String,
+}
+
+/// Separation device of a joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DeviceKind {
+    /// The joint is removed at the command.
+    #[default]
+    ExplosiveBolts,
+    /// A prismatic constraint along the rail for its length, then free.
+    GuideRail,
+    /// Small motors on the departing segment push it away.
+    SeparationRockets,
+}
+
+/// A mechanical joint between a segment and its parent.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// The two segments: `[parent, child]`.
+    pub between: [String; 2],
+    /// Separation device.
+    #[serde(default)]
+    pub device: DeviceKind,
+    /// Joint point in the parent's frame, m (default: the child's origin).
+    #[serde(default)]
+    pub at_m: Option<[f64; 3]>,
+    /// Guide rail: direction of travel of the child in the parent frame (unit vector).
+    #[serde(default)]
+    pub rail_axis: Option<[f64; 3]>,
+    /// Guide rail: length, m.
+    #[serde(default)]
+    pub rail_length_m: Option<f64>,
+    /// Separation rockets on the departing segment.
+    #[serde(default)]
+    pub rockets: Vec<SeparationRocketSpec>,
+    /// Minimum clearance after separation before a re-contact is reported, m.
+    #[serde(default)]
+    pub clearance_m: Option<f64>,
+    /// Window after separation over which the clearance is checked, s.
+    #[serde(default)]
+    pub clearance_window_s: Option<f64>,
+}
+
+/// A separation rocket motor.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeparationRocketSpec {
+    /// Mounting point on the departing segment, its frame, m.
+    pub at_m: [f64; 3],
+    /// Thrust direction in the departing segment's frame (unit vector before cant).
+    pub direction: [f64; 3],
+    /// Cant angle, degrees.
+    #[serde(default)]
+    pub cant_deg: f64,
+    /// CSV of thrust against burn time (`burn_time_s,thrust_N`).
+    pub thrust_table: String,
+}
+
+/// Noise distribution of a sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoiseKind {
+    /// Uniform with the declared standard deviation (the paper's choice).
+    #[default]
+    Uniform,
+    /// Gaussian.
+    Gaussian,
+}
+
+/// An IMU: accelerometer and gyro triads fixed to a segment.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// `imu`.
+    pub kind: SensorKind,
+    /// Segment it is fixed to.
+    pub segment: String,
+    /// Mounting point in the segment frame, m.
+    #[serde(default)]
+    pub at_m: [f64; 3],
+    /// Noise distribution.
+    #[serde(default)]
+    pub noise: NoiseKind,
+    /// Accelerometer bias, m/s², per axis.
+    #[serde(default)]
+    pub accel_bias_m_s2: [f64; 3],
+    /// Accelerometer scale-factor error, ppm.
+    #[serde(default)]
+    pub accel_scale_ppm: [f64; 3],
+    /// Accelerometer misalignment (small angles about x, y, z), rad.
+    #[serde(default)]
+    pub accel_misalignment_rad: [f64; 3],
+    /// Accelerometer white noise (velocity random walk), m/s/√s.
+    #[serde(default)]
+    pub accel_noise_m_s_sqrt_s: f64,
+    /// Accelerometer bias random walk, m/s²/√s.
+    #[serde(default)]
+    pub accel_bias_walk_m_s2_sqrt_s: f64,
+    /// Δv quantum, m/s.
+    #[serde(default)]
+    pub accel_quantum_m_s: f64,
+    /// Gyro bias, rad/s, per axis.
+    #[serde(default)]
+    pub gyro_bias_rad_s: [f64; 3],
+    /// Gyro scale-factor error, ppm.
+    #[serde(default)]
+    pub gyro_scale_ppm: [f64; 3],
+    /// Gyro misalignment, rad.
+    #[serde(default)]
+    pub gyro_misalignment_rad: [f64; 3],
+    /// Gyro white noise (angle random walk), rad/√s.
+    #[serde(default)]
+    pub gyro_noise_rad_sqrt_s: f64,
+    /// Gyro bias random walk, rad/s/√s.
+    #[serde(default)]
+    pub gyro_bias_walk_rad_s_sqrt_s: f64,
+    /// Δθ quantum, rad.
+    #[serde(default)]
+    pub gyro_quantum_rad: f64,
+    /// Initial alignment error (about x, y, z), rad.
+    #[serde(default)]
+    pub alignment_error_rad: [f64; 3],
+}
+
+/// Sensor kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SensorKind {
+    /// Inertial measurement unit.
+    Imu,
+}
+
+/// A second-order gimbal actuator, both axes alike.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSpec {
+    /// Natural frequency, rad/s.
+    pub natural_frequency_rad_s: f64,
+    /// Damping ratio.
+    pub damping: f64,
+    /// Rate limit, degrees/s.
+    pub rate_limit_deg_s: f64,
+    /// Position limit, degrees.
+    pub limit_deg: f64,
+}
+
+/// `[computer]`: the flight computer.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComputerSpec {
+    /// Cycle, s (a multiple of dt).
+    #[serde(default = "default_cycle")]
+    pub cycle_s: f64,
+    /// IMU read first (the phase manager may switch it).
+    #[serde(default)]
+    pub imu: Option<String>,
+    /// Guidance.
+    pub guidance: GuidanceSpec,
+    /// Attitude control (none: the point-mass granularity needs none).
+    #[serde(default)]
+    pub control: Option<ControlSpec>,
+    /// Control allocation per phase name.
+    #[serde(default)]
+    pub allocation: Named<AllocationSpec>,
+}
+
+/// Guidance: program angles and the cut-off functional.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceSpec {
+    /// CSV `time_s,pitch_deg` (linear, held outside).
+    pub pitch_program: String,
+    /// CSV `time_s,yaw_deg` (default zero).
+    #[serde(default)]
+    pub yaw_program: Option<String>,
+    /// CSV `time_s,roll_deg` (default zero).
+    #[serde(default)]
+    pub roll_program: Option<String>,
+    /// Perturbation-guidance cut-off gains, CSV `name,value` (k for x,y,z,vx,vy,vz and J*).
+    #[serde(default)]
+    pub cutoff_gains: Option<String>,
+    /// Lateral guidance gain on the out-of-plane position and velocity, rad per m and per m/s.
+    #[serde(default)]
+    pub lateral_gains: Option<[f64; 2]>,
+}
+
+/// Attitude control: δ = a0(t)·Δangle + a1(t)·rate, then a first-order filter.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    /// CSV `time_s,a0_pitch,a1_pitch_s,a0_yaw,a1_yaw_s,a0_roll,a1_roll_s`.
+    pub gains: String,
+    /// Time constant of the output filter, s.
+    #[serde(default)]
+    pub filter_tau_s: f64,
+}
+
+/// Allocation from channel commands (pitch, yaw, roll) to engine swing angles.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AllocationSpec {
+    /// Engines driven in this phase.
+    pub engines: Vec<String>,
+    /// One row per engine and gimbal axis (δz then δy for each engine), three columns
+    /// (pitch, yaw, roll).
+    pub matrix: Vec<[f64; 3]>,
+}
+
+/// A bus.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BusSpec {
+    /// `mil-std-1553b` or `serial-458`.
+    pub kind: BusKind,
+    /// Terminals by name and address.
+    #[serde(default)]
+    pub terminals: Named<u8>,
+    /// 1553B: minor frame, s.
+    #[serde(default)]
+    pub minor_frame_s: Option<f64>,
+    /// 1553B: minor frames in a major frame.
+    #[serde(default)]
+    pub minor_frames: Option<u32>,
+    /// 1553B: the schedule's slots.
+    #[serde(default)]
+    pub slots: Vec<SlotSpec>,
+    /// 458: bit rate, bit/s.
+    #[serde(default)]
+    pub baud: Option<f64>,
+    /// 458: bits per byte on the wire (start + data + parity + stop).
+    #[serde(default)]
+    pub bits_per_byte: Option<u32>,
+}
+
+/// Bus kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BusKind {
+    /// MIL-STD-1553B, dual redundant.
+    MilStd1553b,
+    /// The "458" framed serial link.
+    Serial458,
+}
+
+/// A timed slot of the 1553B schedule.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotSpec {
+    /// Minor frame index.
+    pub minor: u32,
+    /// Start offset in the minor frame, s.
+    pub offset_s: f64,
+    /// Message carried.
+    pub message: String,
+    /// Terminal it talks to.
+    pub terminal: String,
+    /// Subaddress.
+    pub subaddress: u8,
+}
+
+/// One event of the sequence. Exactly one trigger: `at_s`, `after`, or `when`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventSpec {
+    /// Unique name.
+    pub name: String,
+    /// Fires at this time, s.
+    #[serde(default)]
+    pub at_s: Option<f64>,
+    /// Fires `delay_s` after the named event.
+    #[serde(default)]
+    pub after: Option<String>,
+    /// Delay after `after`, s.
+    #[serde(default)]
+    pub delay_s: f64,
+    /// Fires when a condition becomes true.
+    #[serde(default)]
+    pub when: Option<ConditionSpec>,
+    /// Why, in words (reported as the event's cause).
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Engines to ignite.
+    #[serde(default)]
+    pub ignite: Vec<String>,
+    /// Engines to cut off.
+    #[serde(default)]
+    pub cutoff: Vec<String>,
+    /// Joints to separate.
+    #[serde(default)]
+    pub separate: Vec<String>,
+    /// Release the hold-down.
+    #[serde(default)]
+    pub release: bool,
+    /// Switch the computer to this IMU.
+    #[serde(default)]
+    pub switch_imu: Option<String>,
+    /// End the run.
+    #[serde(default)]
+    pub end: bool,
+}
+
+/// A state-dependent trigger. Exactly one of the forms.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionSpec {
+    /// True when any of these tanks has fallen to its level sensor.
+    #[serde(default)]
+    pub level_sensor: Option<Vec<String>>,
+    /// A recorded quantity (`altitude_m`, `speed_m_s`, `airspeed_m_s`, `mach`,
+    /// `dynamic_pressure_pa`) crossing `above` or `below`.
+    #[serde(default)]
+    pub quantity: Option<String>,
+    /// Threshold the quantity rises above.
+    #[serde(default)]
+    pub above: Option<f64>,
+    /// Threshold the quantity falls below.
+    #[serde(default)]
+    pub below: Option<f64>,
+    /// The perturbation-guidance cut-off function reaching its target.
+    #[serde(default)]
+    pub guidance_cutoff: Option<bool>,
+}
+
+/// `[reference]`: a published trajectory to compare with.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// CSV `time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,source`.
+    pub table: String,
+    /// Value of `source` that marks the rows to compare with.
+    pub source: String,
+    /// Why some components are expected to differ (printed under the comparison).
+    #[serde(default)]
+    pub note: Option<String>,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_dt() -> f64 {
+    0.01
+}
+fn default_end() -> f64 {
+    1000.0
+}
+fn default_record() -> f64 {
+    0.1
+}
+fn default_cycle() -> f64 {
+    0.02
+}
+fn default_epoch() -> String {
+    "2000-01-01 12:00:00".to_string()
+}

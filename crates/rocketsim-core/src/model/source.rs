@@ -1,0 +1,97 @@
+//! Where a vehicle's files come from: a directory on disk or the copy compiled into the binary.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::InputError;
+
+/// The files of the paper's vehicle, compiled in so the default runs from any directory.
+const PAPER_FILES: &[(&str, &str)] = &[
+    ("vehicle.toml", include_str!("../../../../data/paper/vehicle.toml")),
+    ("thrust_stage1.csv", include_str!("../../../../data/paper/thrust_stage1.csv")),
+    ("throttle_stage2.csv", include_str!("../../../../data/paper/throttle_stage2.csv")),
+    ("pitch_program.csv", include_str!("../../../../data/paper/pitch_program.csv")),
+    ("aero_full.csv", include_str!("../../../../data/paper/aero_full.csv")),
+    ("aero_upper.csv", include_str!("../../../../data/paper/aero_upper.csv")),
+    ("aero_tumbling.csv", include_str!("../../../../data/paper/aero_tumbling.csv")),
+    ("paper_table2.csv", include_str!("../../../../data/paper/paper_table2.csv")),
+];
+
+/// A set of files a vehicle is read from; table paths are relative to the vehicle file.
+#[derive(Debug, Clone)]
+pub enum Source {
+    /// A vehicle file on disk; its tables are beside it.
+    Dir {
+        /// The vehicle file as the user named it.
+        vehicle_file: PathBuf,
+    },
+    /// The embedded paper vehicle.
+    Embedded,
+}
+
+impl Source {
+    /// The vehicle file on disk.
+    pub fn file(path: impl AsRef<Path>) -> Self {
+        Source::Dir { vehicle_file: path.as_ref().to_path_buf() }
+    }
+
+    /// How the vehicle file is named in messages.
+    pub fn vehicle_name(&self) -> String {
+        match self {
+            Source::Dir { vehicle_file } => vehicle_file.display().to_string(),
+            Source::Embedded => "<embedded>/paper/vehicle.toml".to_string(),
+        }
+    }
+
+    /// How a table named `rel` in the vehicle file is named in messages.
+    pub fn display(&self, rel: &str) -> String {
+        match self {
+            Source::Dir { vehicle_file } => {
+                let dir = vehicle_file.parent().unwrap_or(Path::new(""));
+                dir.join(rel).display().to_string()
+            }
+            Source::Embedded => format!("<embedded>/paper/{rel}"),
+        }
+    }
+
+    /// Reads the vehicle file.
+    pub fn read_vehicle(&self) -> Result<String, InputError> {
+        match self {
+            Source::Dir { vehicle_file } => read_file(vehicle_file, &self.vehicle_name()),
+            Source::Embedded => embedded("vehicle.toml").ok_or_else(|| InputError::new(self.vehicle_name(), "missing")),
+        }
+    }
+
+    /// Reads a file named in the vehicle file (relative to it).
+    pub fn read(&self, rel: &str) -> Result<String, InputError> {
+        let name = self.display(rel);
+        match self {
+            Source::Dir { vehicle_file } => {
+                let dir = vehicle_file.parent().unwrap_or(Path::new(""));
+                read_file(&dir.join(rel), &name)
+            }
+            Source::Embedded => embedded(rel).ok_or_else(|| {
+                InputError::new(name, "no such file among the embedded vehicle's files")
+            }),
+        }
+    }
+
+    /// The list of files of the embedded vehicle (name, contents).
+    pub fn embedded_files() -> &'static [(&'static str, &'static str)] {
+        PAPER_FILES
+    }
+}
+
+fn embedded(rel: &str) -> Option<String> {
+    let rel = rel.trim_start_matches("./");
+    PAPER_FILES.iter().find(|(n, _)| *n == rel).map(|(_, c)| c.to_string())
+}
+
+fn read_file(path: &Path, name: &str) -> Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        let what = match e.kind() {
+            std::io::ErrorKind::NotFound => "file not found".to_string(),
+            _ => format!("cannot read: {e}"),
+        };
+        InputError::new(name, what)
+    })
+}

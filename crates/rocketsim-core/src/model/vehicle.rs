@@ -1,0 +1,316 @@
+//! The resolved vehicle: names turned into indices, tables loaded, units made SI.
+
+use crate::env::{Environment, Epoch, Geodetic};
+use crate::na::Vector3;
+use crate::parts::{AeroModel, Engine, MassProperties, Tank};
+use crate::table::Table1;
+
+use super::load::Override;
+use super::schema::{DeviceKind, InitialKind, VehicleFile};
+use super::source::Source;
+
+/// A structural segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Name.
+    pub name: String,
+    /// Index of the parent segment.
+    pub parent: Option<usize>,
+    /// Origin in the parent's frame, m.
+    pub origin_m: Vector3<f64>,
+    /// Origin in the root segment's frame (the stack frame), m.
+    pub origin_in_stack_m: Vector3<f64>,
+    /// Dry mass properties in the segment frame.
+    pub dry: MassProperties,
+    /// Length, m (0 when not declared).
+    pub length_m: f64,
+    /// Diameter, m (0 when not declared).
+    pub diameter_m: f64,
+}
+
+/// A joint between a segment and its parent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Name.
+    pub name: String,
+    /// Parent segment.
+    pub parent: usize,
+    /// Child (departing) segment.
+    pub child: usize,
+    /// Separation device.
+    pub device: DeviceKind,
+    /// Joint point in the parent's frame, m.
+    pub at_m: Vector3<f64>,
+}
+
+/// A quantity a condition can watch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Geodetic altitude, m.
+    AltitudeM,
+    /// Inertial speed, m/s.
+    SpeedMS,
+    /// Air-relative speed, m/s.
+    AirspeedMS,
+    /// Mach number.
+    Mach,
+    /// Dynamic pressure, Pa.
+    DynamicPressurePa,
+}
+
+impl Quantity {
+    /// Names accepted in the vehicle file.
+    pub const NAMES: [&'static str; 5] = ["altitude_m", "speed_m_s", "airspeed_m_s", "mach", "dynamic_pressure_pa"];
+
+    /// Parses a name of [`Quantity::NAMES`].
+    pub fn parse(name: &str) -> Option<Quantity> {
+        Some(match name {
+            "altitude_m" => Quantity::AltitudeM,
+            "speed_m_s" => Quantity::SpeedMS,
+            "airspeed_m_s" => Quantity::AirspeedMS,
+            "mach" => Quantity::Mach,
+            "dynamic_pressure_pa" => Quantity::DynamicPressurePa,
+            _ => return None,
+        })
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Quantity::AltitudeM => "altitude_m",
+            Quantity::SpeedMS => "speed_m_s",
+            Quantity::AirspeedMS => "airspeed_m_s",
+            Quantity::Mach => "mach",
+            Quantity::DynamicPressurePa => "dynamic_pressure_pa",
+        }
+    }
+}
+
+/// A state-dependent condition.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Condition {
+    /// Any of these tanks (indices) has fallen to its level sensor.
+    LevelSensor(Vec<usize>),
+    /// The quantity rises above the threshold.
+    Above(Quantity, f64),
+    /// The quantity falls below the threshold.
+    Below(Quantity, f64),
+    /// The perturbation-guidance cut-off function reaches its target.
+    GuidanceCutoff,
+    /// A tank (index) has run dry while an engine it feeds burns (watched by the simulation for
+    /// every fed tank; not declared in files).
+    Depleted(usize),
+}
+
+/// What makes an event fire.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trigger {
+    /// At a time, s.
+    At(f64),
+    /// A delay after another event (index), s.
+    After {
+        /// The event it follows.
+        event: usize,
+        /// Delay, s.
+        delay_s: f64,
+    },
+    /// When a condition becomes true.
+    When(Condition),
+}
+
+/// An event of the sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Name.
+    pub name: String,
+    /// Trigger.
+    pub trigger: Trigger,
+    /// The cause reported with the event.
+    pub cause: String,
+    /// Engines ignited.
+    pub ignite: Vec<usize>,
+    /// Engines cut off.
+    pub cutoff: Vec<usize>,
+    /// Joints separated.
+    pub separate: Vec<usize>,
+    /// Releases the hold-down.
+    pub release: bool,
+    /// Name of the IMU the computer switches to.
+    pub switch_imu: Option<String>,
+    /// Ends the run.
+    pub end: bool,
+}
+
+/// Guidance programs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Guidance {
+    /// Pitch program against flight time, rad.
+    pub pitch: Table1,
+    /// Yaw program, rad.
+    pub yaw: Option<Table1>,
+    /// Roll program, rad.
+    pub roll: Option<Table1>,
+}
+
+impl Guidance {
+    /// Program angles (pitch, yaw, roll) at flight time `t`, rad.
+    pub fn program(&self, t: f64) -> [f64; 3] {
+        let f = |p: &Option<Table1>| p.as_ref().map_or(0.0, |p| p.eval_clamped(t));
+        [self.pitch.eval_clamped(t), f(&self.yaw), f(&self.roll)]
+    }
+}
+
+/// The initial state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Initial {
+    /// Launch site or free state.
+    pub kind: InitialKind,
+    /// Geodetic position of the launch point (origin of the launch frame).
+    pub site: Geodetic,
+    /// Launch azimuth, rad.
+    pub azimuth_rad: f64,
+    /// Lift-off instant.
+    pub epoch: Epoch,
+    /// Held on the pad until a `release` action.
+    pub hold_down: bool,
+    /// Earth-relative velocity, north-east-down, m/s.
+    pub velocity_ned_m_s: Vector3<f64>,
+    /// Yaw, pitch, roll from north-east-down, rad (free state).
+    pub attitude_ned_rad: Option<[f64; 3]>,
+    /// Body rates relative to inertial space, rad/s.
+    pub body_rates_rad_s: Vector3<f64>,
+}
+
+/// Step and recording settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSettings {
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Start time, s.
+    pub start_s: f64,
+    /// End time unless an `end` action comes first, s.
+    pub end_s: f64,
+    /// Recording interval, s.
+    pub record_interval_s: f64,
+    /// Characterized points, s.
+    pub characterized_s: Vec<f64>,
+    /// Computer cycle, s.
+    pub computer_cycle_s: f64,
+}
+
+/// One point of a published trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferencePoint {
+    /// Time, s.
+    pub time_s: f64,
+    /// Position in the launch frame, m.
+    pub position_m: Vector3<f64>,
+    /// Velocity in the launch frame, m/s.
+    pub velocity_m_s: Vector3<f64>,
+}
+
+/// A published trajectory to compare with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceTrajectory {
+    /// Rows selected by `source`.
+    pub points: Vec<ReferencePoint>,
+    /// Which rows (`paper Std`).
+    pub source: String,
+    /// Why components differ.
+    pub note: Option<String>,
+}
+
+/// A validated vehicle, ready to fly.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// Where it was read from.
+    pub source: Source,
+    /// Overrides applied.
+    pub overrides: Vec<Override>,
+    /// The declaration as read (after overrides).
+    pub spec: VehicleFile,
+    /// Earth, frames, gravity, air.
+    pub environment: Environment,
+    /// Initial state.
+    pub initial: Initial,
+    /// Steps and recording.
+    pub sim: SimSettings,
+    /// Segments, the root first.
+    pub segments: Vec<Segment>,
+    /// Tanks.
+    pub tanks: Vec<Tank>,
+    /// Engines.
+    pub engines: Vec<Engine>,
+    /// Aerodynamic configurations.
+    pub aero: Vec<AeroModel>,
+    /// Joints.
+    pub joints: Vec<Joint>,
+    /// Guidance programs.
+    pub guidance: Option<Guidance>,
+    /// Event sequence.
+    pub sequence: Vec<Event>,
+    /// Segment that marks the vehicle proper.
+    pub payload_segment: usize,
+    /// Published trajectory.
+    pub reference: Option<ReferenceTrajectory>,
+}
+
+impl Vehicle {
+    /// Index of a segment by name.
+    pub fn segment_index(&self, name: &str) -> Option<usize> {
+        self.segments.iter().position(|s| s.name == name)
+    }
+
+    /// Total mass at the start of the run, kg.
+    pub fn initial_mass_kg(&self) -> f64 {
+        self.segments.iter().map(|s| s.dry.mass_kg).sum::<f64>()
+            + self.tanks.iter().map(|t| t.initial_propellant_kg).sum::<f64>()
+    }
+
+    /// Mass properties of a set of segments in the stack frame with the given propellant per tank.
+    pub fn stack_mass_properties(&self, segments: &[usize], propellant_kg: &[f64]) -> MassProperties {
+        let mut total = MassProperties::zero();
+        for &s in segments {
+            let origin = self.segments[s].origin_in_stack_m;
+            total = total.combine(&self.segments[s].dry.translated(&origin));
+            for (i, tank) in self.tanks.iter().enumerate() {
+                if tank.segment == s {
+                    total = total.combine(&tank.mass_properties(propellant_kg[i]).translated(&origin));
+                }
+            }
+        }
+        total
+    }
+
+    /// A one-paragraph summary for `rocketsim validate`.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(s, "vehicle   {} — {}", self.name, self.description);
+        let _ = writeln!(s, "source    {}", self.source.vehicle_name());
+        let _ = writeln!(
+            s,
+            "initial   {:?} at {:.4}° N {:.4}° E, {:.1} m, azimuth {:.6}°{}",
+            self.initial.kind,
+            self.initial.site.lat_rad.to_degrees(),
+            self.initial.site.lon_rad.to_degrees(),
+            self.initial.site.alt_m,
+            self.initial.azimuth_rad.to_degrees(),
+            if self.initial.hold_down { ", held down until release" } else { "" }
+        );
+        let _ = writeln!(s, "mass      {:.1} kg at the start of the run", self.initial_mass_kg());
+        let names = |v: Vec<&str>| v.join(", ");
+        let _ = writeln!(s, "segments  {} ({})", self.segments.len(), names(self.segments.iter().map(|x| x.name.as_str()).collect()));
+        let _ = writeln!(s, "tanks     {}", self.tanks.len());
+        let _ = writeln!(s, "engines   {} ({})", self.engines.len(), names(self.engines.iter().map(|x| x.name.as_str()).collect()));
+        let _ = writeln!(s, "aero      {} ({})", self.aero.len(), names(self.aero.iter().map(|x| x.name.as_str()).collect()));
+        let _ = writeln!(s, "joints    {}", self.joints.len());
+        let _ = writeln!(s, "sequence  {} events ({})", self.sequence.len(), names(self.sequence.iter().map(|x| x.name.as_str()).collect()));
+        let _ = write!(s, "steps     dt {} s, record every {} s, from {} s", self.sim.dt_s, self.sim.record_interval_s, self.sim.start_s);
+        s
+    }
+}

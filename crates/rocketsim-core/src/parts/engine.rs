@@ -1,0 +1,165 @@
+//! Liquid engines: thrust and mass flow from test-stand tables or rated values, throttle,
+//! altitude compensation, gimbal geometry.
+
+use crate::na::Vector3;
+use crate::table::Table1;
+
+/// How an engine's vacuum thrust and mass flow depend on its burn time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ThrustCurve {
+    /// Interpolated test data against burn time (s): vacuum thrust (N) and mass flow (kg/s).
+    Table {
+        /// Vacuum thrust, N.
+        thrust_vac_n: Table1,
+        /// Mass flow, kg/s.
+        mass_flow_kg_s: Table1,
+        /// Largest tabulated mass flow, kg/s (defines the fraction of full start).
+        max_mass_flow_kg_s: f64,
+    },
+    /// Rated values with a linear start transient.
+    Rated {
+        /// Vacuum thrust at full throttle, N.
+        thrust_vac_n: f64,
+        /// Mass flow at full throttle, kg/s.
+        mass_flow_kg_s: f64,
+        /// Linear build-up from ignition to full thrust, s.
+        start_transient_s: f64,
+    },
+}
+
+/// Thrust and mass flow of one engine at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EngineOutput {
+    /// Thrust along the nozzle axis, N.
+    pub thrust_n: f64,
+    /// Propellant mass flow, kg/s.
+    pub mass_flow_kg_s: f64,
+}
+
+/// An engine mounted on a segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Engine {
+    /// Name.
+    pub name: String,
+    /// Index of its segment.
+    pub segment: usize,
+    /// Index of the tank that feeds it.
+    pub tank: usize,
+    /// Thrust data.
+    pub curve: ThrustCurve,
+    /// Throttle against flight time (fraction of rated thrust), if any.
+    pub throttle: Option<Table1>,
+    /// Nozzle exit area, m².
+    pub exit_area_m2: f64,
+    /// Gimbal point in the segment frame, m.
+    pub gimbal_point_m: Vector3<f64>,
+    /// Gimbal limit per axis, rad.
+    pub gimbal_limit_rad: f64,
+    /// Thrust and mass-flow scale.
+    pub thrust_scale: f64,
+    /// Specific-impulse scale at the same flow.
+    pub isp_scale: f64,
+    /// Fixed misalignment (about z, about y), rad.
+    pub misalignment_rad: [f64; 2],
+    /// Index of the servo that swings it.
+    pub servo: Option<usize>,
+}
+
+impl Engine {
+    /// Output at `burn_time_s` after ignition, flight time `t_s`, ambient pressure `pressure_pa`.
+    ///
+    /// Thrust follows the reference's rule F = f·(k·F_vac − A_e·p) with f the fraction of the
+    /// start transient reached and k the throttle; it never goes negative (a nozzle does not
+    /// pull).
+    pub fn output(&self, burn_time_s: f64, t_s: f64, pressure_pa: f64) -> EngineOutput {
+        if burn_time_s < 0.0 {
+            return EngineOutput::default();
+        }
+        let k = self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s));
+        let (f_vac, mdot, fraction) = match &self.curve {
+            ThrustCurve::Table { thrust_vac_n, mass_flow_kg_s, max_mass_flow_kg_s } => {
+                let mdot = mass_flow_kg_s.eval_clamped(burn_time_s);
+                let fraction = if *max_mass_flow_kg_s > 0.0 { mdot / max_mass_flow_kg_s } else { 0.0 };
+                (thrust_vac_n.eval_clamped(burn_time_s), mdot, fraction)
+            }
+            ThrustCurve::Rated { thrust_vac_n, mass_flow_kg_s, start_transient_s } => {
+                let f = if *start_transient_s > 0.0 { (burn_time_s / start_transient_s).clamp(0.0, 1.0) } else { 1.0 };
+                (f * thrust_vac_n, f * mass_flow_kg_s, f)
+            }
+        };
+        let thrust = (k * f_vac * self.isp_scale - fraction * self.exit_area_m2 * pressure_pa).max(0.0);
+        EngineOutput { thrust_n: thrust * self.thrust_scale, mass_flow_kg_s: k * mdot * self.thrust_scale }
+    }
+
+    /// Last burn time covered by the thrust table (infinite for rated engines), s.
+    pub fn table_end_s(&self) -> f64 {
+        match &self.curve {
+            ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.range().1,
+            ThrustCurve::Rated { .. } => f64::INFINITY,
+        }
+    }
+
+    /// Burn-time nodes of the thrust data inside (a, b): kinks of the thrust curve, s.
+    pub fn curve_nodes(&self) -> Vec<f64> {
+        match &self.curve {
+            ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.axis().to_vec(),
+            ThrustCurve::Rated { start_transient_s, .. } => vec![0.0, *start_transient_s],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::Outside;
+
+    fn rated() -> Engine {
+        Engine {
+            name: "e".into(),
+            segment: 0,
+            tank: 0,
+            curve: ThrustCurve::Rated { thrust_vac_n: 964975.38, mass_flow_kg_s: 287.719, start_transient_s: 1.0 },
+            throttle: Some(Table1::new("k", vec![65.0, 79.666], vec![0.49169, 1.0], Outside::Clamp).unwrap()),
+            exit_area_m2: 0.9524,
+            gimbal_point_m: Vector3::zeros(),
+            gimbal_limit_rad: 0.07,
+            thrust_scale: 1.0,
+            isp_scale: 1.0,
+            misalignment_rad: [0.0; 2],
+            servo: None,
+        }
+    }
+
+    #[test]
+    fn rated_engine_follows_the_reference_rule() {
+        let e = rated();
+        // Half-way through the start transient at 65.5 s: f = 0.5, k from the throttle table.
+        let k = 0.49169 + (1.0 - 0.49169) * 0.5 / 14.666;
+        let out = e.output(0.5, 65.5, 1000.0);
+        let expected = 0.5 * (k * 964975.38 - 0.9524 * 1000.0);
+        assert!((out.thrust_n - expected).abs() < 1e-6, "{} vs {expected}", out.thrust_n);
+        assert!((out.mass_flow_kg_s - 0.5 * k * 287.719).abs() < 1e-9);
+        assert_eq!(e.output(-0.1, 64.9, 0.0), EngineOutput::default());
+    }
+
+    #[test]
+    fn sea_level_thrust_of_the_stage1_engine() {
+        // T_vac − A_e p_SL = 1 033 095 N for the reference stage-1 engine.
+        let mut e = rated();
+        e.curve = ThrustCurve::Rated { thrust_vac_n: 1107447.4605391521, mass_flow_kg_s: 333.6585, start_transient_s: 0.0 };
+        e.throttle = None;
+        e.exit_area_m2 = 0.733798246417672;
+        let out = e.output(10.0, 10.0, 101325.0);
+        assert!((out.thrust_n - 1033095.3532208815).abs() < 1e-6);
+    }
+
+    #[test]
+    fn isp_scale_changes_thrust_not_flow() {
+        let mut e = rated();
+        let a = e.output(5.0, 90.0, 0.0);
+        e.isp_scale = 0.99;
+        let b = e.output(5.0, 90.0, 0.0);
+        assert!((b.thrust_n / a.thrust_n - 0.99).abs() < 1e-12);
+        assert_eq!(a.mass_flow_kg_s, b.mass_flow_kg_s);
+    }
+}

@@ -1,0 +1,63 @@
+//! Mass properties: mass, centre of mass and inertia, combined by the parallel-axis theorem.
+
+use crate::na::{Matrix3, Vector3};
+
+/// Mass, centre of mass and inertia about the centre of mass, in one frame's axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProperties {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Centre of mass, m.
+    pub cg_m: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, kg·m².
+    pub inertia_kg_m2: Matrix3<f64>,
+}
+
+impl MassProperties {
+    /// Nothing.
+    pub fn zero() -> Self {
+        Self { mass_kg: 0.0, cg_m: Vector3::zeros(), inertia_kg_m2: Matrix3::zeros() }
+    }
+
+    /// A body of `mass_kg` at `cg_m` with `inertia_kg_m2` about its own centre of mass.
+    pub fn new(mass_kg: f64, cg_m: Vector3<f64>, inertia_kg_m2: Matrix3<f64>) -> Self {
+        Self { mass_kg, cg_m, inertia_kg_m2 }
+    }
+
+    /// The same body seen from a frame whose origin is at `-offset` (its points move by `offset`).
+    pub fn translated(&self, offset: &Vector3<f64>) -> Self {
+        Self { cg_m: self.cg_m + offset, ..*self }
+    }
+
+    /// The union of two bodies (parallel-axis theorem about the combined centre of mass).
+    pub fn combine(&self, other: &MassProperties) -> MassProperties {
+        let m = self.mass_kg + other.mass_kg;
+        if m <= 0.0 {
+            return MassProperties::zero();
+        }
+        let cg = (self.cg_m * self.mass_kg + other.cg_m * other.mass_kg) / m;
+        let shift = |p: &MassProperties| {
+            let d = p.cg_m - cg;
+            p.inertia_kg_m2 + p.mass_kg * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+        };
+        MassProperties { mass_kg: m, cg_m: cg, inertia_kg_m2: shift(self) + shift(other) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_point_masses_give_the_dumbbell_inertia() {
+        let a = MassProperties::new(2.0, Vector3::new(0.0, 1.0, 0.0), Matrix3::zeros());
+        let b = MassProperties::new(2.0, Vector3::new(0.0, -1.0, 0.0), Matrix3::zeros());
+        let c = a.combine(&b);
+        assert_eq!(c.mass_kg, 4.0);
+        assert!(c.cg_m.norm() < 1e-15);
+        // m r² about x and z, zero about the line joining them.
+        assert!((c.inertia_kg_m2[(0, 0)] - 4.0).abs() < 1e-12);
+        assert!((c.inertia_kg_m2[(2, 2)] - 4.0).abs() < 1e-12);
+        assert!(c.inertia_kg_m2[(1, 1)].abs() < 1e-12);
+    }
+}

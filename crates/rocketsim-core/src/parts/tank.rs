@@ -1,0 +1,101 @@
+//! Propellant tanks: an upright cylinder with the propellant settled at its bottom as a rigid
+//! slug, and a level sensor that trips at a declared height ("exhausted cut-off").
+
+use crate::na::{Matrix3, Vector3};
+use crate::parts::MassProperties;
+
+/// A tank on a segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tank {
+    /// Name.
+    pub name: String,
+    /// Index of the segment that carries it.
+    pub segment: usize,
+    /// Propellant at the start of the run, kg.
+    pub initial_propellant_kg: f64,
+    /// Bulk density, kg/m³.
+    pub density_kg_m3: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Height, m.
+    pub height_m: f64,
+    /// Centre of the bottom in the segment frame, m.
+    pub bottom_m: Vector3<f64>,
+    /// Level sensor height above the bottom, m.
+    pub level_sensor_m: Option<f64>,
+}
+
+impl Tank {
+    /// Propellant per metre of fill height, kg/m.
+    pub fn mass_per_height(&self) -> f64 {
+        self.density_kg_m3 * std::f64::consts::PI * self.radius_m * self.radius_m
+    }
+
+    /// Propellant the full tank holds, kg.
+    pub fn capacity_kg(&self) -> f64 {
+        self.mass_per_height() * self.height_m
+    }
+
+    /// Fill height for `propellant_kg` left, m.
+    pub fn fill_height(&self, propellant_kg: f64) -> f64 {
+        propellant_kg.max(0.0) / self.mass_per_height()
+    }
+
+    /// Propellant left when the level reaches the sensor, kg.
+    pub fn propellant_at_sensor(&self) -> Option<f64> {
+        self.level_sensor_m.map(|h| h * self.mass_per_height())
+    }
+
+    /// Mass properties of the slug in the segment frame (the tank's axis is the segment's x).
+    pub fn mass_properties(&self, propellant_kg: f64) -> MassProperties {
+        let m = propellant_kg.max(0.0);
+        let h = self.fill_height(m);
+        let r2 = self.radius_m * self.radius_m;
+        let ixx = m * r2 / 2.0;
+        let iyy = m * (r2 / 4.0 + h * h / 12.0);
+        MassProperties::new(
+            m,
+            self.bottom_m + Vector3::new(h / 2.0, 0.0, 0.0),
+            Matrix3::from_diagonal(&Vector3::new(ixx, iyy, iyy)),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn core_tank() -> Tank {
+        // The reference core tank (reference README §6).
+        Tank {
+            name: "core".into(),
+            segment: 0,
+            initial_propellant_kg: 42837.01315926957,
+            density_kg_m3: 1030.0,
+            radius_m: 1.655,
+            height_m: 4.9782111456378235,
+            bottom_m: Vector3::new(2.5, 0.0, 0.0),
+            level_sensor_m: Some(0.07249822056754111),
+        }
+    }
+
+    #[test]
+    fn level_sensor_height_holds_the_reference_residual() {
+        // The reference's residual at the sensor is 642.555 kg for the core tank.
+        let t = core_tank();
+        assert!((t.propellant_at_sensor().unwrap() - 642.5551973890435).abs() < 1e-6);
+        // The loaded propellant fills 97 % of the volume (3 % ullage).
+        assert!((t.initial_propellant_kg / t.capacity_kg() - 1.0 / 1.03).abs() < 1e-12);
+    }
+
+    #[test]
+    fn slug_inertia_is_a_solid_cylinder() {
+        let t = core_tank();
+        let m = 1000.0;
+        let p = t.mass_properties(m);
+        let h = m / t.mass_per_height();
+        assert!((p.cg_m.x - (2.5 + h / 2.0)).abs() < 1e-12);
+        assert!((p.inertia_kg_m2[(0, 0)] - m * 1.655f64.powi(2) / 2.0).abs() < 1e-9);
+        assert!((p.inertia_kg_m2[(1, 1)] - m * (1.655f64.powi(2) / 4.0 + h * h / 12.0)).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,277 @@
+//! The recorder: telemetry samples per body at a declared interval and at every event, the
+//! event log, characterized points, and the CSV / JSON writers.
+
+mod writers;
+
+pub use writers::{write_atomic, EVENTS_CSV, TRAJECTORY_CSV};
+
+use crate::dynamics::Fidelity;
+use crate::na::Vector3;
+
+/// One recorded state of one body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time from lift-off, s.
+    pub time_s: f64,
+    /// Index into [`Flight::bodies`].
+    pub body: usize,
+    /// Position in the launch frame, m.
+    pub position_m: Vector3<f64>,
+    /// Inertial velocity in the launch frame, m/s.
+    pub velocity_m_s: Vector3<f64>,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Geodetic latitude, rad.
+    pub lat_rad: f64,
+    /// Longitude, rad.
+    pub lon_rad: f64,
+    /// Altitude above the ellipsoid, m.
+    pub alt_m: f64,
+    /// Pitch, yaw, roll in the launch frame, rad.
+    pub attitude_rad: [f64; 3],
+    /// Program (commanded) pitch, yaw, roll, rad.
+    pub program_rad: [f64; 3],
+    /// Yaw, pitch, roll from local north-east-down, rad.
+    pub attitude_ned_rad: [f64; 3],
+    /// Attitude quaternion (w, x, y, z): body components to launch-frame components.
+    pub quaternion_l_to_b: [f64; 4],
+    /// Body rates relative to inertial space, body axes, rad/s.
+    pub body_rates_rad_s: Vector3<f64>,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: f64,
+    /// Mach number.
+    pub mach: f64,
+    /// Angle of attack, rad.
+    pub alpha_rad: f64,
+    /// Sideslip, rad.
+    pub beta_rad: f64,
+    /// Sensed acceleration along the body x axis over g0.
+    pub axial_load_factor: f64,
+    /// Total thrust, N.
+    pub thrust_n: f64,
+}
+
+impl Sample {
+    /// Column names of [`Sample::values`], with units.
+    pub const COLUMNS: [&'static str; 31] = [
+        "time_s",
+        "x_m",
+        "y_m",
+        "z_m",
+        "vx_m_s",
+        "vy_m_s",
+        "vz_m_s",
+        "mass_kg",
+        "lat_deg",
+        "lon_deg",
+        "alt_m",
+        "pitch_deg",
+        "yaw_deg",
+        "roll_deg",
+        "pitch_program_deg",
+        "yaw_program_deg",
+        "roll_program_deg",
+        "yaw_ned_deg",
+        "pitch_ned_deg",
+        "roll_ned_deg",
+        "q_w",
+        "q_x",
+        "q_y",
+        "q_z",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
+        "dynamic_pressure_pa",
+        "mach",
+        "alpha_deg",
+        "axial_load_factor",
+    ];
+
+    /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
+    pub fn values(&self) -> [f64; 31] {
+        let d = f64::to_degrees;
+        let q = self.quaternion_l_to_b;
+        [
+            self.time_s,
+            self.position_m.x,
+            self.position_m.y,
+            self.position_m.z,
+            self.velocity_m_s.x,
+            self.velocity_m_s.y,
+            self.velocity_m_s.z,
+            self.mass_kg,
+            d(self.lat_rad),
+            d(self.lon_rad),
+            self.alt_m,
+            d(self.attitude_rad[0]),
+            d(self.attitude_rad[1]),
+            d(self.attitude_rad[2]),
+            d(self.program_rad[0]),
+            d(self.program_rad[1]),
+            d(self.program_rad[2]),
+            d(self.attitude_ned_rad[0]),
+            d(self.attitude_ned_rad[1]),
+            d(self.attitude_ned_rad[2]),
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            self.body_rates_rad_s.x,
+            self.body_rates_rad_s.y,
+            self.body_rates_rad_s.z,
+            self.dynamic_pressure_pa,
+            self.mach,
+            d(self.alpha_rad),
+            self.axial_load_factor,
+        ]
+    }
+
+    /// The value of a named column (plus `thrust_n` and `beta_deg`).
+    pub fn value(&self, column: &str) -> Option<f64> {
+        match column {
+            "thrust_n" => Some(self.thrust_n),
+            "beta_deg" => Some(self.beta_rad.to_degrees()),
+            _ => Self::COLUMNS.iter().position(|c| *c == column).map(|i| self.values()[i]),
+        }
+    }
+
+    /// Linear interpolation between two samples of the same body (`s` in [0, 1]).
+    pub fn lerp(&self, other: &Sample, s: f64) -> Sample {
+        let l = |a: f64, b: f64| a + s * (b - a);
+        let l3 = |a: [f64; 3], b: [f64; 3]| [l(a[0], b[0]), l(a[1], b[1]), l(a[2], b[2])];
+        let q = crate::na::UnitQuaternion::from_quaternion(crate::na::Quaternion::new(
+            self.quaternion_l_to_b[0],
+            self.quaternion_l_to_b[1],
+            self.quaternion_l_to_b[2],
+            self.quaternion_l_to_b[3],
+        ));
+        let q1 = crate::na::UnitQuaternion::from_quaternion(crate::na::Quaternion::new(
+            other.quaternion_l_to_b[0],
+            other.quaternion_l_to_b[1],
+            other.quaternion_l_to_b[2],
+            other.quaternion_l_to_b[3],
+        ));
+        let qs = q.try_slerp(&q1, s, 1e-12).unwrap_or(q);
+        Sample {
+            time_s: l(self.time_s, other.time_s),
+            body: self.body,
+            position_m: self.position_m.lerp(&other.position_m, s),
+            velocity_m_s: self.velocity_m_s.lerp(&other.velocity_m_s, s),
+            mass_kg: l(self.mass_kg, other.mass_kg),
+            lat_rad: l(self.lat_rad, other.lat_rad),
+            lon_rad: l(self.lon_rad, other.lon_rad),
+            alt_m: l(self.alt_m, other.alt_m),
+            attitude_rad: l3(self.attitude_rad, other.attitude_rad),
+            program_rad: l3(self.program_rad, other.program_rad),
+            attitude_ned_rad: l3(self.attitude_ned_rad, other.attitude_ned_rad),
+            quaternion_l_to_b: [qs.w, qs.i, qs.j, qs.k],
+            body_rates_rad_s: self.body_rates_rad_s.lerp(&other.body_rates_rad_s, s),
+            dynamic_pressure_pa: l(self.dynamic_pressure_pa, other.dynamic_pressure_pa),
+            mach: l(self.mach, other.mach),
+            alpha_rad: l(self.alpha_rad, other.alpha_rad),
+            beta_rad: l(self.beta_rad, other.beta_rad),
+            axial_load_factor: l(self.axial_load_factor, other.axial_load_factor),
+            thrust_n: l(self.thrust_n, other.thrust_n),
+        }
+    }
+}
+
+/// An event as it happened.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventRecord {
+    /// Exact time (crossing time for state-dependent events), s.
+    pub time_s: f64,
+    /// Event name.
+    pub name: String,
+    /// Why it fired.
+    pub cause: String,
+}
+
+/// Where a body reached the ground.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Impact {
+    /// Body name.
+    pub body: String,
+    /// Time, s.
+    pub time_s: f64,
+    /// Latitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
+    /// Speed relative to the ground, m/s.
+    pub speed_m_s: f64,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// An `end` action or the end time.
+    Completed,
+    /// A guard or a failure stopped it; the message names time, body and quantity.
+    Stopped(String),
+}
+
+/// The record of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight {
+    /// Vehicle name.
+    pub vehicle: String,
+    /// Granularity flown.
+    pub fidelity: Fidelity,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Master seed.
+    pub seed: u64,
+    /// Body names; body 0 is the vehicle proper.
+    pub bodies: Vec<String>,
+    /// Samples in time order (at equal times, body 0 first).
+    pub samples: Vec<Sample>,
+    /// Events in the order they fired.
+    pub events: Vec<EventRecord>,
+    /// Ground impacts.
+    pub impacts: Vec<Impact>,
+    /// How the run ended.
+    pub outcome: Outcome,
+}
+
+impl Flight {
+    /// Samples of one body, in time order.
+    pub fn body_samples(&self, body: usize) -> impl Iterator<Item = &Sample> + '_ {
+        self.samples.iter().filter(move |s| s.body == body)
+    }
+
+    /// The state of `body` at time `t`, interpolated between the samples around it; an exact
+    /// sample wins (the last one at that time, so values just after an event are reported).
+    pub fn at(&self, body: usize, t: f64) -> Option<Sample> {
+        let mut before: Option<&Sample> = None;
+        for s in self.body_samples(body) {
+            if s.time_s == t {
+                before = Some(s);
+                continue;
+            }
+            if s.time_s > t {
+                if let Some(b) = before {
+                    if b.time_s == t {
+                        return Some(*b);
+                    }
+                    let f = (t - b.time_s) / (s.time_s - b.time_s);
+                    return Some(b.lerp(s, f));
+                }
+                return None;
+            }
+            before = Some(s);
+        }
+        before.filter(|b| b.time_s == t).copied()
+    }
+
+    /// The first event with this name.
+    pub fn event(&self, name: &str) -> Option<&EventRecord> {
+        self.events.iter().find(|e| e.name == name)
+    }
+
+    /// The vehicle proper at the last cut-off of its engines (the end of the powered phase).
+    pub fn cutoff(&self) -> Option<Sample> {
+        let ev = self.events.iter().rev().find(|e| e.name.contains("cutoff"))?;
+        self.at(0, ev.time_s)
+    }
+}

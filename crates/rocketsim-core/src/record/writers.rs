@@ -1,0 +1,130 @@
+//! CSV and JSON writers. Files are written to a temporary name and renamed when complete, so a
+//! reader never sees half a file.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::{Flight, Sample};
+use crate::error::Error;
+
+/// File name of the trajectory in an output directory.
+pub const TRAJECTORY_CSV: &str = "trajectory.csv";
+/// File name of the event log in an output directory.
+pub const EVENTS_CSV: &str = "events.csv";
+
+/// Writes `contents` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
+    let io = |e: std::io::Error| Error::Io { path: path.display().to_string(), source: e };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}
+
+fn num(v: f64) -> String {
+    // Shortest representation that reads back to the same f64: CSV files round-trip exactly.
+    let s = format!("{v}");
+    if v.is_finite() { s } else { "nan".into() }
+}
+
+impl Flight {
+    /// The trajectory as CSV: one row per sample, with a `body` column.
+    pub fn trajectory_csv(&self) -> String {
+        let mut out = String::new();
+        out.push_str(Sample::COLUMNS[0]);
+        out.push_str(",body");
+        for c in &Sample::COLUMNS[1..] {
+            out.push(',');
+            out.push_str(c);
+        }
+        out.push_str(",thrust_n\n");
+        for s in &self.samples {
+            let v = s.values();
+            out.push_str(&num(v[0]));
+            out.push(',');
+            out.push_str(&self.bodies[s.body]);
+            for x in &v[1..] {
+                out.push(',');
+                out.push_str(&num(*x));
+            }
+            out.push(',');
+            out.push_str(&num(s.thrust_n));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The event log as CSV: `time_s,name,cause`.
+    pub fn events_csv(&self) -> String {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let _ = w.write_record(["time_s", "name", "cause"]);
+        for e in &self.events {
+            let _ = w.write_record([num(e.time_s), e.name.clone(), e.cause.clone()]);
+        }
+        String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+    }
+
+    /// Writes `trajectory.csv` and `events.csv` into `dir`.
+    pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
+        write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
+        write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
+    }
+
+    /// One point of the `run --json` output.
+    pub fn point_json(&self, s: &Sample) -> Value {
+        let d = f64::to_degrees;
+        json!({
+            "time_s": s.time_s,
+            "body": self.bodies[s.body],
+            "position_m": [s.position_m.x, s.position_m.y, s.position_m.z],
+            "velocity_m_s": [s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z],
+            "mass_kg": s.mass_kg,
+            "geodetic": {"lat_deg": d(s.lat_rad), "lon_deg": d(s.lon_rad), "alt_m": s.alt_m},
+            "attitude_deg": {"pitch": d(s.attitude_rad[0]), "yaw": d(s.attitude_rad[1]), "roll": d(s.attitude_rad[2])},
+            "attitude_ned_deg": {"yaw": d(s.attitude_ned_rad[0]), "pitch": d(s.attitude_ned_rad[1]), "roll": d(s.attitude_ned_rad[2])},
+            "quaternion_l_to_b": s.quaternion_l_to_b,
+            "body_rates_rad_s": [s.body_rates_rad_s.x, s.body_rates_rad_s.y, s.body_rates_rad_s.z],
+        })
+    }
+
+    /// The `run --json` object: events, the points at the times `at_s` (the vehicle proper
+    /// first, then each separated body alive then), the cut-off point and the impacts.
+    pub fn to_json(&self, at_s: &[f64]) -> Value {
+        let mut points = Vec::new();
+        for &t in at_s {
+            for b in 0..self.bodies.len() {
+                if let Some(s) = self.at(b, t) {
+                    points.push(self.point_json(&s));
+                }
+            }
+        }
+        json!({
+            "vehicle": self.vehicle,
+            "fidelity": self.fidelity.name(),
+            "dt_s": self.dt_s,
+            "seed": self.seed,
+            "events": self.events.iter().map(|e| json!({"time_s": e.time_s, "name": e.name, "cause": e.cause})).collect::<Vec<_>>(),
+            "points": points,
+            "cutoff": self.cutoff().map(|s| self.point_json(&s)),
+            "impacts": self.impacts.iter().map(|i| json!({
+                "body": i.body, "time_s": i.time_s, "lat_deg": i.lat_deg, "lon_deg": i.lon_deg, "speed_m_s": i.speed_m_s
+            })).collect::<Vec<_>>(),
+            "outcome": match &self.outcome {
+                super::Outcome::Completed => json!("completed"),
+                super::Outcome::Stopped(m) => json!({"stopped": m}),
+            },
+        })
+    }
+}

@@ -1,0 +1,121 @@
+//! The event engine: timed events, chains (`after` + delay), and conditions whose crossing the
+//! scheduler locates inside the step.
+
+use crate::dynamics::{Config, Dynamics};
+use crate::error::{Error, InputError};
+use crate::model::{Condition, Event, Quantity, Trigger, Vehicle};
+
+pub(super) struct EventEngine {
+    events: Vec<Event>,
+    fired: Vec<Option<f64>>,
+    scheduled: Vec<Option<f64>>,
+    sensor_kg: Vec<f64>,
+}
+
+impl EventEngine {
+    pub(super) fn new(v: &Vehicle) -> Result<Self, Error> {
+        let mut events = v.sequence.clone();
+        for e in &events {
+            if matches!(e.trigger, Trigger::When(Condition::GuidanceCutoff)) {
+                return Err(InputError::new(
+                    v.source.vehicle_name(),
+                    format!(
+                        "event `{}` waits for the perturbation-guidance cut-off, which needs the flight computer (not built yet); use `at_s` for now",
+                        e.name
+                    ),
+                )
+                .with_key("sequence")
+                .into());
+            }
+        }
+        // Every fed tank can run dry: its engines then flame out, located like any condition.
+        for (ti, tank) in v.tanks.iter().enumerate() {
+            let fed: Vec<usize> = (0..v.engines.len()).filter(|&e| v.engines[e].tank == ti).collect();
+            if !fed.is_empty() {
+                events.push(Event {
+                    name: format!("{}_depleted", tank.name),
+                    trigger: Trigger::When(Condition::Depleted(ti)),
+                    cause: format!("tank `{}` ran dry: its engines flame out", tank.name),
+                    ignite: vec![],
+                    cutoff: fed,
+                    separate: vec![],
+                    release: false,
+                    switch_imu: None,
+                    end: false,
+                });
+            }
+        }
+        let scheduled = events.iter().map(|e| if let Trigger::At(t) = e.trigger { Some(t) } else { None }).collect();
+        let sensor_kg = v.tanks.iter().map(|t| t.propellant_at_sensor().unwrap_or(0.0)).collect();
+        Ok(Self { fired: vec![None; events.len()], scheduled, events, sensor_kg })
+    }
+
+    pub(super) fn event(&self, i: usize) -> &Event {
+        &self.events[i]
+    }
+
+    pub(super) fn has_fired(&self, i: usize) -> bool {
+        self.fired[i].is_some()
+    }
+
+    pub(super) fn mark_fired(&mut self, i: usize, t: f64) {
+        self.fired[i] = Some(t);
+        for (k, e) in self.events.iter().enumerate() {
+            if let Trigger::After { event, delay_s } = e.trigger
+                && event == i
+                && self.fired[k].is_none()
+            {
+                self.scheduled[k] = Some(t + delay_s);
+            }
+        }
+    }
+
+    /// The earliest scheduled, unfired event time strictly after `t`.
+    pub(super) fn next_timed_after(&self, t: f64) -> Option<f64> {
+        self.scheduled
+            .iter()
+            .zip(&self.fired)
+            .filter_map(|(s, f)| if f.is_none() { *s } else { None })
+            .filter(|s| *s > t)
+            .reduce(f64::min)
+    }
+
+    /// An unfired timed event due at or before `t`.
+    pub(super) fn due_at(&self, t: f64) -> Option<usize> {
+        (0..self.events.len()).find(|&i| self.fired[i].is_none() && self.scheduled[i].is_some_and(|s| s <= t))
+    }
+
+    /// The value of every unfired condition (positive: not yet; zero or negative: true).
+    pub(super) fn conditions(&self, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> Vec<(usize, f64)> {
+        (0..self.events.len())
+            .filter(|&i| self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_)))
+            .map(|i| (i, self.condition(i, v, cfg, d, t)))
+            .collect()
+    }
+
+    pub(super) fn condition(&self, i: usize, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
+        let Trigger::When(c) = &self.events[i].trigger else { return f64::INFINITY };
+        let prop = d.propellant();
+        match c {
+            Condition::LevelSensor(tanks) => tanks.iter().map(|&k| prop[k] - self.sensor_kg[k]).fold(f64::INFINITY, f64::min),
+            Condition::Depleted(tank) => {
+                let burning = v.engines.iter().enumerate().any(|(e, eng)| eng.tank == *tank && cfg.burn_time(e, t).is_some());
+                if burning { prop[*tank] } else { f64::INFINITY }
+            }
+            Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),
+            Condition::Below(q, x) => quantity(*q, v, cfg, d, t) - x,
+            Condition::GuidanceCutoff => f64::INFINITY,
+        }
+    }
+}
+
+fn quantity(q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
+    let o = d.observe(v, cfg, t);
+    match q {
+        Quantity::AltitudeM => o.altitude_m,
+        Quantity::SpeedMS => o.speed_m_s,
+        Quantity::AirspeedMS => o.airspeed_m_s,
+        Quantity::Mach => o.mach,
+        Quantity::DynamicPressurePa => o.dynamic_pressure_pa,
+    }
+}

@@ -1,0 +1,389 @@
+//! The fixed-step scheduler: an exact integer clock, sub-steps split at timed events and at
+//! the crossing times of state-dependent events (located inside the step), event actions
+//! applied where they happen, and the recorder fed at its interval and at every event.
+
+mod events;
+
+use crate::dynamics::{Config, Dynamics, Fidelity, PointMass};
+use crate::error::{Error, InputError};
+use crate::model::Vehicle;
+use crate::record::{EventRecord, Flight, Outcome, Sample};
+
+use events::EventEngine;
+
+/// Options of one run (all optional but the fidelity).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Granularity.
+    pub fidelity: Fidelity,
+    /// Physics step, s (default: the vehicle's).
+    pub dt_s: Option<f64>,
+    /// Stop at this time at the latest, s (default: the vehicle's end or its `end` event).
+    pub until_s: Option<f64>,
+    /// Master seed of every random stream.
+    pub seed: u64,
+    /// Times at which a sample must exist exactly (the characterized points), s.
+    pub sample_at_s: Vec<f64>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { fidelity: Fidelity::PointMass, dt_s: None, until_s: None, seed: 0, sample_at_s: Vec::new() }
+    }
+}
+
+const NS: f64 = 1e9;
+
+fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
+    let ns = (t * NS).round();
+    if !t.is_finite() || (t * NS - ns).abs() > 1e-3 || ns.abs() > 9e18 {
+        return Err(InputError::new("<option>", format!("{t} s is not a whole number of nanoseconds")).with_key(name));
+    }
+    Ok(ns as i64)
+}
+
+/// A run in progress, stepped by the caller or run to its end.
+pub struct Simulation {
+    vehicle: Vehicle,
+    dynamics: Box<dyn Dynamics>,
+    cfg: Config,
+    events: EventEngine,
+    flight: Flight,
+    start_ns: i64,
+    dt_ns: i64,
+    tick: i64,
+    end_s: f64,
+    record_every: i64,
+    stops: Vec<f64>,
+    finished: bool,
+}
+
+impl Simulation {
+    /// Prepares a run of `vehicle` (fires the events due at the start time).
+    pub fn new(vehicle: &Vehicle, opts: &RunOptions) -> Result<Simulation, Error> {
+        if !opts.fidelity.is_available() {
+            let ok: Vec<&str> = Fidelity::NAMES.iter().copied().filter(|n| Fidelity::parse(n).is_some_and(|f| f.is_available())).collect();
+            return Err(InputError::new(
+                "<option>",
+                format!(
+                    "the `{}` granularity is not built yet; available: {}",
+                    opts.fidelity.name(),
+                    ok.join(", ")
+                ),
+            )
+            .with_key("fidelity")
+            .into());
+        }
+        let v = vehicle.clone();
+        let dt = opts.dt_s.unwrap_or(v.sim.dt_s);
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(InputError::new("<option>", format!("dt must be a positive number of seconds (got {dt})")).with_key("dt").into());
+        }
+        let dt_ns = to_ns("dt", dt)?;
+        if dt_ns <= 0 {
+            return Err(InputError::new("<option>", format!("dt must be at least 1 ns (got {dt})")).with_key("dt").into());
+        }
+        let rec_ns = to_ns("record_interval_s", v.sim.record_interval_s)?;
+        if rec_ns % dt_ns != 0 {
+            return Err(InputError::new(
+                "<option>",
+                format!("dt = {dt} s does not divide the record interval {} s", v.sim.record_interval_s),
+            )
+            .with_key("dt")
+            .into());
+        }
+        let end_s = match opts.until_s {
+            Some(u) if !(u.is_finite()) => {
+                return Err(InputError::new("<option>", format!("until must be a finite time (got {u})")).with_key("until").into());
+            }
+            Some(u) if u <= v.sim.start_s => {
+                return Err(InputError::new("<option>", format!("until = {u} s is not after the start, {} s", v.sim.start_s))
+                    .with_key("until")
+                    .into());
+            }
+            Some(u) => u.min(v.sim.end_s),
+            None => v.sim.end_s,
+        };
+        if let Some(t) = opts.sample_at_s.iter().find(|t| !t.is_finite()) {
+            return Err(InputError::new("<option>", format!("sample time {t} is not finite")).with_key("at").into());
+        }
+        let start_ns = to_ns("start_s", v.sim.start_s)?;
+        let mut stops: Vec<f64> = opts.sample_at_s.iter().chain(v.sim.characterized_s.iter()).copied().chain([end_s]).collect();
+        stops.sort_by(f64::total_cmp);
+        stops.dedup();
+        let cfg = Config::initial(&v);
+        let events = EventEngine::new(&v)?;
+        let dynamics: Box<dyn Dynamics> = Box::new(PointMass::new(&v, v.sim.start_s));
+        let flight = Flight {
+            vehicle: v.name.clone(),
+            fidelity: opts.fidelity,
+            dt_s: dt,
+            seed: opts.seed,
+            bodies: cfg.body_names.clone(),
+            samples: Vec::new(),
+            events: Vec::new(),
+            impacts: Vec::new(),
+            outcome: Outcome::Completed,
+        };
+        let mut sim = Simulation {
+            record_every: rec_ns / dt_ns,
+            vehicle: v,
+            dynamics,
+            cfg,
+            events,
+            flight,
+            start_ns,
+            dt_ns,
+            tick: 0,
+            end_s,
+            stops,
+            finished: false,
+        };
+        let t0 = sim.time();
+        sim.fire_due(t0);
+        sim.record(t0);
+        Ok(sim)
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        ((self.start_ns + self.tick * self.dt_ns) as f64) / NS
+    }
+
+    fn tick_time(&self, tick: i64) -> f64 {
+        ((self.start_ns + tick * self.dt_ns) as f64) / NS
+    }
+
+    /// Whether the run has ended.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The vehicle being flown.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// The structure and commands of the moment.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Replaces the attitude command (pitch, yaw, roll in rad) until cleared with `None`.
+    pub fn set_attitude_override(&mut self, attitude: Option<[f64; 3]>) {
+        self.cfg.attitude_override = attitude;
+    }
+
+    /// The latest sample of each body.
+    pub fn current_samples(&self) -> Vec<Sample> {
+        let mut out = Vec::new();
+        self.dynamics.samples(&self.vehicle, &self.cfg, self.time(), &mut out);
+        out
+    }
+
+    /// Propellant left per tank, kg.
+    pub fn propellant(&self) -> &[f64] {
+        self.dynamics.propellant()
+    }
+
+    /// The record so far.
+    pub fn flight(&self) -> &Flight {
+        &self.flight
+    }
+
+    /// Ends the run and returns its record.
+    pub fn finish(self) -> Flight {
+        self.flight
+    }
+
+    /// Runs to the end.
+    pub fn run(mut self) -> Flight {
+        while !self.finished {
+            self.step();
+        }
+        self.flight
+    }
+
+    /// Runs until time `t` (or the end of the run).
+    pub fn run_until(&mut self, t: f64) {
+        while !self.finished && self.tick_time(self.tick + 1) <= t + 1e-12 {
+            self.step();
+        }
+    }
+
+    /// Advances one physics step (splitting it at events); returns false once the run has ended.
+    pub fn step(&mut self) -> bool {
+        if self.finished {
+            return false;
+        }
+        let t0 = self.time();
+        let t1 = self.tick_time(self.tick + 1).min(self.end_s.max(t0));
+        if let Err(msg) = self.advance(t0, t1) {
+            let t = self.time();
+            self.flight.events.push(EventRecord { time_s: t, name: "error".into(), cause: msg.clone() });
+            self.flight.outcome = Outcome::Stopped(msg);
+            self.finished = true;
+            return false;
+        }
+        self.tick += 1;
+        let t = self.time();
+        if !self.finished && (self.tick % self.record_every == 0 || self.stops.iter().any(|s| *s == t)) {
+            self.record(t);
+        }
+        if t >= self.end_s {
+            self.record(t);
+            self.finished = true;
+        }
+        !self.finished
+    }
+
+    fn advance(&mut self, t0: f64, t1: f64) -> Result<(), String> {
+        let mut tc = t0;
+        while tc < t1 && !self.finished {
+            let next_timed = self.events.next_timed_after(tc).filter(|t| *t <= t1);
+            let next_stop = self.stops.iter().copied().find(|s| *s > tc && *s < t1);
+            let tn = [next_timed, next_stop].into_iter().flatten().fold(t1, f64::min);
+            self.dynamics.checkpoint();
+            let g0 = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc);
+            self.dynamics.step(&self.vehicle, &self.cfg, tc, tn - tc)?;
+            let g1 = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn);
+            let crossed: Vec<(usize, f64, f64)> = g0
+                .iter()
+                .zip(&g1)
+                .filter(|((_, a), (_, b))| *a > 0.0 && *b <= 0.0)
+                .map(|((i, a), (_, b))| (*i, *a, *b))
+                .collect();
+            if crossed.is_empty() {
+                tc = tn;
+                self.fire_due(tc);
+                if self.stops.contains(&tc) && tc < t1 {
+                    self.record(tc);
+                }
+                continue;
+            }
+            // Locate each crossing inside [tc, tn] and take the earliest.
+            let mut first: Option<(f64, usize)> = None;
+            for (idx, ga, gb) in crossed {
+                let t_star = self.locate(idx, tc, tn, ga, gb)?;
+                if first.is_none_or(|(t, _)| t_star < t) {
+                    first = Some((t_star, idx));
+                }
+            }
+            let (t_star, _) = first.unwrap_or((tn, 0));
+            self.dynamics.rollback();
+            self.dynamics.step(&self.vehicle, &self.cfg, tc, t_star - tc)?;
+            let g = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
+            let due: Vec<usize> = g.iter().filter(|(_, v)| *v <= 0.0).map(|(i, _)| *i).collect();
+            tc = t_star;
+            for i in due {
+                self.fire(i, tc);
+            }
+            self.fire_due(tc);
+        }
+        Ok(())
+    }
+
+    /// Finds where event `idx`'s condition crosses zero between ta (g > 0) and tb (g ≤ 0) by
+    /// Illinois regula falsi with trial steps from the checkpoint; returns a time at which the
+    /// condition is true, within 1e-9 s of the crossing.
+    fn locate(&mut self, idx: usize, t0: f64, tb0: f64, ga0: f64, gb0: f64) -> Result<f64, String> {
+        let (mut a, mut b, mut ga, mut gb) = (t0, tb0, ga0, gb0);
+        let mut side = 0i8;
+        for _ in 0..100 {
+            if b - a < 1e-9 {
+                break;
+            }
+            let mut tm = b - gb * (b - a) / (gb - ga);
+            if !(tm > a && tm < b) {
+                tm = 0.5 * (a + b);
+            }
+            self.dynamics.rollback();
+            self.dynamics.step(&self.vehicle, &self.cfg, t0, tm - t0)?;
+            let gm = self.events.condition(idx, &self.vehicle, &self.cfg, &*self.dynamics, tm);
+            if gm > 0.0 {
+                a = tm;
+                ga = gm;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            } else {
+                b = tm;
+                gb = gm;
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(b)
+    }
+
+    /// Fires every timed event due at `t` (and the chains that follow them with no delay).
+    fn fire_due(&mut self, t: f64) {
+        while let Some(i) = self.events.due_at(t) {
+            self.fire(i, t);
+        }
+    }
+
+    fn fire(&mut self, i: usize, t: f64) {
+        if self.events.has_fired(i) {
+            return;
+        }
+        self.events.mark_fired(i, t);
+        let ev = self.events.event(i).clone();
+        for &e in &ev.ignite {
+            if self.cfg.engines[e].ignited_at.is_none() {
+                self.cfg.engines[e].ignited_at = Some(t);
+            }
+        }
+        for &e in &ev.cutoff {
+            if self.cfg.engines[e].cut_at.is_none() {
+                self.cfg.engines[e].cut_at = Some(t);
+            }
+        }
+        if ev.release {
+            self.cfg.held_down = false;
+        }
+        if !ev.separate.is_empty() {
+            for &j in &ev.separate {
+                self.cfg.joint_active[j] = false;
+            }
+            self.cfg.rebuild_bodies(&self.vehicle);
+            self.dynamics.restructure(&self.vehicle, &self.cfg, t);
+            for name in &self.cfg.body_names {
+                if !self.flight.bodies.contains(name) {
+                    self.flight.bodies.push(name.clone());
+                }
+            }
+        }
+        self.flight.events.push(EventRecord { time_s: t, name: ev.name.clone(), cause: ev.cause.clone() });
+        self.record(t);
+        if ev.end {
+            self.finished = true;
+        }
+    }
+
+    /// Records a sample of every body at `t`, replacing samples already taken at `t` (the
+    /// record is right-continuous: the state just after an event wins).
+    fn record(&mut self, t: f64) {
+        while self.flight.samples.last().is_some_and(|s| s.time_s == t) {
+            self.flight.samples.pop();
+        }
+        let mut out = Vec::new();
+        self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
+        for mut s in out {
+            let name = &self.cfg.body_names[s.body];
+            s.body = self.flight.bodies.iter().position(|b| b == name).unwrap_or(0);
+            self.flight.samples.push(s);
+        }
+    }
+}
+
+/// Flies `vehicle` to the end of its run.
+///
+/// A run that a guard stops is still `Ok`: its [`Flight::outcome`] says why, and everything
+/// recorded up to then is kept.
+pub fn simulate(vehicle: &Vehicle, opts: &RunOptions) -> Result<Flight, Error> {
+    Ok(Simulation::new(vehicle, opts)?.run())
+}

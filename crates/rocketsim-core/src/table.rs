@@ -1,0 +1,440 @@
+//! Tabulated data: CSV tables whose headers carry units, and 1-D / 2-D linear interpolation.
+//!
+//! Every table is checked when it is read (numbers everywhere, no NaN, full rows, strictly
+//! increasing axes) so that a bad table is refused before a flight starts, with the file, the
+//! line and the column in the message.
+
+use crate::error::InputError;
+
+/// A parsed CSV table: named numeric columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvTable {
+    /// The file the table came from (for messages).
+    pub file: String,
+    /// Column names, as in the header (units are part of the name: `time_s`, `thrust_vac_N`).
+    pub headers: Vec<String>,
+    /// Columns of values, one per header.
+    pub columns: Vec<Vec<f64>>,
+    /// 1-based line of each data row.
+    pub lines: Vec<usize>,
+}
+
+impl CsvTable {
+    /// Parses CSV text. Lines starting with `#` are comments. Columns named in `text_columns`
+    /// may hold text (they are kept out of `columns` and read with [`CsvTable::parse_mixed`]).
+    pub fn parse(file: &str, text: &str) -> Result<CsvTable, InputError> {
+        Self::parse_mixed(file, text, &[]).map(|(t, _)| t)
+    }
+
+    /// Parses CSV text where the columns named in `text_columns` are text; returns the numeric
+    /// table and the text columns (in the order of `text_columns`).
+    pub fn parse_mixed(
+        file: &str,
+        text: &str,
+        text_columns: &[&str],
+    ) -> Result<(CsvTable, Vec<Vec<String>>), InputError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let header = reader
+            .headers()
+            .map_err(|e| InputError::new(file, format!("cannot read the header: {e}")).at_line(1))?
+            .clone();
+        let header_line = reader.position().line().max(1) as usize;
+        let headers: Vec<String> = header.iter().map(str::to_string).collect();
+        if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+            return Err(InputError::new(file, "empty table: a header row naming the columns is needed")
+                .at_line(1));
+        }
+        for (i, h) in headers.iter().enumerate() {
+            if h.is_empty() {
+                return Err(InputError::new(file, format!("column {} has an empty name", i + 1))
+                    .at_line(header_line));
+            }
+            if headers[..i].contains(h) {
+                return Err(InputError::new(file, "the column name appears twice")
+                    .at_line(header_line)
+                    .with_key(h.clone()));
+            }
+        }
+        let is_text: Vec<bool> = headers.iter().map(|h| text_columns.contains(&h.as_str())).collect();
+        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
+        let mut texts: Vec<Vec<String>> = vec![Vec::new(); text_columns.len()];
+        let mut lines = Vec::new();
+        for record in reader.records() {
+            let record = record.map_err(|e| {
+                let line = e.position().map(|p| p.line() as usize);
+                let mut err = InputError::new(file, format!("malformed CSV: {e}"));
+                err.line = line;
+                err
+            })?;
+            let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
+            if record.len() != headers.len() {
+                return Err(InputError::new(
+                    file,
+                    format!(
+                        "row has {} values, the header names {} columns ({})",
+                        record.len(),
+                        headers.len(),
+                        headers.join(",")
+                    ),
+                )
+                .at_line(line));
+            }
+            for (i, field) in record.iter().enumerate() {
+                if is_text[i] {
+                    let k = text_columns.iter().position(|c| *c == headers[i]).unwrap_or(0);
+                    texts[k].push(field.to_string());
+                    continue;
+                }
+                let value: f64 = field.parse().map_err(|_| {
+                    InputError::new(file, format!("`{field}` is not a number"))
+                        .at_line(line)
+                        .with_key(headers[i].clone())
+                })?;
+                if !value.is_finite() {
+                    return Err(InputError::new(
+                        file,
+                        format!("`{field}` is not a finite number (NaN and infinities are not allowed)"),
+                    )
+                    .at_line(line)
+                    .with_key(headers[i].clone()));
+                }
+                columns[i].push(value);
+            }
+            lines.push(line);
+        }
+        if lines.is_empty() {
+            return Err(InputError::new(file, "the table has a header but no data rows").at_line(header_line));
+        }
+        for c in text_columns {
+            if !headers.iter().any(|h| h == c) {
+                return Err(missing_column(file, header_line, c, &headers));
+            }
+        }
+        let numeric: Vec<usize> = (0..headers.len()).filter(|&i| !is_text[i]).collect();
+        let table = CsvTable {
+            file: file.to_string(),
+            headers: numeric.iter().map(|&i| headers[i].clone()).collect(),
+            columns: numeric.iter().map(|&i| std::mem::take(&mut columns[i])).collect(),
+            lines,
+        };
+        Ok((table, texts))
+    }
+
+    /// The values of a column, or an error naming the columns that exist.
+    pub fn column(&self, name: &str) -> Result<&[f64], InputError> {
+        self.headers
+            .iter()
+            .position(|h| h == name)
+            .map(|i| self.columns[i].as_slice())
+            .ok_or_else(|| missing_column(&self.file, 1, name, &self.headers))
+    }
+
+    /// Whether a column exists.
+    pub fn has_column(&self, name: &str) -> bool {
+        self.headers.iter().any(|h| h == name)
+    }
+
+    /// A 1-D table of `y_col` against `x_col` (the axis must increase strictly).
+    pub fn table1(&self, x_col: &str, y_col: &str, outside: Outside) -> Result<Table1, InputError> {
+        let x = self.column(x_col)?;
+        let y = self.column(y_col)?;
+        check_axis(&self.file, x_col, x, &self.lines)?;
+        Ok(Table1 {
+            name: format!("{}:{}", self.file, y_col),
+            x: x.to_vec(),
+            y: y.to_vec(),
+            outside,
+        })
+    }
+}
+
+fn missing_column(file: &str, line: usize, name: &str, headers: &[String]) -> InputError {
+    InputError::new(file, format!("missing column `{name}` (the header has: {})", headers.join(", ")))
+        .at_line(line)
+        .with_key(name.to_string())
+}
+
+fn check_axis(file: &str, col: &str, x: &[f64], lines: &[usize]) -> Result<(), InputError> {
+    for i in 1..x.len() {
+        if x[i] <= x[i - 1] {
+            return Err(InputError::new(
+                file,
+                format!(
+                    "the axis must increase strictly: {} follows {} (line {})",
+                    x[i],
+                    x[i - 1],
+                    lines.get(i - 1).copied().unwrap_or(0)
+                ),
+            )
+            .at_line(lines.get(i).copied().unwrap_or(0))
+            .with_key(col.to_string()));
+        }
+    }
+    Ok(())
+}
+
+/// What a table does outside its axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outside {
+    /// Hold the end values.
+    Clamp,
+    /// Refuse: evaluation outside the axis is an error.
+    Error,
+}
+
+/// Evaluation outside a table that does not extrapolate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{table}: {x} is outside the table's axis [{lo}, {hi}]")]
+pub struct OutOfRange {
+    /// The table.
+    pub table: String,
+    /// The argument.
+    pub x: f64,
+    /// Axis start.
+    pub lo: f64,
+    /// Axis end.
+    pub hi: f64,
+}
+
+/// A 1-D table with linear interpolation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table1 {
+    /// Name for messages (`file:column`).
+    pub name: String,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    outside: Outside,
+}
+
+impl Table1 {
+    /// Builds a table from an axis and values; the axis must increase strictly and both must be
+    /// finite and of equal, non-zero length.
+    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>, outside: Outside) -> Result<Self, InputError> {
+        let name = name.into();
+        if x.is_empty() || x.len() != y.len() {
+            return Err(InputError::new(
+                name,
+                format!("a table needs as many values as axis points, at least one (got {} and {})", x.len(), y.len()),
+            ));
+        }
+        if x.iter().chain(y.iter()).any(|v| !v.is_finite()) {
+            return Err(InputError::new(name, "NaN or infinite value in a table"));
+        }
+        let lines: Vec<usize> = (1..=x.len()).collect();
+        check_axis(&name, "axis", &x, &lines)?;
+        Ok(Self { name, x, y, outside })
+    }
+
+    /// A constant.
+    pub fn constant(name: impl Into<String>, value: f64) -> Self {
+        Self { name: name.into(), x: vec![0.0], y: vec![value], outside: Outside::Clamp }
+    }
+
+    /// The axis.
+    pub fn axis(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The values.
+    pub fn values(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// First and last axis point.
+    pub fn range(&self) -> (f64, f64) {
+        (self.x[0], self.x[self.x.len() - 1])
+    }
+
+    /// Interpolated value; outside the axis it holds the end values or errs, as declared.
+    pub fn eval(&self, x: f64) -> Result<f64, OutOfRange> {
+        let (lo, hi) = self.range();
+        if !(lo..=hi).contains(&x) && self.outside == Outside::Error {
+            return Err(OutOfRange { table: self.name.clone(), x, lo, hi });
+        }
+        Ok(self.eval_clamped(x))
+    }
+
+    /// Interpolated value, holding the end values outside the axis (NaN gives NaN).
+    pub fn eval_clamped(&self, x: f64) -> f64 {
+        let n = self.x.len();
+        if x.is_nan() {
+            return f64::NAN;
+        }
+        if n == 1 || x <= self.x[0] {
+            return self.y[0];
+        }
+        if x >= self.x[n - 1] {
+            return self.y[n - 1];
+        }
+        // partition_point gives the first node strictly beyond x: the interval is [i-1, i].
+        let i = self.x.partition_point(|&xi| xi <= x);
+        let (x0, x1) = (self.x[i - 1], self.x[i]);
+        let s = (x - x0) / (x1 - x0);
+        self.y[i - 1] + s * (self.y[i] - self.y[i - 1])
+    }
+
+    /// The axis nodes strictly inside (a, b): where the interpolant has kinks.
+    pub fn nodes_between(&self, a: f64, b: f64) -> impl Iterator<Item = f64> + '_ {
+        self.x.iter().copied().filter(move |&x| x > a && x < b)
+    }
+}
+
+/// A 2-D table on a full grid with bilinear interpolation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table2 {
+    /// Name for messages.
+    pub name: String,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Values, row-major: `z[i * y.len() + j]` at (x[i], y[j]).
+    z: Vec<f64>,
+    outside: Outside,
+}
+
+impl Table2 {
+    /// Builds a 2-D table from a CSV in long form: one row per grid point with columns
+    /// `x_col`, `y_col`, `z_col`; every (x, y) of the grid must be present exactly once.
+    pub fn from_long(table: &CsvTable, x_col: &str, y_col: &str, z_col: &str, outside: Outside) -> Result<Self, InputError> {
+        let xs = table.column(x_col)?;
+        let ys = table.column(y_col)?;
+        let zs = table.column(z_col)?;
+        let mut x: Vec<f64> = xs.to_vec();
+        x.sort_by(f64::total_cmp);
+        x.dedup();
+        let mut y: Vec<f64> = ys.to_vec();
+        y.sort_by(f64::total_cmp);
+        y.dedup();
+        let mut z = vec![f64::NAN; x.len() * y.len()];
+        for k in 0..xs.len() {
+            let i = x.partition_point(|&v| v < xs[k]);
+            let j = y.partition_point(|&v| v < ys[k]);
+            let cell = &mut z[i * y.len() + j];
+            if !cell.is_nan() {
+                return Err(InputError::new(
+                    &table.file,
+                    format!("the grid point ({x_col} = {}, {y_col} = {}) appears twice", xs[k], ys[k]),
+                )
+                .at_line(table.lines[k]));
+            }
+            *cell = zs[k];
+        }
+        if let Some(missing) = z.iter().position(|v| v.is_nan()) {
+            return Err(InputError::new(
+                &table.file,
+                format!(
+                    "the grid is incomplete: no row for ({x_col} = {}, {y_col} = {}); a 2-D table needs every combination",
+                    x[missing / y.len()],
+                    y[missing % y.len()]
+                ),
+            )
+            .with_key(z_col.to_string()));
+        }
+        Ok(Self { name: format!("{}:{}", table.file, z_col), x, y, z, outside })
+    }
+
+    /// Interpolated value at (x, y); outside the grid it holds the edges or errs, as declared.
+    pub fn eval(&self, x: f64, y: f64) -> Result<f64, OutOfRange> {
+        if self.outside == Outside::Error {
+            for (v, axis) in [(x, &self.x), (y, &self.y)] {
+                let (lo, hi) = (axis[0], axis[axis.len() - 1]);
+                if !(lo..=hi).contains(&v) {
+                    return Err(OutOfRange { table: self.name.clone(), x: v, lo, hi });
+                }
+            }
+        }
+        let (i, s) = bracket(&self.x, x);
+        let (j, t) = bracket(&self.y, y);
+        let ny = self.y.len();
+        let i1 = (i + 1).min(self.x.len() - 1);
+        let j1 = (j + 1).min(ny - 1);
+        let z00 = self.z[i * ny + j];
+        let z01 = self.z[i * ny + j1];
+        let z10 = self.z[i1 * ny + j];
+        let z11 = self.z[i1 * ny + j1];
+        Ok((1.0 - s) * ((1.0 - t) * z00 + t * z01) + s * ((1.0 - t) * z10 + t * z11))
+    }
+}
+
+/// Index of the interval holding v (clamped) and the fraction within it.
+fn bracket(axis: &[f64], v: f64) -> (usize, f64) {
+    let n = axis.len();
+    if n == 1 || v <= axis[0] {
+        return (0, 0.0);
+    }
+    if v >= axis[n - 1] {
+        return (n - 2, 1.0);
+    }
+    let i = axis.partition_point(|&a| a <= v) - 1;
+    (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_interpolation_is_exact_on_a_line_and_holds_outside() {
+        let t = Table1::new("t", vec![0.0, 1.0, 3.0], vec![1.0, 3.0, 7.0], Outside::Clamp).unwrap();
+        // y = 1 + 2x on the whole axis: interpolation reproduces a line exactly.
+        for x in [0.0, 0.25, 1.0, 2.0, 2.999] {
+            assert!((t.eval(x).unwrap() - (1.0 + 2.0 * x)).abs() < 1e-12);
+        }
+        assert_eq!(t.eval(-5.0).unwrap(), 1.0);
+        assert_eq!(t.eval(10.0).unwrap(), 7.0);
+    }
+
+    #[test]
+    fn strict_tables_refuse_outside_their_axis() {
+        let t = Table1::new("t", vec![0.0, 1.0], vec![0.0, 1.0], Outside::Error).unwrap();
+        let e = t.eval(1.5).unwrap_err();
+        assert_eq!((e.lo, e.hi, e.x), (0.0, 1.0, 1.5));
+        assert!(t.eval(1.0).is_ok());
+    }
+
+    #[test]
+    fn csv_errors_name_file_line_and_column() {
+        let e = CsvTable::parse("a.csv", "t_s,v_m\n0,1\n1,nan\n").unwrap_err();
+        assert_eq!((e.file.as_str(), e.line, e.key.as_deref()), ("a.csv", Some(3), Some("v_m")));
+        let e = CsvTable::parse("a.csv", "t_s,v_m\n0,1\n1\n").unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("1 values"), "{e}");
+        let e = CsvTable::parse("a.csv", "t_s,v_m\n0,1\n1,abc\n").unwrap_err();
+        assert_eq!((e.line, e.key.as_deref()), (Some(3), Some("v_m")));
+        let t = CsvTable::parse("a.csv", "# comment\nt_s,v_m\n0,1\n0,2\n").unwrap();
+        let e = t.table1("t_s", "v_m", Outside::Clamp).unwrap_err();
+        assert_eq!((e.line, e.key.as_deref()), (Some(4), Some("t_s")));
+        let e = t.column("w_m").unwrap_err();
+        assert!(e.message.contains("t_s, v_m"), "{e}");
+        let e = CsvTable::parse("a.csv", "t_s,v_m\n").unwrap_err();
+        assert!(e.message.contains("no data rows"));
+    }
+
+    #[test]
+    fn bilinear_interpolation_reproduces_a_bilinear_function() {
+        let mut text = String::from("m,a_deg,c\n");
+        let f = |m: f64, a: f64| 1.0 + 2.0 * m - 0.5 * a + 0.25 * m * a;
+        for m in [0.0, 1.0, 2.5] {
+            for a in [-4.0, 0.0, 4.0, 8.0] {
+                text.push_str(&format!("{m},{a},{}\n", f(m, a)));
+            }
+        }
+        let csv = CsvTable::parse("c.csv", &text).unwrap();
+        let t = Table2::from_long(&csv, "m", "a_deg", "c", Outside::Clamp).unwrap();
+        for (m, a) in [(0.3, -1.0), (1.7, 6.5), (2.5, 8.0), (0.0, -4.0)] {
+            assert!((t.eval(m, a).unwrap() - f(m, a)).abs() < 1e-12);
+        }
+        // Held at the edges.
+        assert!((t.eval(5.0, 0.0).unwrap() - f(2.5, 0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn incomplete_grid_is_refused() {
+        let csv = CsvTable::parse("c.csv", "m,a,c\n0,0,1\n0,1,1\n1,0,1\n").unwrap();
+        let e = Table2::from_long(&csv, "m", "a", "c", Outside::Clamp).unwrap_err();
+        assert!(e.message.contains("incomplete"), "{e}");
+    }
+}
