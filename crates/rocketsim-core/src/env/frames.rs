@@ -13,7 +13,7 @@ use super::wgs84::Geodetic;
 use crate::na::{Matrix3, Vector3};
 
 /// Julian date of J2000.0 (2000-01-01 12:00:00), days.
-const JD_J2000: f64 = 2_451_545.0;
+pub const JD_J2000: f64 = 2_451_545.0;
 
 /// A UTC calendar instant (Gregorian calendar), used to orient the Earth at lift-off.
 ///

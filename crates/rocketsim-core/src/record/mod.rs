@@ -53,7 +53,7 @@ pub struct Sample {
 
 impl Sample {
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 31] = [
+    pub const COLUMNS: [&'static str; 33] = [
         "time_s",
         "x_m",
         "y_m",
@@ -84,11 +84,13 @@ impl Sample {
         "dynamic_pressure_pa",
         "mach",
         "alpha_deg",
+        "beta_deg",
         "axial_load_factor",
+        "thrust_n",
     ];
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
-    pub fn values(&self) -> [f64; 31] {
+    pub fn values(&self) -> [f64; 33] {
         let d = f64::to_degrees;
         let q = self.quaternion_l_to_b;
         [
@@ -122,17 +124,15 @@ impl Sample {
             self.dynamic_pressure_pa,
             self.mach,
             d(self.alpha_rad),
+            d(self.beta_rad),
             self.axial_load_factor,
+            self.thrust_n,
         ]
     }
 
-    /// The value of a named column (plus `thrust_n` and `beta_deg`).
+    /// The value of a named column of [`Sample::COLUMNS`].
     pub fn value(&self, column: &str) -> Option<f64> {
-        match column {
-            "thrust_n" => Some(self.thrust_n),
-            "beta_deg" => Some(self.beta_rad.to_degrees()),
-            _ => Self::COLUMNS.iter().position(|c| *c == column).map(|i| self.values()[i]),
-        }
+        Self::COLUMNS.iter().position(|c| *c == column).map(|i| self.values()[i])
     }
 
     /// Linear interpolation between two samples of the same body (`s` in [0, 1]).

@@ -49,7 +49,7 @@ impl Flight {
             out.push(',');
             out.push_str(c);
         }
-        out.push_str(",thrust_n\n");
+        out.push('\n');
         for s in &self.samples {
             let v = s.values();
             out.push_str(&num(v[0]));
@@ -59,8 +59,6 @@ impl Flight {
                 out.push(',');
                 out.push_str(&num(*x));
             }
-            out.push(',');
-            out.push_str(&num(s.thrust_n));
             out.push('\n');
         }
         out

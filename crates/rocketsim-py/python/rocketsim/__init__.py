@@ -1,0 +1,118 @@
+"""rocketsim: flight simulation of multi-stage launch vehicles whose structure changes in flight.
+
+The physics runs in Rust (rocketsim-core); this module gives it a numpy face::
+
+    import rocketsim
+    flight = rocketsim.simulate()                 # the embedded paper vehicle
+    flight.position[-1], flight.events[:3]
+    rocketsim.atmosphere([0.0, 11e3, 86e3])["density_kg_m3"]
+
+Units are SI (m, s, kg, N, Pa, K); angles are degrees in results and arguments unless a name
+says ``_rad``. Positions and velocities are in the launch-inertial frame (x downrange along the
+azimuth, y up along the site's ellipsoid normal, z completing the right-handed set).
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Sequence, Union
+
+import numpy as np
+
+from . import _rocketsim
+from ._rocketsim import Flight, InputError, SimulationError, Vehicle, column_names, fidelities
+
+__all__ = [
+    "Flight",
+    "InputError",
+    "SimulationError",
+    "Vehicle",
+    "atmosphere",
+    "column_names",
+    "fidelities",
+    "gravity",
+    "simulate",
+]
+
+ArrayLike = Union[float, Sequence[float], np.ndarray]
+
+
+def simulate(
+    vehicle: Optional[Vehicle] = None,
+    fidelity: str = "point-mass",
+    dt: Optional[float] = None,
+    until: Optional[float] = None,
+    seed: int = 0,
+    at: Optional[Sequence[float]] = None,
+) -> Flight:
+    """Fly a vehicle and return its record.
+
+    Parameters
+    ----------
+    vehicle:
+        A :class:`Vehicle`; by default the embedded paper vehicle (``Vehicle.default()``).
+    fidelity:
+        ``"point-mass"``; ``"rigid-body"`` and ``"multibody"`` raise :class:`InputError` until
+        they are built (``rocketsim.fidelities()`` tells which exist).
+    dt:
+        Physics step in s; by default the vehicle's declared step.
+    until:
+        Stop at this time (s from lift-off) at the latest; by default the vehicle's end event.
+    seed:
+        Master seed of every random stream (the same seed gives the same flight).
+    at:
+        Times (s) at which a sample must exist exactly; by default the vehicle's characterized
+        points.
+
+    The GIL is released while the flight runs. A run that a guard stops still returns its
+    record: ``flight.outcome`` says why it stopped.
+    """
+    if vehicle is None:
+        vehicle = Vehicle.default()
+    if not isinstance(vehicle, Vehicle):
+        raise TypeError(f"vehicle must be a rocketsim.Vehicle (got {type(vehicle).__name__})")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed: must be a non-negative integer (got {seed!r})")
+    at_list = None if at is None else [float(t) for t in np.atleast_1d(np.asarray(at, dtype=float))]
+    return _rocketsim.simulate(
+        vehicle,
+        str(fidelity),
+        None if dt is None else float(dt),
+        None if until is None else float(until),
+        int(seed),
+        at_list,
+    )
+
+
+def atmosphere(alt_m: ArrayLike) -> dict:
+    """US Standard Atmosphere 1976 at geometric altitude ``alt_m`` (m), vectorised.
+
+    Returns a dict of arrays shaped like ``alt_m`` (floats for a scalar): ``temperature_k``,
+    ``pressure_pa``, ``density_kg_m3``, ``speed_of_sound_m_s``. Density and pressure are zero
+    above 1000 km; below −5 km the values of −5 km hold.
+    """
+    alt = np.asarray(alt_m, dtype=float)
+    t, p, rho, a = _rocketsim.atmosphere_arrays(np.ascontiguousarray(alt.ravel()))
+    out = {
+        "temperature_k": t,
+        "pressure_pa": p,
+        "density_kg_m3": rho,
+        "speed_of_sound_m_s": a,
+    }
+    if alt.ndim == 0:
+        return {k: float(v[0]) for k, v in out.items()}
+    return {k: v.reshape(alt.shape) for k, v in out.items()}
+
+
+def gravity(lat_deg: ArrayLike, lon_deg: ArrayLike, alt_m: ArrayLike) -> np.ndarray:
+    """WGS84 J2 gravitation (no centrifugal term) in north-east-down, m/s², vectorised.
+
+    The arguments broadcast against each other; the result has their shape plus a last axis of
+    3 (north, east, down).
+    """
+    lat, lon, alt = np.broadcast_arrays(
+        np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float), np.asarray(alt_m, dtype=float)
+    )
+    g = _rocketsim.gravity_array(
+        np.ascontiguousarray(lat.ravel()), np.ascontiguousarray(lon.ravel()), np.ascontiguousarray(alt.ravel())
+    )
+    return g.reshape(lat.shape + (3,))

@@ -1,0 +1,17 @@
+import pathlib
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def repo():
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def paper_flight():
+    import rocketsim
+
+    return rocketsim.simulate()

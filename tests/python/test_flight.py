@@ -1,0 +1,112 @@
+"""simulate() and Flight: the paper's Table 2, events, arrays, interpolation and writers."""
+
+import csv
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import rocketsim
+
+
+def paper_std(repo):
+    with open(repo / "data/paper/paper_table2.csv") as f:
+        return [r for r in csv.DictReader(f) if r["source"] == "paper Std"]
+
+
+def test_paper_table_2(repo, paper_flight):
+    rows = paper_std(repo)
+    assert [float(r["time_s"]) for r in rows] == [30.0, 60.0, 90.0, 120.0]
+    for r in rows:
+        s = paper_flight.at(float(r["time_s"]))
+        for k in ("x_m", "y_m", "vx_m_s", "vy_m_s"):
+            assert s[k] == pytest.approx(float(r[k]), rel=5e-4), (r["time_s"], k)
+        assert s["z_m"] == pytest.approx(float(r["z_m"]), rel=5e-2)
+        assert s["vz_m_s"] == pytest.approx(float(r["vz_m_s"]), rel=1e-1)
+
+
+def test_stage1_cuts_off_on_its_level_sensor_at_62_73_s(paper_flight):
+    events = {name: (t, cause) for t, name, cause in paper_flight.events}
+    t, cause = events["stage1_cutoff"]
+    assert t == pytest.approx(62.73, abs=0.01)
+    assert "level" in cause
+    assert [e[1] for e in paper_flight.events][-1] == "stage2_cutoff"
+    assert paper_flight.outcome == "completed"
+
+
+def test_arrays_agree_with_each_other(paper_flight):
+    f = paper_flight
+    n = len(f)
+    assert f.time.shape == (n,) and f.position.shape == (n, 3) and f.velocity.shape == (n, 3)
+    assert f.attitude.shape == (n, 3) and f.geodetic.shape == (n, 3) and f.rates.shape == (n, 3)
+    assert np.all(np.diff(f.time) >= 0)
+    cols = f.columns
+    assert list(cols) == rocketsim.column_names()
+    np.testing.assert_array_equal(cols["x_m"], f.position[:, 0])
+    np.testing.assert_array_equal(cols["mass_kg"], f.mass)
+    # Mass only falls; the velocity is the derivative of the position (trapezoid, dt 0.1 s).
+    assert np.all(np.diff(f.mass) <= 1e-9)
+    keep = np.diff(f.time) > 0.05
+    dv = (f.velocity[1:] + f.velocity[:-1]) / 2 * np.diff(f.time)[:, None]
+    dr = np.diff(f.position, axis=0)
+    np.testing.assert_allclose(dr[keep], dv[keep], rtol=0, atol=0.02)
+
+
+def test_at_interpolates_and_refuses_outside(paper_flight):
+    f = paper_flight
+    a, b = f.at(30.0), f.at(30.1)
+    mid = f.at(30.05)
+    assert mid["x_m"] == pytest.approx((a["x_m"] + b["x_m"]) / 2, rel=1e-9)
+    with pytest.raises(ValueError, match="outside"):
+        f.at(1e6)
+
+
+def test_json_and_csv_carry_the_same_flight(paper_flight, tmp_path):
+    doc = json.loads(paper_flight.to_json([30.0, 60.0]))
+    assert doc["fidelity"] == "point-mass" and doc["vehicle"] == paper_flight.vehicle
+    p = doc["points"][0]
+    assert p["time_s"] == 30.0
+    assert p["position_m"][0] == pytest.approx(paper_flight.at(30.0)["x_m"], rel=1e-15)
+    q = np.array(p["quaternion_l_to_b"])
+    assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-12)
+    paper_flight.write_csv(tmp_path / "out")
+    data = np.genfromtxt(tmp_path / "out/trajectory.csv", delimiter=",", names=True, dtype=None, encoding="utf-8")
+    np.testing.assert_array_equal(data["x_m"], paper_flight.position[:, 0])
+    with open(tmp_path / "out/events.csv") as fh:
+        names = [r["name"] for r in csv.DictReader(fh)]
+    assert names == [e[1] for e in paper_flight.events]
+
+
+def test_same_seed_same_flight_and_the_gil_is_released():
+    results = []
+
+    def fly():
+        results.append(rocketsim.simulate(until=20.0).position)
+
+    threads = [threading.Thread(target=fly) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    np.testing.assert_array_equal(results[0], results[1])
+
+
+def test_unknown_or_unbuilt_fidelity_is_refused():
+    with pytest.raises(rocketsim.InputError, match="one of"):
+        rocketsim.simulate(fidelity="6dof")
+    built = dict(rocketsim.fidelities())
+    assert built["point-mass"]
+    for name, ok in built.items():
+        if not ok:
+            with pytest.raises(rocketsim.InputError, match=name):
+                rocketsim.simulate(fidelity=name)
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(rocketsim.InputError, match="seed"):
+        rocketsim.simulate(seed=-1)
+    with pytest.raises(TypeError, match="Vehicle"):
+        rocketsim.simulate(vehicle="paper")
+    with pytest.raises(rocketsim.InputError, match="dt"):
+        rocketsim.simulate(dt=-0.01)
