@@ -96,7 +96,10 @@ impl PointMass {
         flows.iter_mut().for_each(|f| *f = 0.0);
         let mut thrust = 0.0;
         for (i, e) in v.engines.iter().enumerate() {
-            if !body.contains(&e.segment) || prop[e.tank] <= 0.0 {
+            // No gate on an empty tank here: the `<tank>_depleted` event cuts the engines off at
+            // the located crossing. Gating inside the RK4 stages would make the step that runs
+            // the tank dry end with propellant left, and the crossing would be found late.
+            if !body.contains(&e.segment) {
                 continue;
             }
             if let Some(tb) = cfg.burn_time(i, t) {

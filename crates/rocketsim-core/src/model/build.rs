@@ -145,13 +145,14 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     if env_spec.earth == EarthShape::Flat && env_spec.rotation {
         cx.err("environment.rotation", "a flat Earth does not rotate: set `rotation = false`");
     }
-    if env_spec.earth == EarthShape::Flat && env_spec.gravity != GravitySpec::Constant {
-        cx.err("environment.gravity", "a flat Earth takes `gravity = \"constant\"`");
+    if env_spec.earth == EarthShape::Flat && !matches!(env_spec.gravity, GravitySpec::Constant | GravitySpec::None) {
+        cx.err("environment.gravity", "a flat Earth takes `gravity = \"constant\"` or `\"none\"`");
     }
     let gravity = match env_spec.gravity {
         GravitySpec::J2 => GravityModel::wgs84_j2(),
         GravitySpec::PointMass => GravityModel::PointMass { mu: crate::env::constants::MU_EARTH_M3_S2 },
         GravitySpec::Constant => GravityModel::Constant { g: crate::env::constants::G0_M_S2 },
+        GravitySpec::None => GravityModel::Constant { g: 0.0 },
     };
     let atmosphere = match env_spec.atmosphere {
         AtmosphereSpec::Us76 => Atmosphere::Us76,

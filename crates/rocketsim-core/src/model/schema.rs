@@ -102,6 +102,8 @@ pub enum GravitySpec {
     PointMass,
     /// Constant g0 along the local up of the launch site.
     Constant,
+    /// No gravity (free space): for checks against analytic answers such as the rocket equation.
+    None,
 }
 
 /// Atmosphere model.

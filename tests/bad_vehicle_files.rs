@@ -1,0 +1,272 @@
+//! Broken vehicle files and tables: each is refused before flight with an error that names
+//! the file, the line and the key (or column) at fault.
+
+mod common;
+
+use common::Scratch;
+use rocketsim::{InputError, Vehicle};
+
+const THRUST_CSV: &str = "# test motor\nburn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000,67.98\n";
+
+/// A valid vehicle with a tabulated engine; every test breaks one thing in it.
+const BASE: &str = r#"[vehicle]
+name = "base"
+
+[environment]
+earth = "flat"
+rotation = false
+gravity = "constant"
+atmosphere = "none"
+
+[initial]
+kind = "free"
+latitude_deg = 0.0
+longitude_deg = 0.0
+attitude_ned_deg = [0.0, 90.0, 0.0]
+
+[simulation]
+dt_s = 0.1
+end_s = 100.0
+record_interval_s = 0.1
+
+[segments.body]
+dry_mass_kg = 1000.0
+dry_cg_m = [0.0, 0.0, 0.0]
+dry_inertia_kg_m2 = { xx = 100.0, yy = 500.0, zz = 500.0 }
+
+[tanks.fuel]
+segment = "body"
+propellant_kg = 9000.0
+density_kg_m3 = 1000.0
+radius_m = 1.0
+height_m = 5.0
+bottom_m = [0.0, 0.0, 0.0]
+level_sensor_m = 0.5
+
+[engine_types.motor]
+thrust_table = "thrust.csv"
+
+[engines.main]
+type = "motor"
+segment = "body"
+tank = "fuel"
+
+[[sequence]]
+name = "ignition"
+at_s = 0.0
+ignite = ["main"]
+
+[[sequence]]
+name = "cutoff"
+when = { level_sensor = ["fuel"] }
+cutoff = ["main"]
+"#;
+
+/// Loads `toml` (with `thrust.csv` = `csv`) and returns its errors; panics if it loads.
+fn refuse(toml: &str, csv: &str) -> (Scratch, Vec<InputError>) {
+    let s = Scratch::new();
+    s.write("thrust.csv", csv);
+    let p = s.write("vehicle.toml", toml);
+    match Vehicle::load(&p) {
+        Ok(_) => panic!("the vehicle should have been refused:\n{toml}"),
+        Err(e) => (s, e.0),
+    }
+}
+
+/// 1-based line of the first line of `text` that contains `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("{needle:?} not in text")) + 1
+}
+
+/// Asserts one of `errs` is in `file` (suffix), at `line`, for `key`, saying `says`.
+fn has(errs: &[InputError], file: &str, line: usize, key: &str, says: &str) {
+    let ok = errs.iter().any(|e| {
+        e.file.ends_with(file) && e.line == Some(line) && e.key.as_deref() == Some(key) && e.message.contains(says)
+    });
+    let list: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert!(ok, "expected {file}:{line}: {key}: …{says}… among:\n{}", list.join("\n"));
+    // The rendered message carries the same three facts a user needs.
+    let shown = errs.iter().find(|e| e.key.as_deref() == Some(key)).unwrap().to_string();
+    assert!(shown.contains(&format!("{file}:{line}")) && shown.contains(key), "{shown}");
+}
+
+fn broken(find: &str, replace: &str) -> String {
+    assert!(BASE.contains(find), "{find:?} not in BASE");
+    BASE.replacen(find, replace, 1)
+}
+
+#[test]
+fn the_base_vehicle_loads() {
+    let s = Scratch::new();
+    s.write("thrust.csv", THRUST_CSV);
+    let p = s.write("vehicle.toml", BASE);
+    Vehicle::load(&p).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn unknown_key() {
+    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = 1000.0\ndry_mas = 3.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "dry_mas ="), "segments.body.dry_mas", "unknown field");
+}
+
+#[test]
+fn toml_syntax_error() {
+    let t = broken("radius_m = 1.0", "radius_m = = 1.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    assert_eq!(e[0].line, Some(line_of(&t, "radius_m = =")), "{}", e[0]);
+    assert!(e[0].file.ends_with("vehicle.toml"));
+}
+
+#[test]
+fn wrong_type() {
+    let t = broken("propellant_kg = 9000.0", "propellant_kg = \"lots\"");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "propellant_kg"), "tanks.fuel.propellant_kg", "invalid type");
+}
+
+#[test]
+fn negative_mass() {
+    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = -1000.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "dry_mass_kg"), "segments.body.dry_mass_kg", "positive");
+}
+
+#[test]
+fn inertia_breaking_the_triangle_inequality() {
+    let t = broken("xx = 100.0, yy = 500.0, zz = 500.0", "xx = 100.0, yy = 100.0, zz = 500.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "dry_inertia"), "segments.body.dry_inertia_kg_m2", "triangle");
+}
+
+#[test]
+fn step_that_is_not_positive() {
+    let t = broken("dt_s = 0.1", "dt_s = 0.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "dt_s"), "simulation.dt_s", "positive");
+}
+
+#[test]
+fn record_interval_not_a_multiple_of_the_step() {
+    let t = broken("record_interval_s = 0.1", "record_interval_s = 0.15");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "record_interval_s"), "simulation.record_interval_s", "multiple");
+}
+
+#[test]
+fn tank_holding_more_than_it_can() {
+    let t = broken("propellant_kg = 9000.0", "propellant_kg = 90000.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "propellant_kg"), "tanks.fuel.propellant_kg", "holds");
+}
+
+#[test]
+fn level_sensor_above_the_tank() {
+    let t = broken("level_sensor_m = 0.5", "level_sensor_m = 7.0");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "level_sensor_m"), "tanks.fuel.level_sensor_m", "within the tank");
+}
+
+#[test]
+fn engine_on_an_unknown_segment() {
+    let t = broken("segment = \"body\"\ntank = \"fuel\"", "segment = \"bdy\"\ntank = \"fuel\"");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "segment = \"bdy\""), "engines.main.segment", "bdy");
+}
+
+#[test]
+fn sequence_naming_an_unknown_event() {
+    let t = format!("{BASE}\n[[sequence]]\nname = \"late\"\nafter = \"ignitoin\"\n");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "after = \"ignitoin\""), "sequence[2].after", "ignitoin");
+}
+
+#[test]
+fn sequence_naming_an_unknown_engine() {
+    let t = broken("ignite = [\"main\"]", "ignite = [\"mian\"]");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "mian"), "sequence[0].ignite", "mian");
+}
+
+#[test]
+fn cycle_of_events() {
+    let t = format!(
+        "{BASE}\n[[sequence]]\nname = \"a\"\nafter = \"b\"\ndelay_s = 1.0\n\n[[sequence]]\nname = \"b\"\nafter = \"a\"\ndelay_s = 1.0\n"
+    );
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "after = \"b\""), "sequence[2].after", "cycle");
+}
+
+#[test]
+fn event_with_two_triggers() {
+    let t = broken("name = \"ignition\"\nat_s = 0.0", "name = \"ignition\"\nat_s = 0.0\nafter = \"cutoff\"");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "[[sequence]]"), "sequence[0]", "exactly one");
+}
+
+#[test]
+fn flat_earth_that_rotates() {
+    let t = broken("rotation = false", "rotation = true");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(&e, "vehicle.toml", line_of(&t, "rotation = true"), "environment.rotation", "flat");
+}
+
+#[test]
+fn missing_table_file() {
+    let t = broken("thrust_table = \"thrust.csv\"", "thrust_table = \"thrust2.csv\"");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    assert!(e.iter().any(|e| e.file.ends_with("thrust2.csv") && e.message.contains("engine_types.motor.thrust_table")), "{e:?}");
+}
+
+#[test]
+fn table_with_a_non_monotonic_axis() {
+    let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000,67.98\n100,200000,67.98\n";
+    let (_s, e) = refuse(BASE, csv);
+    has(&e, "thrust.csv", 4, "burn_time_s", "increas");
+}
+
+#[test]
+fn table_with_nan() {
+    let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,nan,67.98\n";
+    let (_s, e) = refuse(BASE, csv);
+    has(&e, "thrust.csv", 3, "thrust_vac_N", "number");
+}
+
+#[test]
+fn table_with_a_short_row() {
+    let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000\n";
+    let (_s, e) = refuse(BASE, csv);
+    assert!(e.iter().any(|e| e.file.ends_with("thrust.csv") && e.line == Some(3)), "{e:?}");
+}
+
+#[test]
+fn table_missing_a_column() {
+    let csv = "burn_time_s,thrust_vac_N\n0,200000\n200,200000\n";
+    let (_s, e) = refuse(BASE, csv);
+    assert!(
+        e.iter().any(|e| e.file.ends_with("thrust.csv") && e.message.contains("mass_flow_kg_s")),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn negative_mass_flow_in_a_table() {
+    let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000,-1\n";
+    let (_s, e) = refuse(BASE, csv);
+    has(&e, "thrust.csv", 3, "mass_flow_kg_s", "negative");
+}
+
+#[test]
+fn thrust_table_that_runs_out_before_the_burn_ends() {
+    // 9000 kg at 67.98 kg/s burns for ~125 s (to the sensor); the table stops at 60 s.
+    let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n60,200000,67.98\n";
+    let (_s, e) = refuse(BASE, csv);
+    has(&e, "vehicle.toml", line_of(BASE, "type = \"motor\""), "engines.main.type", "extend the table");
+}
+
+#[test]
+fn every_error_is_reported_at_once() {
+    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = -1.0").replacen("dt_s = 0.1", "dt_s = -0.1", 1);
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    assert!(e.len() >= 2, "{e:?}");
+}

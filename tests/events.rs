@@ -1,0 +1,76 @@
+//! The event engine: state-dependent events located inside the step, chains, the level sensor.
+
+mod common;
+
+use common::{G0, ballistic, fly, free_space_rocket, load};
+
+/// Time at which the ballistic arc (100 m/s up) first reaches height h, s.
+fn rising_through(h: f64) -> f64 {
+    (100.0 - (100.0f64 * 100.0 - 2.0 * G0 * h).sqrt()) / G0
+}
+
+#[test]
+fn a_condition_that_becomes_true_mid_step_is_located_to_a_microsecond() {
+    let seq = r#"
+[[sequence]]
+name = "high"
+when = { quantity = "altitude_m", above = 400.0 }
+
+[[sequence]]
+name = "later"
+after = "high"
+delay_s = 1.5
+
+[[sequence]]
+name = "then"
+after = "later"
+
+[[sequence]]
+name = "fast_again"
+when = { quantity = "speed_m_s", above = 120.0 }
+end = true
+"#;
+    let f = fly(&load(&ballistic(seq)), None, &[]);
+    let high = f.event("high").expect("high fired").time_s;
+    let want = rising_through(400.0);
+    assert!((high - want).abs() < 1e-6, "{high} vs {want}");
+    // 4.5 s is not on the 0.1 s grid: the crossing really was inside a step.
+    assert!(((want / 0.1).round() - want / 0.1).abs() > 0.01);
+    // Chains: exactly the delay after, and a zero delay fires at the same instant.
+    let later = f.event("later").unwrap().time_s;
+    assert!((later - (high + 1.5)).abs() < 1e-9, "{later}");
+    assert_eq!(f.event("then").unwrap().time_s, later);
+    // |v|² = 100² + (100 − g t)² = 120² on the way down; `end` stops the run there.
+    let t_fast = (100.0 + (120.0f64 * 120.0 - 100.0 * 100.0).sqrt()) / G0;
+    let end = f.event("fast_again").unwrap().time_s;
+    assert!((end - t_fast).abs() < 1e-6, "{end} vs {t_fast}");
+    let last = f.samples.last().unwrap();
+    assert!((last.time_s - end).abs() < 1e-12);
+    assert!((last.velocity_m_s.norm() - 120.0).abs() < 1e-4);
+    // The order of the log is the order of time.
+    assert!(f.events.windows(2).all(|w| w[0].time_s <= w[1].time_s));
+}
+
+#[test]
+fn the_level_sensor_trips_when_the_propellant_left_gives_the_declared_level() {
+    let seq = r#"
+[[sequence]]
+name = "cutoff"
+when = { level_sensor = ["fuel"] }
+cutoff = ["main"]
+"#;
+    let f = fly(&load(&free_space_rocket(Some(1.0), seq)), None, &[]);
+    let mdot = 200_000.0 / (300.0 * G0);
+    // 1 m of a 1 m radius tank of 1000 kg/m³ propellant.
+    let at_sensor = 1000.0 * std::f64::consts::PI;
+    let want = (9000.0 - at_sensor) / mdot;
+    let got = f.event("cutoff").expect("cutoff fired").time_s;
+    assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+    assert!(f.event("fuel_depleted").is_none(), "the tank never ran dry");
+    // After the cut-off the mass holds: dry mass plus what the sensor leaves.
+    let last = f.samples.last().unwrap();
+    assert!((last.mass_kg - (1000.0 + at_sensor)).abs() < 1e-6, "{}", last.mass_kg);
+    let at_cut = f.at(0, got).unwrap();
+    assert!((at_cut.mass_kg - last.mass_kg).abs() < 1e-9);
+    assert_eq!(at_cut.thrust_n, 0.0, "the sample at the event shows its effect");
+}

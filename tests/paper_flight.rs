@@ -1,0 +1,70 @@
+//! The paper's vehicle at point-mass granularity against the paper's Table 2 ("Std" column,
+//! read from data/paper/paper_table2.csv) and its stage-1 cut-off at 62.73 s.
+
+mod common;
+
+use rocketsim::Vehicle;
+
+struct Row {
+    t: f64,
+    values: [f64; 6],
+}
+
+fn paper_std() -> Vec<Row> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/paper/paper_table2.csv");
+    let mut r = csv::Reader::from_path(path).expect("paper_table2.csv");
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        if &rec[7] == "paper Std" {
+            let v: Vec<f64> = (0..7).map(|i| rec[i].parse().unwrap()).collect();
+            rows.push(Row { t: v[0], values: [v[1], v[2], v[3], v[4], v[5], v[6]] });
+        }
+    }
+    rows
+}
+
+const NAMES: [&str; 6] = ["X", "Y", "Z", "Vx", "Vy", "Vz"];
+/// X, Y, Vx, Vy: 0.05 %; Z 5 % and Vz 10 % (the published out-of-plane motion that an
+/// in-plane flight does not have, shared/reference/README.md §5).
+const TOLERANCE: [f64; 6] = [5e-4, 5e-4, 5e-2, 5e-4, 5e-4, 1e-1];
+
+#[test]
+fn the_point_mass_flight_reproduces_table_2() {
+    let v = Vehicle::paper().unwrap();
+    let rows = paper_std();
+    assert_eq!(rows.iter().map(|r| r.t).collect::<Vec<_>>(), [30.0, 60.0, 90.0, 120.0]);
+    let f = common::fly(&v, None, &[]);
+    for row in &rows {
+        let s = f.at(0, row.t).expect("sample at a characterized time");
+        let got = [s.position_m.x, s.position_m.y, s.position_m.z, s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z];
+        for k in 0..6 {
+            let rel = (got[k] - row.values[k]) / row.values[k];
+            println!("t {:5.1} s {:>2}: {:14.3} vs {:14.3}  {:+.5} %", row.t, NAMES[k], got[k], row.values[k], 100.0 * rel);
+            assert!(rel.abs() < TOLERANCE[k], "{} at {} s: {} vs {} ({:+.4} %)", NAMES[k], row.t, got[k], row.values[k], 100.0 * rel);
+        }
+    }
+}
+
+#[test]
+fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
+    let f = common::fly(&Vehicle::paper().unwrap(), None, &[]);
+    let e = f.event("stage1_cutoff").expect("stage-1 cut-off");
+    assert!((e.time_s - 62.73).abs() < 0.01, "{}", e.time_s);
+    assert!(e.cause.contains("sensor"), "{}", e.cause);
+    // The sequence of Table 1, in order.
+    let names: Vec<&str> = f.events.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(names, ["stage1_ignition", "liftoff", "stage1_cutoff", "stage1_separation", "stage2_ignition", "stage2_cutoff"]);
+}
+
+#[test]
+fn halving_the_step_changes_the_120_s_state_by_less_than_the_tolerance() {
+    let v = Vehicle::paper().unwrap();
+    let a = common::fly(&v, Some(0.01), &[]).at(0, 120.0).unwrap();
+    let b = common::fly(&v, Some(0.005), &[]).at(0, 120.0).unwrap();
+    let dr = (a.position_m - b.position_m).norm();
+    let dv = (a.velocity_m_s - b.velocity_m_s).norm();
+    println!("dt 0.01 → 0.005 s at 120 s: |Δr| = {dr:.3e} m, |Δv| = {dv:.3e} m/s");
+    // Well inside the 0.05 % (~70 m, 1.4 m/s) of the Table 2 check.
+    assert!(dr < 1.0 && dv < 0.01, "|Δr| {dr} m, |Δv| {dv} m/s");
+}
