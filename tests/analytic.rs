@@ -19,14 +19,22 @@ fn constant_thrust_in_free_space_follows_the_rocket_equation() {
         let dv = ISP * G0 * (M0 / (M0 - mdot * t)).ln();
         let speed = s.velocity_m_s.norm();
         assert!((speed - dv).abs() / dv < 1e-6, "t {t}: {speed} vs {dv}");
-        assert!((s.mass_kg - (M0 - mdot * t)).abs() < 1e-6 * M0, "mass at {t}: {}", s.mass_kg);
+        assert!(
+            (s.mass_kg - (M0 - mdot * t)).abs() < 1e-6 * M0,
+            "mass at {t}: {}",
+            s.mass_kg
+        );
         // Straight up: the launch frame's y.
         assert!(s.velocity_m_s.x.abs() < 1e-9 * speed && s.velocity_m_s.z.abs() < 1e-9 * speed);
     }
     // Burn-out by depletion, located inside its step, then coasting at the ideal Δv.
     let burnout = 9000.0 / mdot;
     let ev = f.event("fuel_depleted").expect("depletion event");
-    assert!((ev.time_s - burnout).abs() < 1e-6, "{} vs {burnout}", ev.time_s);
+    assert!(
+        (ev.time_s - burnout).abs() < 1e-6,
+        "{} vs {burnout}",
+        ev.time_s
+    );
     let end = f.samples.last().unwrap();
     let dv = ISP * G0 * (M0 / 1000.0_f64).ln();
     assert!((end.velocity_m_s.norm() - dv).abs() / dv < 1e-6);
@@ -42,7 +50,11 @@ fn a_dragless_ballistic_arc_on_a_flat_earth_is_a_parabola() {
         let t = s.time_s;
         let (x, y) = (100.0 * t, 100.0 * t - 0.5 * G0 * t * t);
         // RK4 integrates a quadratic exactly: only round-off remains.
-        assert!((s.position_m.x - x).abs() < 1e-8 && (s.position_m.y - y).abs() < 1e-8, "t {t}: {:?}", s.position_m);
+        assert!(
+            (s.position_m.x - x).abs() < 1e-8 && (s.position_m.y - y).abs() < 1e-8,
+            "t {t}: {:?}",
+            s.position_m
+        );
         assert!((s.velocity_m_s.y - (100.0 - G0 * t)).abs() < 1e-9);
         assert!(s.position_m.z.abs() < 1e-9);
         assert!((s.alt_m - y).abs() < 1e-8);
@@ -83,8 +95,14 @@ dry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}
 "#
     );
     let f = fly(&load(&text), None, &[]);
-    assert!(f.samples.last().unwrap().time_s >= period, "one revolution flown");
-    f.samples.iter().map(|s| ((s.alt_m + 6_378_137.0) - r).abs()).fold(0.0, f64::max)
+    assert!(
+        f.samples.last().unwrap().time_s >= period,
+        "one revolution flown"
+    );
+    f.samples
+        .iter()
+        .map(|s| ((s.alt_m + 6_378_137.0) - r).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -92,6 +110,9 @@ fn a_circular_orbit_keeps_its_radius_with_an_error_shrinking_as_dt_to_the_fourth
     let errs: Vec<f64> = [80.0, 40.0, 20.0].iter().map(|&dt| orbit(dt)).collect();
     println!("circular orbit, one revolution: max radius error {errs:?} m at dt 80, 40, 20 s");
     // RK4's radial drift over one period is O(dt⁴); halving dt must gain ≥ 12× (16 ideal).
-    assert!(errs[0] / errs[1] > 12.0 && errs[1] / errs[2] > 12.0, "{errs:?}");
+    assert!(
+        errs[0] / errs[1] > 12.0 && errs[1] / errs[2] > 12.0,
+        "{errs:?}"
+    );
     assert!(errs[2] < 0.1, "{errs:?}");
 }

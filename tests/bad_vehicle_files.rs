@@ -6,7 +6,8 @@ mod common;
 use common::Scratch;
 use rocketsim::{InputError, Vehicle};
 
-const THRUST_CSV: &str = "# test motor\nburn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000,67.98\n";
+const THRUST_CSV: &str =
+    "# test motor\nburn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000,67.98\n";
 
 /// A valid vehicle with a tabulated engine; every test breaks one thing in it.
 const BASE: &str = r#"[vehicle]
@@ -75,19 +76,36 @@ fn refuse(toml: &str, csv: &str) -> (Scratch, Vec<InputError>) {
 
 /// 1-based line of the first line of `text` that contains `needle`.
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("{needle:?} not in text")) + 1
+    text.lines()
+        .position(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("{needle:?} not in text"))
+        + 1
 }
 
 /// Asserts one of `errs` is in `file` (suffix), at `line`, for `key`, saying `says`.
 fn has(errs: &[InputError], file: &str, line: usize, key: &str, says: &str) {
     let ok = errs.iter().any(|e| {
-        e.file.ends_with(file) && e.line == Some(line) && e.key.as_deref() == Some(key) && e.message.contains(says)
+        e.file.ends_with(file)
+            && e.line == Some(line)
+            && e.key.as_deref() == Some(key)
+            && e.message.contains(says)
     });
     let list: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
-    assert!(ok, "expected {file}:{line}: {key}: …{says}… among:\n{}", list.join("\n"));
+    assert!(
+        ok,
+        "expected {file}:{line}: {key}: …{says}… among:\n{}",
+        list.join("\n")
+    );
     // The rendered message carries the same three facts a user needs.
-    let shown = errs.iter().find(|e| e.key.as_deref() == Some(key)).unwrap().to_string();
-    assert!(shown.contains(&format!("{file}:{line}")) && shown.contains(key), "{shown}");
+    let shown = errs
+        .iter()
+        .find(|e| e.key.as_deref() == Some(key))
+        .unwrap()
+        .to_string();
+    assert!(
+        shown.contains(&format!("{file}:{line}")) && shown.contains(key),
+        "{shown}"
+    );
 }
 
 fn broken(find: &str, replace: &str) -> String {
@@ -105,9 +123,18 @@ fn the_base_vehicle_loads() {
 
 #[test]
 fn unknown_key() {
-    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = 1000.0\ndry_mas = 3.0");
+    let t = broken(
+        "dry_mass_kg = 1000.0",
+        "dry_mass_kg = 1000.0\ndry_mas = 3.0",
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "dry_mas ="), "segments.body.dry_mas", "unknown field");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "dry_mas ="),
+        "segments.body.dry_mas",
+        "unknown field",
+    );
 }
 
 #[test]
@@ -122,70 +149,136 @@ fn toml_syntax_error() {
 fn wrong_type() {
     let t = broken("propellant_kg = 9000.0", "propellant_kg = \"lots\"");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "propellant_kg"), "tanks.fuel.propellant_kg", "invalid type");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "propellant_kg"),
+        "tanks.fuel.propellant_kg",
+        "invalid type",
+    );
 }
 
 #[test]
 fn negative_mass() {
     let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = -1000.0");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "dry_mass_kg"), "segments.body.dry_mass_kg", "positive");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "dry_mass_kg"),
+        "segments.body.dry_mass_kg",
+        "positive",
+    );
 }
 
 #[test]
 fn inertia_breaking_the_triangle_inequality() {
-    let t = broken("xx = 100.0, yy = 500.0, zz = 500.0", "xx = 100.0, yy = 100.0, zz = 500.0");
+    let t = broken(
+        "xx = 100.0, yy = 500.0, zz = 500.0",
+        "xx = 100.0, yy = 100.0, zz = 500.0",
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "dry_inertia"), "segments.body.dry_inertia_kg_m2", "triangle");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "dry_inertia"),
+        "segments.body.dry_inertia_kg_m2",
+        "triangle",
+    );
 }
 
 #[test]
 fn step_that_is_not_positive() {
     let t = broken("dt_s = 0.1", "dt_s = 0.0");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "dt_s"), "simulation.dt_s", "positive");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "dt_s"),
+        "simulation.dt_s",
+        "positive",
+    );
 }
 
 #[test]
 fn record_interval_not_a_multiple_of_the_step() {
     let t = broken("record_interval_s = 0.1", "record_interval_s = 0.15");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "record_interval_s"), "simulation.record_interval_s", "multiple");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "record_interval_s"),
+        "simulation.record_interval_s",
+        "multiple",
+    );
 }
 
 #[test]
 fn tank_holding_more_than_it_can() {
     let t = broken("propellant_kg = 9000.0", "propellant_kg = 90000.0");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "propellant_kg"), "tanks.fuel.propellant_kg", "holds");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "propellant_kg"),
+        "tanks.fuel.propellant_kg",
+        "holds",
+    );
 }
 
 #[test]
 fn level_sensor_above_the_tank() {
     let t = broken("level_sensor_m = 0.5", "level_sensor_m = 7.0");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "level_sensor_m"), "tanks.fuel.level_sensor_m", "within the tank");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "level_sensor_m"),
+        "tanks.fuel.level_sensor_m",
+        "within the tank",
+    );
 }
 
 #[test]
 fn engine_on_an_unknown_segment() {
-    let t = broken("segment = \"body\"\ntank = \"fuel\"", "segment = \"bdy\"\ntank = \"fuel\"");
+    let t = broken(
+        "segment = \"body\"\ntank = \"fuel\"",
+        "segment = \"bdy\"\ntank = \"fuel\"",
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "segment = \"bdy\""), "engines.main.segment", "bdy");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "segment = \"bdy\""),
+        "engines.main.segment",
+        "bdy",
+    );
 }
 
 #[test]
 fn sequence_naming_an_unknown_event() {
     let t = format!("{BASE}\n[[sequence]]\nname = \"late\"\nafter = \"ignitoin\"\n");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "after = \"ignitoin\""), "sequence[2].after", "ignitoin");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "after = \"ignitoin\""),
+        "sequence[2].after",
+        "ignitoin",
+    );
 }
 
 #[test]
 fn sequence_naming_an_unknown_engine() {
     let t = broken("ignite = [\"main\"]", "ignite = [\"mian\"]");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "mian"), "sequence[0].ignite", "mian");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "mian"),
+        "sequence[0].ignite",
+        "mian",
+    );
 }
 
 #[test]
@@ -194,28 +287,56 @@ fn cycle_of_events() {
         "{BASE}\n[[sequence]]\nname = \"a\"\nafter = \"b\"\ndelay_s = 1.0\n\n[[sequence]]\nname = \"b\"\nafter = \"a\"\ndelay_s = 1.0\n"
     );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "after = \"b\""), "sequence[2].after", "cycle");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "after = \"b\""),
+        "sequence[2].after",
+        "cycle",
+    );
 }
 
 #[test]
 fn event_with_two_triggers() {
-    let t = broken("name = \"ignition\"\nat_s = 0.0", "name = \"ignition\"\nat_s = 0.0\nafter = \"cutoff\"");
+    let t = broken(
+        "name = \"ignition\"\nat_s = 0.0",
+        "name = \"ignition\"\nat_s = 0.0\nafter = \"cutoff\"",
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "[[sequence]]"), "sequence[0]", "exactly one");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "[[sequence]]"),
+        "sequence[0]",
+        "exactly one",
+    );
 }
 
 #[test]
 fn flat_earth_that_rotates() {
     let t = broken("rotation = false", "rotation = true");
     let (_s, e) = refuse(&t, THRUST_CSV);
-    has(&e, "vehicle.toml", line_of(&t, "rotation = true"), "environment.rotation", "flat");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "rotation = true"),
+        "environment.rotation",
+        "flat",
+    );
 }
 
 #[test]
 fn missing_table_file() {
-    let t = broken("thrust_table = \"thrust.csv\"", "thrust_table = \"thrust2.csv\"");
+    let t = broken(
+        "thrust_table = \"thrust.csv\"",
+        "thrust_table = \"thrust2.csv\"",
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
-    assert!(e.iter().any(|e| e.file.ends_with("thrust2.csv") && e.message.contains("engine_types.motor.thrust_table")), "{e:?}");
+    assert!(
+        e.iter().any(|e| e.file.ends_with("thrust2.csv")
+            && e.message.contains("engine_types.motor.thrust_table")),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -236,7 +357,11 @@ fn table_with_nan() {
 fn table_with_a_short_row() {
     let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n200,200000\n";
     let (_s, e) = refuse(BASE, csv);
-    assert!(e.iter().any(|e| e.file.ends_with("thrust.csv") && e.line == Some(3)), "{e:?}");
+    assert!(
+        e.iter()
+            .any(|e| e.file.ends_with("thrust.csv") && e.line == Some(3)),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -244,7 +369,8 @@ fn table_missing_a_column() {
     let csv = "burn_time_s,thrust_vac_N\n0,200000\n200,200000\n";
     let (_s, e) = refuse(BASE, csv);
     assert!(
-        e.iter().any(|e| e.file.ends_with("thrust.csv") && e.message.contains("mass_flow_kg_s")),
+        e.iter()
+            .any(|e| e.file.ends_with("thrust.csv") && e.message.contains("mass_flow_kg_s")),
         "{e:?}"
     );
 }
@@ -261,12 +387,22 @@ fn thrust_table_that_runs_out_before_the_burn_ends() {
     // 9000 kg at 67.98 kg/s burns for ~125 s (to the sensor); the table stops at 60 s.
     let csv = "burn_time_s,thrust_vac_N,mass_flow_kg_s\n0,200000,67.98\n60,200000,67.98\n";
     let (_s, e) = refuse(BASE, csv);
-    has(&e, "vehicle.toml", line_of(BASE, "type = \"motor\""), "engines.main.type", "extend the table");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(BASE, "type = \"motor\""),
+        "engines.main.type",
+        "extend the table",
+    );
 }
 
 #[test]
 fn every_error_is_reported_at_once() {
-    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = -1.0").replacen("dt_s = 0.1", "dt_s = -0.1", 1);
+    let t = broken("dry_mass_kg = 1000.0", "dry_mass_kg = -1.0").replacen(
+        "dt_s = 0.1",
+        "dt_s = -0.1",
+        1,
+    );
     let (_s, e) = refuse(&t, THRUST_CSV);
     assert!(e.len() >= 2, "{e:?}");
 }

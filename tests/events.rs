@@ -69,8 +69,15 @@ cutoff = ["main"]
     assert!(f.event("fuel_depleted").is_none(), "the tank never ran dry");
     // After the cut-off the mass holds: dry mass plus what the sensor leaves.
     let last = f.samples.last().unwrap();
-    assert!((last.mass_kg - (1000.0 + at_sensor)).abs() < 1e-6, "{}", last.mass_kg);
+    assert!(
+        (last.mass_kg - (1000.0 + at_sensor)).abs() < 1e-6,
+        "{}",
+        last.mass_kg
+    );
     let at_cut = f.at(0, got).unwrap();
     assert!((at_cut.mass_kg - last.mass_kg).abs() < 1e-9);
-    assert_eq!(at_cut.thrust_n, 0.0, "the sample at the event shows its effect");
+    assert_eq!(
+        at_cut.thrust_n, 0.0,
+        "the sample at the event shows its effect"
+    );
 }

@@ -18,7 +18,10 @@ fn paper_std() -> Vec<Row> {
         let rec = rec.unwrap();
         if &rec[7] == "paper Std" {
             let v: Vec<f64> = (0..7).map(|i| rec[i].parse().unwrap()).collect();
-            rows.push(Row { t: v[0], values: [v[1], v[2], v[3], v[4], v[5], v[6]] });
+            rows.push(Row {
+                t: v[0],
+                values: [v[1], v[2], v[3], v[4], v[5], v[6]],
+            });
         }
     }
     rows
@@ -33,15 +36,40 @@ const TOLERANCE: [f64; 6] = [5e-4, 5e-4, 5e-2, 5e-4, 5e-4, 1e-1];
 fn the_point_mass_flight_reproduces_table_2() {
     let v = Vehicle::paper().unwrap();
     let rows = paper_std();
-    assert_eq!(rows.iter().map(|r| r.t).collect::<Vec<_>>(), [30.0, 60.0, 90.0, 120.0]);
+    assert_eq!(
+        rows.iter().map(|r| r.t).collect::<Vec<_>>(),
+        [30.0, 60.0, 90.0, 120.0]
+    );
     let f = common::fly(&v, None, &[]);
     for row in &rows {
         let s = f.at(0, row.t).expect("sample at a characterized time");
-        let got = [s.position_m.x, s.position_m.y, s.position_m.z, s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z];
+        let got = [
+            s.position_m.x,
+            s.position_m.y,
+            s.position_m.z,
+            s.velocity_m_s.x,
+            s.velocity_m_s.y,
+            s.velocity_m_s.z,
+        ];
         for k in 0..6 {
             let rel = (got[k] - row.values[k]) / row.values[k];
-            println!("t {:5.1} s {:>2}: {:14.3} vs {:14.3}  {:+.5} %", row.t, NAMES[k], got[k], row.values[k], 100.0 * rel);
-            assert!(rel.abs() < TOLERANCE[k], "{} at {} s: {} vs {} ({:+.4} %)", NAMES[k], row.t, got[k], row.values[k], 100.0 * rel);
+            println!(
+                "t {:5.1} s {:>2}: {:14.3} vs {:14.3}  {:+.5} %",
+                row.t,
+                NAMES[k],
+                got[k],
+                row.values[k],
+                100.0 * rel
+            );
+            assert!(
+                rel.abs() < TOLERANCE[k],
+                "{} at {} s: {} vs {} ({:+.4} %)",
+                NAMES[k],
+                row.t,
+                got[k],
+                row.values[k],
+                100.0 * rel
+            );
         }
     }
 }
@@ -54,7 +82,17 @@ fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
     assert!(e.cause.contains("sensor"), "{}", e.cause);
     // The sequence of Table 1, in order.
     let names: Vec<&str> = f.events.iter().map(|e| e.name.as_str()).collect();
-    assert_eq!(names, ["stage1_ignition", "liftoff", "stage1_cutoff", "stage1_separation", "stage2_ignition", "stage2_cutoff"]);
+    assert_eq!(
+        names,
+        [
+            "stage1_ignition",
+            "liftoff",
+            "stage1_cutoff",
+            "stage1_separation",
+            "stage2_ignition",
+            "stage2_cutoff"
+        ]
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use rocketsim::{Flight, Fidelity, RunOptions, Vehicle, simulate};
+use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
 
 /// A temporary directory holding a vehicle file and its tables.
 pub struct Scratch {
@@ -12,7 +12,9 @@ pub struct Scratch {
 
 impl Scratch {
     pub fn new() -> Self {
-        Self { dir: tempfile::tempdir().expect("temporary directory") }
+        Self {
+            dir: tempfile::tempdir().expect("temporary directory"),
+        }
     }
 
     /// Writes `name` with `text` and returns its path.
@@ -32,7 +34,12 @@ pub fn load(text: &str) -> Vehicle {
 
 /// Flies a vehicle at point-mass granularity with step `dt` (s).
 pub fn fly(v: &Vehicle, dt: Option<f64>, at: &[f64]) -> Flight {
-    let opts = RunOptions { fidelity: Fidelity::PointMass, dt_s: dt, sample_at_s: at.to_vec(), ..RunOptions::default() };
+    let opts = RunOptions {
+        fidelity: Fidelity::PointMass,
+        dt_s: dt,
+        sample_at_s: at.to_vec(),
+        ..RunOptions::default()
+    };
     simulate(v, &opts).unwrap_or_else(|e| panic!("flight should run: {e}"))
 }
 

@@ -14,7 +14,11 @@ use rocketsim_core::{
 use serde_json::json;
 
 #[derive(Parser)]
-#[command(name = "rocketsim", version, about = "Flight simulator for multi-stage launch vehicles whose structure changes in flight")]
+#[command(
+    name = "rocketsim",
+    version,
+    about = "Flight simulator for multi-stage launch vehicles whose structure changes in flight"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -73,9 +77,23 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { vehicle, fidelity, dt, until, at, seed, out, json } => run(vehicle, &fidelity, dt, until, at, seed, out, json),
+        Command::Run {
+            vehicle,
+            fidelity,
+            dt,
+            until,
+            at,
+            seed,
+            out,
+            json,
+        } => run(vehicle, &fidelity, dt, until, at, seed, out, json),
         Command::Validate { path } => validate(&path),
-        Command::Env { lat, lon, alt, json } => env(lat, lon, alt, json),
+        Command::Env {
+            lat,
+            lon,
+            alt,
+            json,
+        } => env(lat, lon, alt, json),
     };
     match result {
         Ok(code) => code,
@@ -108,23 +126,39 @@ fn run(
     let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
         rocketsim_core::InputError::new(
             "<option>",
-            format!("unknown fidelity `{fidelity}` (one of: {})", Fidelity::NAMES.join(", ")),
+            format!(
+                "unknown fidelity `{fidelity}` (one of: {})",
+                Fidelity::NAMES.join(", ")
+            ),
         )
         .with_key("--fidelity")
     })?;
     let v = load(vehicle)?;
     let at = at.unwrap_or_else(|| v.sim.characterized_s.clone());
-    let opts = RunOptions { fidelity, dt_s: dt, until_s: until, seed, sample_at_s: at.clone() };
+    let opts = RunOptions {
+        fidelity,
+        dt_s: dt,
+        until_s: until,
+        seed,
+        sample_at_s: at.clone(),
+    };
     let flight = rocketsim_core::simulate(&v, &opts)?;
     if let Some(dir) = &out {
         flight.write_csv(dir)?;
     }
     if as_json {
-        println!("{}", serde_json::to_string(&flight.to_json(&at)).unwrap_or_default());
+        println!(
+            "{}",
+            serde_json::to_string(&flight.to_json(&at)).unwrap_or_default()
+        );
     } else {
         print_report(&v, &flight, &at);
         if let Some(dir) = &out {
-            println!("\nwrote {} and {}", dir.join("trajectory.csv").display(), dir.join("events.csv").display());
+            println!(
+                "\nwrote {} and {}",
+                dir.join("trajectory.csv").display(),
+                dir.join("events.csv").display()
+            );
         }
     }
     Ok(match flight.outcome {
@@ -137,28 +171,63 @@ fn run(
 }
 
 fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
-    println!("{} — {} flight, dt {} s, seed {}", v.name, f.fidelity.name(), f.dt_s, f.seed);
+    println!(
+        "{} — {} flight, dt {} s, seed {}",
+        v.name,
+        f.fidelity.name(),
+        f.dt_s,
+        f.seed
+    );
     let reference = v.reference.as_ref();
     let labels = ["X/m", "Y/m", "Z/m", "Vx/(m/s)", "Vy/(m/s)", "Vz/(m/s)"];
     for &t in at {
         let Some(s) = f.at(0, t) else {
-            println!("\n{t} s: not reached (the run ended at {:.3} s)", f.samples.last().map_or(0.0, |s| s.time_s));
+            println!(
+                "\n{t} s: not reached (the run ended at {:.3} s)",
+                f.samples.last().map_or(0.0, |s| s.time_s)
+            );
             continue;
         };
-        let sim = [s.position_m.x, s.position_m.y, s.position_m.z, s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z];
-        let std = reference.and_then(|r| r.points.iter().find(|p| (p.time_s - t).abs() < 1e-9)).map(|p| {
-            [p.position_m.x, p.position_m.y, p.position_m.z, p.velocity_m_s.x, p.velocity_m_s.y, p.velocity_m_s.z]
-        });
+        let sim = [
+            s.position_m.x,
+            s.position_m.y,
+            s.position_m.z,
+            s.velocity_m_s.x,
+            s.velocity_m_s.y,
+            s.velocity_m_s.z,
+        ];
+        let std = reference
+            .and_then(|r| r.points.iter().find(|p| (p.time_s - t).abs() < 1e-9))
+            .map(|p| {
+                [
+                    p.position_m.x,
+                    p.position_m.y,
+                    p.position_m.z,
+                    p.velocity_m_s.x,
+                    p.velocity_m_s.y,
+                    p.velocity_m_s.z,
+                ]
+            });
         println!();
         match (&std, reference) {
-            (Some(_), Some(r)) => println!("{:>10}  {:>14} {:>14} {:>12} {:>9}   t = {t} s", "", "rocketsim", r.source, "difference", "%"),
+            (Some(_), Some(r)) => println!(
+                "{:>10}  {:>14} {:>14} {:>12} {:>9}   t = {t} s",
+                "", "rocketsim", r.source, "difference", "%"
+            ),
             _ => println!("{:>10}  {:>14}   t = {t} s", "", "rocketsim"),
         }
         for k in 0..6 {
             match std {
                 Some(p) => {
                     let d = sim[k] - p[k];
-                    println!("{:>10}  {:>14.3} {:>14.3} {:>+12.3} {:>+9.4}", labels[k], sim[k], p[k], d, 100.0 * d / p[k]);
+                    println!(
+                        "{:>10}  {:>14.3} {:>14.3} {:>+12.3} {:>+9.4}",
+                        labels[k],
+                        sim[k],
+                        p[k],
+                        d,
+                        100.0 * d / p[k]
+                    );
                 }
                 None => println!("{:>10}  {:>14.3}", labels[k], sim[k]),
             }
@@ -173,13 +242,24 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
     }
     if let Some(c) = f.cutoff() {
         println!("\ncut-off point at {:.4} s", c.time_s);
-        println!("  position  ({:.2}, {:.2}, {:.2}) m", c.position_m.x, c.position_m.y, c.position_m.z);
-        println!("  velocity  ({:.3}, {:.3}, {:.3}) m/s", c.velocity_m_s.x, c.velocity_m_s.y, c.velocity_m_s.z);
+        println!(
+            "  position  ({:.2}, {:.2}, {:.2}) m",
+            c.position_m.x, c.position_m.y, c.position_m.z
+        );
+        println!(
+            "  velocity  ({:.3}, {:.3}, {:.3}) m/s",
+            c.velocity_m_s.x, c.velocity_m_s.y, c.velocity_m_s.z
+        );
         println!("  mass      {:.2} kg, altitude {:.1} m", c.mass_kg, c.alt_m);
-        if let Some(p) = reference.and_then(|r| r.points.iter().find(|p| (p.time_s - c.time_s).abs() < 1e-6)) {
+        if let Some(p) =
+            reference.and_then(|r| r.points.iter().find(|p| (p.time_s - c.time_s).abs() < 1e-6))
+        {
             let dp = c.position_m - p.position_m;
             let dv = c.velocity_m_s - p.velocity_m_s;
-            println!("  minus the reference's cut-off row: ({:+.2}, {:+.2}, {:+.2}) m, ({:+.3}, {:+.3}, {:+.3}) m/s", dp.x, dp.y, dp.z, dv.x, dv.y, dv.z);
+            println!(
+                "  minus the reference's cut-off row: ({:+.2}, {:+.2}, {:+.2}) m, ({:+.3}, {:+.3}, {:+.3}) m/s",
+                dp.x, dp.y, dp.z, dv.x, dv.y, dv.z
+            );
         }
     }
     if let Outcome::Stopped(m) = &f.outcome {
@@ -198,25 +278,46 @@ fn validate(path: &std::path::Path) -> Result<ExitCode, Error> {
             for e in &errors.0 {
                 eprintln!("error: {e}");
             }
-            eprintln!("{} error{} in {}", errors.0.len(), if errors.0.len() == 1 { "" } else { "s" }, path.display());
+            eprintln!(
+                "{} error{} in {}",
+                errors.0.len(),
+                if errors.0.len() == 1 { "" } else { "s" },
+                path.display()
+            );
             Ok(ExitCode::from(1))
         }
     }
 }
 
 fn env(lat: f64, lon: f64, alt: f64, as_json: bool) -> Result<ExitCode, Error> {
-    let bad = |k: &str, m: String| -> Error { rocketsim_core::InputError::new("<option>", m).with_key(k).into() };
+    let bad = |k: &str, m: String| -> Error {
+        rocketsim_core::InputError::new("<option>", m)
+            .with_key(k)
+            .into()
+    };
     if !(-90.0..=90.0).contains(&lat) {
-        return Err(bad("--lat", format!("latitude must be within [-90, 90] degrees (got {lat})")));
+        return Err(bad(
+            "--lat",
+            format!("latitude must be within [-90, 90] degrees (got {lat})"),
+        ));
     }
     if !lon.is_finite() {
-        return Err(bad("--lon", format!("longitude must be a finite number of degrees (got {lon})")));
+        return Err(bad(
+            "--lon",
+            format!("longitude must be a finite number of degrees (got {lon})"),
+        ));
     }
     if !(alt.is_finite() && alt > -6.0e6) {
-        return Err(bad("--alt", format!("altitude must be a finite height above the ellipsoid (got {alt})")));
+        return Err(bad(
+            "--alt",
+            format!("altitude must be a finite height above the ellipsoid (got {alt})"),
+        ));
     }
     let air = Atmosphere::Us76.at(alt);
-    let g = gravity_ned(&GravityModel::wgs84_j2(), &Geodetic::from_deg(lat, lon, alt));
+    let g = gravity_ned(
+        &GravityModel::wgs84_j2(),
+        &Geodetic::from_deg(lat, lon, alt),
+    );
     if as_json {
         let v = json!({
             "temperature_k": air.temperature_k,
@@ -228,12 +329,17 @@ fn env(lat: f64, lon: f64, alt: f64, as_json: bool) -> Result<ExitCode, Error> {
         });
         println!("{v}");
     } else {
-        println!("at {lat}° N, {lon}° E, {alt} m (US Standard Atmosphere 1976, WGS84 J2 gravitation)");
+        println!(
+            "at {lat}° N, {lon}° E, {alt} m (US Standard Atmosphere 1976, WGS84 J2 gravitation)"
+        );
         println!("  temperature      {:.3} K", air.temperature_k);
         println!("  pressure         {:.6e} Pa", air.pressure_pa);
         println!("  density          {:.6e} kg/m³", air.density_kg_m3);
         println!("  speed of sound   {:.3} m/s", air.speed_of_sound_m_s);
-        println!("  gravity (NED)    ({:.6}, {:.6}, {:.6}) m/s²", g.x, g.y, g.z);
+        println!(
+            "  gravity (NED)    ({:.6}, {:.6}, {:.6}) m/s²",
+            g.x, g.y, g.z
+        );
         println!("  gravity          {:.6} m/s²", g.norm());
     }
     Ok(ExitCode::SUCCESS)

@@ -22,7 +22,12 @@ pub struct InputError {
 impl InputError {
     /// An error in `file` with no line or key yet.
     pub fn new(file: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { file: file.into(), line: None, key: None, message: message.into() }
+        Self {
+            file: file.into(),
+            line: None,
+            key: None,
+            message: message.into(),
+        }
     }
 
     /// Sets the line.

@@ -2,10 +2,14 @@
 //!
 //! See `DESIGN.md` §2 for the rooms of this crate.
 
+// `!(x > 0.0)` is the idiom that refuses NaN together with the values out of range; the
+// `partial_cmp` spelling clippy suggests hides that intent.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub use rapier3d_f64::na;
 
-pub mod env;
 pub mod dynamics;
+pub mod env;
 pub mod error;
 pub mod model;
 pub mod parts;

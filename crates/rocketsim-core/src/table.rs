@@ -45,13 +45,18 @@ impl CsvTable {
         let header_line = reader.position().line().max(1) as usize;
         let headers: Vec<String> = header.iter().map(str::to_string).collect();
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
-            return Err(InputError::new(file, "empty table: a header row naming the columns is needed")
-                .at_line(1));
+            return Err(InputError::new(
+                file,
+                "empty table: a header row naming the columns is needed",
+            )
+            .at_line(1));
         }
         for (i, h) in headers.iter().enumerate() {
             if h.is_empty() {
-                return Err(InputError::new(file, format!("column {} has an empty name", i + 1))
-                    .at_line(header_line));
+                return Err(
+                    InputError::new(file, format!("column {} has an empty name", i + 1))
+                        .at_line(header_line),
+                );
             }
             if headers[..i].contains(h) {
                 return Err(InputError::new(file, "the column name appears twice")
@@ -59,7 +64,10 @@ impl CsvTable {
                     .with_key(h.clone()));
             }
         }
-        let is_text: Vec<bool> = headers.iter().map(|h| text_columns.contains(&h.as_str())).collect();
+        let is_text: Vec<bool> = headers
+            .iter()
+            .map(|h| text_columns.contains(&h.as_str()))
+            .collect();
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
         let mut texts: Vec<Vec<String>> = vec![Vec::new(); text_columns.len()];
         let mut lines = Vec::new();
@@ -85,7 +93,10 @@ impl CsvTable {
             }
             for (i, field) in record.iter().enumerate() {
                 if is_text[i] {
-                    let k = text_columns.iter().position(|c| *c == headers[i]).unwrap_or(0);
+                    let k = text_columns
+                        .iter()
+                        .position(|c| *c == headers[i])
+                        .unwrap_or(0);
                     texts[k].push(field.to_string());
                     continue;
                 }
@@ -97,7 +108,9 @@ impl CsvTable {
                 if !value.is_finite() {
                     return Err(InputError::new(
                         file,
-                        format!("`{field}` is not a finite number (NaN and infinities are not allowed)"),
+                        format!(
+                            "`{field}` is not a finite number (NaN and infinities are not allowed)"
+                        ),
                     )
                     .at_line(line)
                     .with_key(headers[i].clone()));
@@ -107,7 +120,10 @@ impl CsvTable {
             lines.push(line);
         }
         if lines.is_empty() {
-            return Err(InputError::new(file, "the table has a header but no data rows").at_line(header_line));
+            return Err(
+                InputError::new(file, "the table has a header but no data rows")
+                    .at_line(header_line),
+            );
         }
         for c in text_columns {
             if !headers.iter().any(|h| h == c) {
@@ -118,7 +134,10 @@ impl CsvTable {
         let table = CsvTable {
             file: file.to_string(),
             headers: numeric.iter().map(|&i| headers[i].clone()).collect(),
-            columns: numeric.iter().map(|&i| std::mem::take(&mut columns[i])).collect(),
+            columns: numeric
+                .iter()
+                .map(|&i| std::mem::take(&mut columns[i]))
+                .collect(),
             lines,
         };
         Ok((table, texts))
@@ -153,9 +172,15 @@ impl CsvTable {
 }
 
 fn missing_column(file: &str, line: usize, name: &str, headers: &[String]) -> InputError {
-    InputError::new(file, format!("missing column `{name}` (the header has: {})", headers.join(", ")))
-        .at_line(line)
-        .with_key(name.to_string())
+    InputError::new(
+        file,
+        format!(
+            "missing column `{name}` (the header has: {})",
+            headers.join(", ")
+        ),
+    )
+    .at_line(line)
+    .with_key(name.to_string())
 }
 
 fn check_axis(file: &str, col: &str, x: &[f64], lines: &[usize]) -> Result<(), InputError> {
@@ -213,12 +238,21 @@ pub struct Table1 {
 impl Table1 {
     /// Builds a table from an axis and values; the axis must increase strictly and both must be
     /// finite and of equal, non-zero length.
-    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>, outside: Outside) -> Result<Self, InputError> {
+    pub fn new(
+        name: impl Into<String>,
+        x: Vec<f64>,
+        y: Vec<f64>,
+        outside: Outside,
+    ) -> Result<Self, InputError> {
         let name = name.into();
         if x.is_empty() || x.len() != y.len() {
             return Err(InputError::new(
                 name,
-                format!("a table needs as many values as axis points, at least one (got {} and {})", x.len(), y.len()),
+                format!(
+                    "a table needs as many values as axis points, at least one (got {} and {})",
+                    x.len(),
+                    y.len()
+                ),
             ));
         }
         if x.iter().chain(y.iter()).any(|v| !v.is_finite()) {
@@ -226,12 +260,22 @@ impl Table1 {
         }
         let lines: Vec<usize> = (1..=x.len()).collect();
         check_axis(&name, "axis", &x, &lines)?;
-        Ok(Self { name, x, y, outside })
+        Ok(Self {
+            name,
+            x,
+            y,
+            outside,
+        })
     }
 
     /// A constant.
     pub fn constant(name: impl Into<String>, value: f64) -> Self {
-        Self { name: name.into(), x: vec![0.0], y: vec![value], outside: Outside::Clamp }
+        Self {
+            name: name.into(),
+            x: vec![0.0],
+            y: vec![value],
+            outside: Outside::Clamp,
+        }
     }
 
     /// The axis.
@@ -253,7 +297,12 @@ impl Table1 {
     pub fn eval(&self, x: f64) -> Result<f64, OutOfRange> {
         let (lo, hi) = self.range();
         if !(lo..=hi).contains(&x) && self.outside == Outside::Error {
-            return Err(OutOfRange { table: self.name.clone(), x, lo, hi });
+            return Err(OutOfRange {
+                table: self.name.clone(),
+                x,
+                lo,
+                hi,
+            });
         }
         Ok(self.eval_clamped(x))
     }
@@ -298,7 +347,13 @@ pub struct Table2 {
 impl Table2 {
     /// Builds a 2-D table from a CSV in long form: one row per grid point with columns
     /// `x_col`, `y_col`, `z_col`; every (x, y) of the grid must be present exactly once.
-    pub fn from_long(table: &CsvTable, x_col: &str, y_col: &str, z_col: &str, outside: Outside) -> Result<Self, InputError> {
+    pub fn from_long(
+        table: &CsvTable,
+        x_col: &str,
+        y_col: &str,
+        z_col: &str,
+        outside: Outside,
+    ) -> Result<Self, InputError> {
         let xs = table.column(x_col)?;
         let ys = table.column(y_col)?;
         let zs = table.column(z_col)?;
@@ -316,7 +371,10 @@ impl Table2 {
             if !cell.is_nan() {
                 return Err(InputError::new(
                     &table.file,
-                    format!("the grid point ({x_col} = {}, {y_col} = {}) appears twice", xs[k], ys[k]),
+                    format!(
+                        "the grid point ({x_col} = {}, {y_col} = {}) appears twice",
+                        xs[k], ys[k]
+                    ),
                 )
                 .at_line(table.lines[k]));
             }
@@ -333,7 +391,13 @@ impl Table2 {
             )
             .with_key(z_col.to_string()));
         }
-        Ok(Self { name: format!("{}:{}", table.file, z_col), x, y, z, outside })
+        Ok(Self {
+            name: format!("{}:{}", table.file, z_col),
+            x,
+            y,
+            z,
+            outside,
+        })
     }
 
     /// Interpolated value at (x, y); outside the grid it holds the edges or errs, as declared.
@@ -342,7 +406,12 @@ impl Table2 {
             for (v, axis) in [(x, &self.x), (y, &self.y)] {
                 let (lo, hi) = (axis[0], axis[axis.len() - 1]);
                 if !(lo..=hi).contains(&v) {
-                    return Err(OutOfRange { table: self.name.clone(), x: v, lo, hi });
+                    return Err(OutOfRange {
+                        table: self.name.clone(),
+                        x: v,
+                        lo,
+                        hi,
+                    });
                 }
             }
         }
@@ -378,7 +447,13 @@ mod tests {
 
     #[test]
     fn linear_interpolation_is_exact_on_a_line_and_holds_outside() {
-        let t = Table1::new("t", vec![0.0, 1.0, 3.0], vec![1.0, 3.0, 7.0], Outside::Clamp).unwrap();
+        let t = Table1::new(
+            "t",
+            vec![0.0, 1.0, 3.0],
+            vec![1.0, 3.0, 7.0],
+            Outside::Clamp,
+        )
+        .unwrap();
         // y = 1 + 2x on the whole axis: interpolation reproduces a line exactly.
         for x in [0.0, 0.25, 1.0, 2.0, 2.999] {
             assert!((t.eval(x).unwrap() - (1.0 + 2.0 * x)).abs() < 1e-12);
@@ -398,7 +473,10 @@ mod tests {
     #[test]
     fn csv_errors_name_file_line_and_column() {
         let e = CsvTable::parse("a.csv", "t_s,v_m\n0,1\n1,nan\n").unwrap_err();
-        assert_eq!((e.file.as_str(), e.line, e.key.as_deref()), ("a.csv", Some(3), Some("v_m")));
+        assert_eq!(
+            (e.file.as_str(), e.line, e.key.as_deref()),
+            ("a.csv", Some(3), Some("v_m"))
+        );
         let e = CsvTable::parse("a.csv", "t_s,v_m\n0,1\n1\n").unwrap_err();
         assert_eq!(e.line, Some(3));
         assert!(e.message.contains("1 values"), "{e}");

@@ -62,7 +62,11 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
-        return items.iter().map(|x| toml_value(key, x)).collect::<PyResult<Vec<_>>>().map(toml::Value::Array);
+        return items
+            .iter()
+            .map(|x| toml_value(key, x))
+            .collect::<PyResult<Vec<_>>>()
+            .map(toml::Value::Array);
     }
     if let Ok(x) = v.extract::<f64>() {
         // numpy scalars and other number-likes.
@@ -94,7 +98,9 @@ impl Vehicle {
     fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut list = Vec::new();
         for (k, v) in overrides.iter() {
-            let key: String = k.extract().map_err(|_| PyTypeError::new_err("override keys must be str"))?;
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("override keys must be str"))?;
             let value = toml_value(&key, &v)?;
             list.push(Override::new(key, value));
         }
@@ -120,7 +126,11 @@ impl Vehicle {
     }
 
     fn __repr__(&self) -> String {
-        format!("<rocketsim.Vehicle {:?}: {} segments>", self.inner.name, self.inner.segments.len())
+        format!(
+            "<rocketsim.Vehicle {:?}: {} segments>",
+            self.inner.name,
+            self.inner.segments.len()
+        )
     }
 }
 
@@ -140,7 +150,11 @@ impl Flight {
         self.samples().iter().map(|s| s.values()[i]).collect()
     }
 
-    fn matrix<'py>(&self, py: Python<'py>, cols: [usize; 3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn matrix<'py>(
+        &self,
+        py: Python<'py>,
+        cols: [usize; 3],
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows: Vec<Vec<f64>> = self
             .samples()
             .iter()
@@ -156,10 +170,17 @@ impl Flight {
     }
 
     fn col(name: &str) -> usize {
-        Sample::COLUMNS.iter().position(|c| *c == name).expect("column exists")
+        Sample::COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .expect("column exists")
     }
 
-    fn sample_dict<'py>(py: Python<'py>, s: &Sample, bodies: &[String]) -> PyResult<Bound<'py, PyDict>> {
+    fn sample_dict<'py>(
+        py: Python<'py>,
+        s: &Sample,
+        bodies: &[String],
+    ) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (name, v) in Sample::COLUMNS.iter().zip(s.values()) {
             d.set_item(*name, v)?;
@@ -198,19 +219,40 @@ impl Flight {
     /// Launch-frame pitch, yaw, roll, N×3, degrees.
     #[getter]
     fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.matrix(py, [Self::col("pitch_deg"), Self::col("yaw_deg"), Self::col("roll_deg")])
+        self.matrix(
+            py,
+            [
+                Self::col("pitch_deg"),
+                Self::col("yaw_deg"),
+                Self::col("roll_deg"),
+            ],
+        )
     }
 
     /// Body rates relative to inertial space, body axes, N×3, rad/s.
     #[getter]
     fn rates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.matrix(py, [Self::col("p_rad_s"), Self::col("q_rad_s"), Self::col("r_rad_s")])
+        self.matrix(
+            py,
+            [
+                Self::col("p_rad_s"),
+                Self::col("q_rad_s"),
+                Self::col("r_rad_s"),
+            ],
+        )
     }
 
     /// Geodetic latitude (deg), longitude (deg), altitude (m), N×3.
     #[getter]
     fn geodetic<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.matrix(py, [Self::col("lat_deg"), Self::col("lon_deg"), Self::col("alt_m")])
+        self.matrix(
+            py,
+            [
+                Self::col("lat_deg"),
+                Self::col("lon_deg"),
+                Self::col("alt_m"),
+            ],
+        )
     }
 
     /// Every recorded column by name (the header of trajectory.csv), each a 1-D array.
@@ -226,7 +268,11 @@ impl Flight {
     /// Events in the order they fired: (time_s, name, cause).
     #[getter]
     fn events(&self) -> Vec<(f64, String, String)> {
-        self.inner.events.iter().map(|e| (e.time_s, e.name.clone(), e.cause.clone())).collect()
+        self.inner
+            .events
+            .iter()
+            .map(|e| (e.time_s, e.name.clone(), e.cause.clone()))
+            .collect()
     }
 
     /// Ground impacts: dicts with body, time_s, lat_deg, lon_deg, speed_m_s.
@@ -252,7 +298,13 @@ impl Flight {
     fn bodies(&self, py: Python<'_>) -> PyResult<Py<PyDict>> {
         let d = PyDict::new(py);
         for (i, name) in self.inner.bodies.iter().enumerate() {
-            d.set_item(name, Flight { inner: self.inner.clone(), body: i })?;
+            d.set_item(
+                name,
+                Flight {
+                    inner: self.inner.clone(),
+                    body: i,
+                },
+            )?;
         }
         Ok(d.unbind())
     }
@@ -301,7 +353,10 @@ impl Flight {
         let s = self.inner.at(self.body, t).ok_or_else(|| {
             let (lo, hi) = {
                 let v = self.samples();
-                (v.first().map_or(f64::NAN, |s| s.time_s), v.last().map_or(f64::NAN, |s| s.time_s))
+                (
+                    v.first().map_or(f64::NAN, |s| s.time_s),
+                    v.last().map_or(f64::NAN, |s| s.time_s),
+                )
             };
             PyValueError::new_err(format!(
                 "t = {t} s is outside the record of body {:?} ({lo} s to {hi} s)",
@@ -313,7 +368,10 @@ impl Flight {
 
     /// The vehicle proper at its last engine cut-off, or None.
     fn cutoff<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.inner.cutoff().map(|s| Self::sample_dict(py, &s, &self.inner.bodies)).transpose()
+        self.inner
+            .cutoff()
+            .map(|s| Self::sample_dict(py, &s, &self.inner.bodies))
+            .transpose()
     }
 
     /// The `rocketsim run --json` document as a str (points at the times `at`, s).
@@ -361,13 +419,27 @@ fn simulate(
     at: Option<Vec<f64>>,
 ) -> PyResult<Flight> {
     let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
-        InputError::new_err(format!("fidelity: unknown fidelity {fidelity:?} (one of: {})", Fidelity::NAMES.join(", ")))
+        InputError::new_err(format!(
+            "fidelity: unknown fidelity {fidelity:?} (one of: {})",
+            Fidelity::NAMES.join(", ")
+        ))
     })?;
     let sample_at_s = at.unwrap_or_else(|| vehicle.inner.sim.characterized_s.clone());
-    let opts = RunOptions { fidelity, dt_s: dt, until_s: until, seed, sample_at_s };
+    let opts = RunOptions {
+        fidelity,
+        dt_s: dt,
+        until_s: until,
+        seed,
+        sample_at_s,
+    };
     let v = vehicle.inner.clone();
-    let flight = py.detach(move || rocketsim_core::simulate(&v, &opts)).map_err(core_err)?;
-    Ok(Flight { inner: Arc::new(flight), body: 0 })
+    let flight = py
+        .detach(move || rocketsim_core::simulate(&v, &opts))
+        .map_err(core_err)?;
+    Ok(Flight {
+        inner: Arc::new(flight),
+        body: 0,
+    })
 }
 
 /// US76 atmosphere at each altitude (m): four arrays T (K), p (Pa), ρ (kg/m³), a (m/s).
@@ -384,7 +456,12 @@ fn atmosphere_arrays<'py>(
 )> {
     let alt = alt_m.as_array();
     let n = alt.len();
-    let (mut t, mut p, mut rho, mut a) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut t, mut p, mut rho, mut a) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
     for &h in alt.iter() {
         let s = Atmosphere::Us76.at(h);
         t.push(s.temperature_k);
@@ -392,7 +469,12 @@ fn atmosphere_arrays<'py>(
         rho.push(s.density_kg_m3);
         a.push(s.speed_of_sound_m_s);
     }
-    Ok((PyArray1::from_vec(py, t), PyArray1::from_vec(py, p), PyArray1::from_vec(py, rho), PyArray1::from_vec(py, a)))
+    Ok((
+        PyArray1::from_vec(py, t),
+        PyArray1::from_vec(py, p),
+        PyArray1::from_vec(py, rho),
+        PyArray1::from_vec(py, a),
+    ))
 }
 
 /// WGS84 J2 gravitation in north-east-down at each (lat°, lon°, alt m): an N×3 array, m/s².
@@ -405,13 +487,18 @@ fn gravity_array<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (lat, lon, alt) = (lat_deg.as_array(), lon_deg.as_array(), alt_m.as_array());
     if lat.len() != lon.len() || lat.len() != alt.len() {
-        return Err(PyValueError::new_err("lat_deg, lon_deg and alt_m must have the same length"));
+        return Err(PyValueError::new_err(
+            "lat_deg, lon_deg and alt_m must have the same length",
+        ));
     }
     let model = GravityModel::wgs84_j2();
     let mut out = Vec::with_capacity(lat.len() * 3);
     for i in 0..lat.len() {
         if !(-90.0..=90.0).contains(&lat[i]) {
-            return Err(PyValueError::new_err(format!("lat_deg must be within [-90, 90] (got {})", lat[i])));
+            return Err(PyValueError::new_err(format!(
+                "lat_deg must be within [-90, 90] (got {})",
+                lat[i]
+            )));
         }
         let g = gravity_ned(&model, &Geodetic::from_deg(lat[i], lon[i], alt[i]));
         out.extend_from_slice(&[g.x, g.y, g.z]);
@@ -422,7 +509,10 @@ fn gravity_array<'py>(
 /// Names of the granularities and whether each can be flown in this build.
 #[pyfunction]
 fn fidelities() -> Vec<(&'static str, bool)> {
-    Fidelity::NAMES.iter().map(|n| (*n, Fidelity::parse(n).is_some_and(|f| f.is_available()))).collect()
+    Fidelity::NAMES
+        .iter()
+        .map(|n| (*n, Fidelity::parse(n).is_some_and(|f| f.is_available())))
+        .collect()
 }
 
 /// Column names of a flight record, in order.

@@ -104,7 +104,11 @@ mod tests {
 
     #[test]
     fn ned_euler_round_trips() {
-        let ned = Matrix3::from_columns(&[Vector3::new(0.6, 0.0, -0.8), Vector3::new(0.8, 0.0, 0.6), -Vector3::y()]);
+        let ned = Matrix3::from_columns(&[
+            Vector3::new(0.6, 0.0, -0.8),
+            Vector3::new(0.8, 0.0, 0.6),
+            -Vector3::y(),
+        ]);
         let c = c_bl_from_ned(0.4, 0.3, -0.2, &ned);
         let [y, p, r] = ned_euler(&c, &ned);
         assert!((y - 0.4).abs() < 1e-12 && (p - 0.3).abs() < 1e-12 && (r + 0.2).abs() < 1e-12);

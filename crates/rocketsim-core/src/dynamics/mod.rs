@@ -116,7 +116,10 @@ impl Config {
         }
         for (j, joint) in v.joints.iter().enumerate() {
             if self.joint_active[j] {
-                let (a, b) = (find(&mut group, joint.parent), find(&mut group, joint.child));
+                let (a, b) = (
+                    find(&mut group, joint.parent),
+                    find(&mut group, joint.child),
+                );
                 if a != b {
                     group[a.max(b)] = a.min(b);
                 }
@@ -135,11 +138,19 @@ impl Config {
             }
         }
         // The vehicle proper first; the others in the order their bodies first appeared.
-        let proper = sets.iter().position(|s| s.contains(&v.payload_segment)).unwrap_or(0);
+        let proper = sets
+            .iter()
+            .position(|s| s.contains(&v.payload_segment))
+            .unwrap_or(0);
         let mut ordered = vec![sets[proper].clone()];
         let mut old: Vec<&Vec<usize>> = self.bodies.iter().skip(1).collect();
         old.retain(|_| true);
-        let mut rest: Vec<Vec<usize>> = sets.into_iter().enumerate().filter(|(k, _)| *k != proper).map(|(_, s)| s).collect();
+        let mut rest: Vec<Vec<usize>> = sets
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| *k != proper)
+            .map(|(_, s)| s)
+            .collect();
         // Keep previously separated bodies in place so body indices stay stable in the record.
         let mut kept = Vec::new();
         for o in &old {
@@ -152,7 +163,13 @@ impl Config {
         self.body_names = ordered
             .iter()
             .enumerate()
-            .map(|(k, s)| if k == 0 { "vehicle".to_string() } else { v.segments[s[0]].name.clone() })
+            .map(|(k, s)| {
+                if k == 0 {
+                    "vehicle".to_string()
+                } else {
+                    v.segments[s[0]].name.clone()
+                }
+            })
             .collect();
         self.bodies = ordered;
     }

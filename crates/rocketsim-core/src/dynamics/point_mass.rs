@@ -52,11 +52,18 @@ impl PointMass {
             crate::model::schema::InitialKind::LaunchSite => env.pad_state(t0),
             crate::model::schema::InitialKind::Free => {
                 let r = Vector3::zeros();
-                (r, env.velocity_from_ned(&r, t0, &v.initial.velocity_ned_m_s))
+                (
+                    r,
+                    env.velocity_from_ned(&r, t0, &v.initial.velocity_ned_m_s),
+                )
             }
         };
         PointMass {
-            state: PointMassState { r, v: vel, propellant: v.tanks.iter().map(|t| t.initial_propellant_kg).collect() },
+            state: PointMassState {
+                r,
+                v: vel,
+                propellant: v.tanks.iter().map(|t| t.initial_propellant_kg).collect(),
+            },
             saved: None,
         }
     }
@@ -73,7 +80,12 @@ impl PointMass {
         match (&v.guidance, v.initial.attitude_ned_rad) {
             (Some(g), _) => g.program(t),
             (None, Some([yaw, pitch, roll])) => {
-                let c = super::attitude::c_bl_from_ned(yaw, pitch, roll, &v.environment.ned_at(&Vector3::zeros(), 0.0));
+                let c = super::attitude::c_bl_from_ned(
+                    yaw,
+                    pitch,
+                    roll,
+                    &v.environment.ned_at(&Vector3::zeros(), 0.0),
+                );
                 euler_from_c_bl(&c)
             }
             (None, None) => [std::f64::consts::FRAC_PI_2, 0.0, 0.0],
@@ -83,12 +95,26 @@ impl PointMass {
     fn mass(v: &Vehicle, cfg: &Config, propellant: &[f64]) -> f64 {
         let body = &cfg.bodies[0];
         let dry: f64 = body.iter().map(|&s| v.segments[s].dry.mass_kg).sum();
-        let wet: f64 = v.tanks.iter().zip(propellant).filter(|(t, _)| body.contains(&t.segment)).map(|(_, p)| p.max(0.0)).sum();
+        let wet: f64 = v
+            .tanks
+            .iter()
+            .zip(propellant)
+            .filter(|(t, _)| body.contains(&t.segment))
+            .map(|(_, p)| p.max(0.0))
+            .sum();
         dry + wet
     }
 
     /// Acceleration, propellant flows and diagnostics at (t, r, v, propellant).
-    fn eval(v: &Vehicle, cfg: &Config, t: f64, r: &Vector3<f64>, vel: &Vector3<f64>, prop: &[f64], flows: &mut [f64]) -> Eval {
+    fn eval(
+        v: &Vehicle,
+        cfg: &Config,
+        t: f64,
+        r: &Vector3<f64>,
+        vel: &Vector3<f64>,
+        prop: &[f64],
+        flows: &mut [f64],
+    ) -> Eval {
         let env = &v.environment;
         let alt = env.altitude(r, t);
         let air = env.air(alt);
@@ -114,10 +140,18 @@ impl PointMass {
         let v_rel = env.air_velocity(r, vel, t, alt);
         let speed = v_rel.norm();
         let q = 0.5 * air.density_kg_m3 * speed * speed;
-        let mach = if air.speed_of_sound_m_s > 0.0 { speed / air.speed_of_sound_m_s } else { 0.0 };
+        let mach = if air.speed_of_sound_m_s > 0.0 {
+            speed / air.speed_of_sound_m_s
+        } else {
+            0.0
+        };
         let aero = v.aero.iter().find(|a| a.describes(body));
         let drag = aero.map_or(0.0, |a| q * a.reference_area_m2 * a.coefficients(mach).ca);
-        let drag_vec = if speed > 0.0 { -v_rel * (drag / speed) } else { Vector3::zeros() };
+        let drag_vec = if speed > 0.0 {
+            -v_rel * (drag / speed)
+        } else {
+            Vector3::zeros()
+        };
         let specific = (e_b * thrust + drag_vec) / m;
         let (alpha, beta) = if speed > 0.0 {
             let vb = c_bl(pitch, yaw, roll) * v_rel;
@@ -168,10 +202,18 @@ impl Dynamics for PointMass {
             let (r, vel) = if stage == 0 {
                 (r0, v0)
             } else {
-                (r0 + kr[stage - 1] * (h * fr[stage]), v0 + kv[stage - 1] * (h * fr[stage]))
+                (
+                    r0 + kr[stage - 1] * (h * fr[stage]),
+                    v0 + kv[stage - 1] * (h * fr[stage]),
+                )
             };
             for j in 0..n {
-                p[j] = s.propellant[j] + if stage == 0 { 0.0 } else { k[stage - 1][j] * h * fr[stage] };
+                p[j] = s.propellant[j]
+                    + if stage == 0 {
+                        0.0
+                    } else {
+                        k[stage - 1][j] * h * fr[stage]
+                    };
             }
             let mut flows = vec![0.0; n];
             let e = Self::eval(v, cfg, t + fr[stage] * h, &r, &vel, &p, &mut flows);
@@ -179,7 +221,11 @@ impl Dynamics for PointMass {
             kv[stage] = e.accel;
             k[stage] = flows;
         }
-        let prop: Vec<f64> = (0..n).map(|j| s.propellant[j] + h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j])).collect();
+        let prop: Vec<f64> = (0..n)
+            .map(|j| {
+                s.propellant[j] + h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j])
+            })
+            .collect();
         let (r, vel) = if cfg.held_down {
             // On the pad the vehicle moves with the Earth; only its propellant is integrated.
             v.environment.pad_state(t + h)
@@ -189,16 +235,33 @@ impl Dynamics for PointMass {
                 v0 + (kv[0] + kv[1] * 2.0 + kv[2] * 2.0 + kv[3]) * (h / 6.0),
             )
         };
-        if !(r.iter().chain(vel.iter()).all(|x| x.is_finite()) && prop.iter().all(|x| x.is_finite())) {
-            return Err(format!("body `vehicle`: non-finite position or velocity at t = {:.6} s", t + h));
+        if !(r.iter().chain(vel.iter()).all(|x| x.is_finite())
+            && prop.iter().all(|x| x.is_finite()))
+        {
+            return Err(format!(
+                "body `vehicle`: non-finite position or velocity at t = {:.6} s",
+                t + h
+            ));
         }
-        self.state = PointMassState { r, v: vel, propellant: prop };
+        self.state = PointMassState {
+            r,
+            v: vel,
+            propellant: prop,
+        };
         Ok(())
     }
 
     fn observe(&self, v: &Vehicle, cfg: &Config, t: f64) -> Observation {
         let mut flows = vec![0.0; self.state.propellant.len()];
-        let e = Self::eval(v, cfg, t, &self.state.r, &self.state.v, &self.state.propellant, &mut flows);
+        let e = Self::eval(
+            v,
+            cfg,
+            t,
+            &self.state.r,
+            &self.state.v,
+            &self.state.propellant,
+            &mut flows,
+        );
         Observation {
             altitude_m: e.altitude_m,
             speed_m_s: self.state.v.norm(),

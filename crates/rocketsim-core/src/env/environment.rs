@@ -44,11 +44,28 @@ impl Environment {
         let r0 = match earth {
             EarthShape::Wgs84 => frame.r0(),
             // A sphere (and the flat Earth's notional centre) lies straight below the site.
-            EarthShape::Spherical | EarthShape::Flat => Vector3::new(0.0, WGS84_A_M + site.alt_m, 0.0),
+            EarthShape::Spherical | EarthShape::Flat => {
+                Vector3::new(0.0, WGS84_A_M + site.alt_m, 0.0)
+            }
         };
-        let omega = if rotates { frame.earth_rate() } else { Vector3::zeros() };
+        let omega = if rotates {
+            frame.earth_rate()
+        } else {
+            Vector3::zeros()
+        };
         let pole = frame.pole();
-        Self { earth, frame, gravity, atmosphere, wind, site, azimuth_rad, r0, omega, pole }
+        Self {
+            earth,
+            frame,
+            gravity,
+            atmosphere,
+            wind,
+            site,
+            azimuth_rad,
+            r0,
+            omega,
+            pole,
+        }
     }
 
     /// Earth's centre → launch point in L, m.
@@ -63,7 +80,8 @@ impl Environment {
 
     /// Gravitational acceleration at r (in L), m/s².
     pub fn gravity_at(&self, r: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity.acceleration(&(self.r0 + r), &self.pole, &Vector3::y())
+        self.gravity
+            .acceleration(&(self.r0 + r), &self.pole, &Vector3::y())
     }
 
     /// Geodetic position of r (in L) at time t.
@@ -84,7 +102,8 @@ impl Environment {
                 let ned = self.ned_in_l().transpose() * r;
                 Geodetic {
                     lat_rad: self.site.lat_rad + ned.x / WGS84_A_M,
-                    lon_rad: self.site.lon_rad + ned.y / (WGS84_A_M * self.site.lat_rad.cos().max(1e-9)),
+                    lon_rad: self.site.lon_rad
+                        + ned.y / (WGS84_A_M * self.site.lat_rad.cos().max(1e-9)),
                     alt_m: self.site.alt_m - ned.z,
                 }
             }
@@ -122,7 +141,13 @@ impl Environment {
     }
 
     /// Velocity relative to the air at r, v (in L) at time t: v − ω × R − wind, m/s.
-    pub fn air_velocity(&self, r: &Vector3<f64>, v: &Vector3<f64>, t: f64, alt_m: f64) -> Vector3<f64> {
+    pub fn air_velocity(
+        &self,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+        t: f64,
+        alt_m: f64,
+    ) -> Vector3<f64> {
         let earth = v - self.omega.cross(&(self.r0 + r));
         match self.wind {
             crate::env::Wind::None => earth,
@@ -149,7 +174,12 @@ impl Environment {
     }
 
     /// Inertial velocity in L of a point at r moving with Earth-relative velocity `v_ned`.
-    pub fn velocity_from_ned(&self, r: &Vector3<f64>, t: f64, v_ned: &Vector3<f64>) -> Vector3<f64> {
+    pub fn velocity_from_ned(
+        &self,
+        r: &Vector3<f64>,
+        t: f64,
+        v_ned: &Vector3<f64>,
+    ) -> Vector3<f64> {
         self.ned_at(r, t) * v_ned + self.omega.cross(&(self.r0 + r))
     }
 }
@@ -173,7 +203,10 @@ mod tests {
 
     #[test]
     fn j2_gravity_at_the_equator_points_down_and_matches_the_closed_form() {
-        let g = gravity_ned(&GravityModel::wgs84_j2(), &Geodetic::from_deg(0.0, 0.0, 0.0));
+        let g = gravity_ned(
+            &GravityModel::wgs84_j2(),
+            &Geodetic::from_deg(0.0, 0.0, 0.0),
+        );
         // At the equator the J2 term adds 1.5·J2 to μ/a² (1 − 5 sin²φ = 1): an exact value.
         let mu = crate::env::constants::MU_EARTH_M3_S2;
         let expected = mu / (WGS84_A_M * WGS84_A_M) * (1.0 + 1.5 * crate::env::constants::J2_EARTH);

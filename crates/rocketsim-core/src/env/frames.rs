@@ -400,7 +400,7 @@ mod tests {
         // 2008-06-01 12:00 UTC: Du = 3074 days.
         let e = Epoch::parse("2008-06-01T12:00:00Z").unwrap();
         assert_eq!(e.days_since_j2000(), 3074.0);
-        let expect = (0.779_057_273_264_0 + 1.002_737_811_911_354_48 * 3074.0_f64).rem_euclid(1.0);
+        let expect = (0.779_057_273_264_0 + 1.002_737_811_911_354_5 * 3074.0_f64).rem_euclid(1.0);
         assert!((e.earth_rotation_angle_rad() - expect * TAU).abs() < 1e-9);
     }
 

@@ -52,12 +52,16 @@ impl Ctx<'_> {
         if let Some(t) = self.tables.get(rel) {
             return t.clone();
         }
-        let parsed = self.source.read(rel).and_then(|text| CsvTable::parse(&self.source.display(rel), &text));
+        let parsed = self
+            .source
+            .read(rel)
+            .and_then(|text| CsvTable::parse(&self.source.display(rel), &text));
         let t = match parsed {
             Ok(t) => Some(t),
             Err(mut e) => {
                 if e.message == "file not found" {
-                    e.message = format!("file not found (named by `{key}` in {})", self.parsed.name);
+                    e.message =
+                        format!("file not found (named by `{key}` in {})", self.parsed.name);
                 }
                 self.errors.push(e);
                 None
@@ -67,7 +71,14 @@ impl Ctx<'_> {
         t
     }
 
-    fn table1(&mut self, key: &str, rel: &str, x: &str, y: &str, outside: Outside) -> Option<Table1> {
+    fn table1(
+        &mut self,
+        key: &str,
+        rel: &str,
+        x: &str,
+        y: &str,
+        outside: Outside,
+    ) -> Option<Table1> {
         let t = self.table(key, rel)?;
         match t.table1(x, y, outside) {
             Ok(t) => Some(t),
@@ -81,7 +92,11 @@ impl Ctx<'_> {
     fn lookup(&mut self, key: &str, name: &str, what: &str, names: &[String]) -> Option<usize> {
         let i = names.iter().position(|n| n == name);
         if i.is_none() {
-            let known = if names.is_empty() { "none is declared".to_string() } else { format!("declared: {}", names.join(", ")) };
+            let known = if names.is_empty() {
+                "none is declared".to_string()
+            } else {
+                format!("declared: {}", names.join(", "))
+            };
             self.err(key, format!("unknown {what} `{name}` ({known})"));
         }
         i
@@ -92,24 +107,48 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override>) -> Result<Vehicle, InputErrors> {
-    let mut cx = Ctx { parsed: &parsed, source, errors: Vec::new(), tables: HashMap::new() };
+pub(super) fn build(
+    source: &Source,
+    parsed: ParsedFile,
+    overrides: Vec<Override>,
+) -> Result<Vehicle, InputErrors> {
+    let mut cx = Ctx {
+        parsed: &parsed,
+        source,
+        errors: Vec::new(),
+        tables: HashMap::new(),
+    };
     let f = &parsed.file;
 
     // --- environment and initial state
     let init = &f.initial;
     if !(-90.0..=90.0).contains(&init.latitude_deg) {
-        cx.err("initial.latitude_deg", format!("must be within [-90, 90] degrees (got {})", init.latitude_deg));
+        cx.err(
+            "initial.latitude_deg",
+            format!(
+                "must be within [-90, 90] degrees (got {})",
+                init.latitude_deg
+            ),
+        );
     }
     if !(-360.0..=360.0).contains(&init.longitude_deg) {
-        cx.err("initial.longitude_deg", format!("must be within [-360, 360] degrees (got {})", init.longitude_deg));
+        cx.err(
+            "initial.longitude_deg",
+            format!(
+                "must be within [-360, 360] degrees (got {})",
+                init.longitude_deg
+            ),
+        );
     }
     cx.finite("initial.altitude_m", &[init.altitude_m]);
     cx.finite("initial.azimuth_deg", &[init.azimuth_deg]);
     let epoch = match Epoch::parse(&init.epoch) {
         Ok(e) => e,
         Err(e) => {
-            cx.err("initial.epoch", format!("{e} (expected `YYYY-MM-DD HH:MM:SS`, UTC)"));
+            cx.err(
+                "initial.epoch",
+                format!("{e} (expected `YYYY-MM-DD HH:MM:SS`, UTC)"),
+            );
             Epoch::parse("2000-01-01 12:00:00").unwrap_or_else(|_| unreachable_epoch())
         }
     };
@@ -127,7 +166,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         }
         InitialKind::Free => {
             if init.hold_down {
-                cx.err("initial.hold_down", "a free initial state cannot be held down (use `kind = \"launch-site\"`)");
+                cx.err(
+                    "initial.hold_down",
+                    "a free initial state cannot be held down (use `kind = \"launch-site\"`)",
+                );
             }
             for (key, v) in [
                 ("initial.velocity_ned_m_s", init.velocity_ned_m_s),
@@ -143,15 +185,27 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let site = Geodetic::from_deg(init.latitude_deg, init.longitude_deg, init.altitude_m);
     let env_spec = &f.environment;
     if env_spec.earth == EarthShape::Flat && env_spec.rotation {
-        cx.err("environment.rotation", "a flat Earth does not rotate: set `rotation = false`");
+        cx.err(
+            "environment.rotation",
+            "a flat Earth does not rotate: set `rotation = false`",
+        );
     }
-    if env_spec.earth == EarthShape::Flat && !matches!(env_spec.gravity, GravitySpec::Constant | GravitySpec::None) {
-        cx.err("environment.gravity", "a flat Earth takes `gravity = \"constant\"` or `\"none\"`");
+    if env_spec.earth == EarthShape::Flat
+        && !matches!(env_spec.gravity, GravitySpec::Constant | GravitySpec::None)
+    {
+        cx.err(
+            "environment.gravity",
+            "a flat Earth takes `gravity = \"constant\"` or `\"none\"`",
+        );
     }
     let gravity = match env_spec.gravity {
         GravitySpec::J2 => GravityModel::wgs84_j2(),
-        GravitySpec::PointMass => GravityModel::PointMass { mu: crate::env::constants::MU_EARTH_M3_S2 },
-        GravitySpec::Constant => GravityModel::Constant { g: crate::env::constants::G0_M_S2 },
+        GravitySpec::PointMass => GravityModel::PointMass {
+            mu: crate::env::constants::MU_EARTH_M3_S2,
+        },
+        GravitySpec::Constant => GravityModel::Constant {
+            g: crate::env::constants::G0_M_S2,
+        },
         GravitySpec::None => GravityModel::Constant { g: 0.0 },
     };
     let atmosphere = match env_spec.atmosphere {
@@ -169,13 +223,21 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
                 let p = p.clone();
                 match cx.table("environment.wind.profile", &p) {
                     Some(t) => {
-                        let cols = (t.column("alt_m"), t.column("north_m_s"), t.column("east_m_s"));
+                        let cols = (
+                            t.column("alt_m"),
+                            t.column("north_m_s"),
+                            t.column("east_m_s"),
+                        );
                         match cols {
                             (Ok(a), Ok(n), Ok(e)) => {
                                 if let Err(e) = t.table1("alt_m", "north_m_s", Outside::Clamp) {
                                     cx.errors.push(e);
                                 }
-                                Wind::Profile { alt_m: a.to_vec(), north_m_s: n.to_vec(), east_m_s: e.to_vec() }
+                                Wind::Profile {
+                                    alt_m: a.to_vec(),
+                                    north_m_s: n.to_vec(),
+                                    east_m_s: e.to_vec(),
+                                }
                             }
                             (a, n, e) => {
                                 for r in [a.err(), n.err(), e.err()].into_iter().flatten() {
@@ -214,7 +276,9 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         epoch,
         hold_down: init.hold_down,
         velocity_ned_m_s: v3(init.velocity_ned_m_s.unwrap_or([0.0; 3])),
-        attitude_ned_rad: init.attitude_ned_deg.map(|a| [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]),
+        attitude_ned_rad: init
+            .attitude_ned_deg
+            .map(|a| [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]),
         body_rates_rad_s: v3(init.body_rates_rad_s.unwrap_or([0.0; 3])),
     };
 
@@ -223,22 +287,39 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     cx.positive("simulation.dt_s", s.dt_s);
     cx.finite("simulation.start_s", &[s.start_s]);
     if !(s.end_s > s.start_s) {
-        cx.err("simulation.end_s", format!("must come after start_s = {} (got {})", s.start_s, s.end_s));
+        cx.err(
+            "simulation.end_s",
+            format!("must come after start_s = {} (got {})", s.start_s, s.end_s),
+        );
     }
-    let multiple = |x: f64, dt: f64| dt > 0.0 && x > 0.0 && ((x / dt) - (x / dt).round()).abs() < 1e-6 && (x / dt).round() >= 1.0;
+    let multiple = |x: f64, dt: f64| {
+        dt > 0.0 && x > 0.0 && ((x / dt) - (x / dt).round()).abs() < 1e-6 && (x / dt).round() >= 1.0
+    };
     if !multiple(s.record_interval_s, s.dt_s) {
         cx.err(
             "simulation.record_interval_s",
-            format!("must be a positive whole multiple of dt_s = {} (got {})", s.dt_s, s.record_interval_s),
+            format!(
+                "must be a positive whole multiple of dt_s = {} (got {})",
+                s.dt_s, s.record_interval_s
+            ),
         );
     }
     let cycle = f.computer.as_ref().map_or(0.02, |c| c.cycle_s);
     if f.computer.is_some() && !multiple(cycle, s.dt_s) {
-        cx.err("computer.cycle_s", format!("must be a positive whole multiple of simulation.dt_s = {} (got {cycle})", s.dt_s));
+        cx.err(
+            "computer.cycle_s",
+            format!(
+                "must be a positive whole multiple of simulation.dt_s = {} (got {cycle})",
+                s.dt_s
+            ),
+        );
     }
     for (i, t) in s.characterized_s.iter().enumerate() {
         if !t.is_finite() {
-            cx.err(&format!("simulation.characterized_s[{i}]"), "must be a finite time");
+            cx.err(
+                &format!("simulation.characterized_s[{i}]"),
+                "must be a finite time",
+            );
         }
     }
     let sim = SimSettings {
@@ -270,7 +351,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         }
         let parent = sp.parent.as_ref().and_then(|p| {
             if p == name {
-                cx.err(&format!("{key}.parent"), "a segment cannot be its own parent");
+                cx.err(
+                    &format!("{key}.parent"),
+                    "a segment cannot be its own parent",
+                );
                 return None;
             }
             cx.lookup(&format!("{key}.parent"), p, "segment", &seg_names)
@@ -285,12 +369,17 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             diameter_m: sp.diameter_m.unwrap_or(0.0),
         });
     }
-    let roots: Vec<usize> = (0..segments.len()).filter(|&i| segments[i].parent.is_none()).collect();
+    let roots: Vec<usize> = (0..segments.len())
+        .filter(|&i| segments[i].parent.is_none())
+        .collect();
     if roots.len() > 1 {
         let names: Vec<&str> = roots.iter().map(|&i| segments[i].name.as_str()).collect();
         cx.err(
             &format!("segments.{}", segments[roots[1]].name),
-            format!("only one segment may have no parent (the root of the stack); these have none: {}", names.join(", ")),
+            format!(
+                "only one segment may have no parent (the root of the stack); these have none: {}",
+                names.join(", ")
+            ),
         );
     }
     // Stack-frame origins, walking up the parents (a cycle is an error).
@@ -300,7 +389,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         let mut steps = 0;
         while let Some(c) = cur {
             if steps > segments.len() {
-                cx.err(&format!("segments.{}.parent", segments[i].name), "the parents form a cycle");
+                cx.err(
+                    &format!("segments.{}.parent", segments[i].name),
+                    "the parents form a cycle",
+                );
                 break;
             }
             if segments[c].parent.is_some() {
@@ -317,7 +409,14 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let mut tanks = Vec::new();
     for (name, tp) in &f.tanks {
         let key = format!("tanks.{name}");
-        let segment = cx.lookup(&format!("{key}.segment"), &tp.segment, "segment", &seg_names).unwrap_or(0);
+        let segment = cx
+            .lookup(
+                &format!("{key}.segment"),
+                &tp.segment,
+                "segment",
+                &seg_names,
+            )
+            .unwrap_or(0);
         cx.non_negative(&format!("{key}.propellant_kg"), tp.propellant_kg);
         cx.positive(&format!("{key}.density_kg_m3"), tp.density_kg_m3);
         cx.positive(&format!("{key}.radius_m"), tp.radius_m);
@@ -333,7 +432,11 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             bottom_m: v3(tp.bottom_m),
             level_sensor_m: tp.level_sensor_m,
         };
-        if tp.density_kg_m3 > 0.0 && tp.radius_m > 0.0 && tp.height_m > 0.0 && tp.propellant_kg > tank.capacity_kg() * (1.0 + 1e-9) {
+        if tp.density_kg_m3 > 0.0
+            && tp.radius_m > 0.0
+            && tp.height_m > 0.0
+            && tp.propellant_kg > tank.capacity_kg() * (1.0 + 1e-9)
+        {
             cx.err(
                 &format!("{key}.propellant_kg"),
                 format!(
@@ -346,7 +449,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         if let Some(h) = tp.level_sensor_m
             && !(h.is_finite() && h >= 0.0 && h <= tp.height_m)
         {
-            cx.err(&format!("{key}.level_sensor_m"), format!("must be within the tank, [0, {}] m (got {h})", tp.height_m));
+            cx.err(
+                &format!("{key}.level_sensor_m"),
+                format!("must be within the tank, [0, {}] m (got {h})", tp.height_m),
+            );
         }
         tanks.push(tank);
     }
@@ -355,10 +461,19 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let mut types: HashMap<String, (ThrustCurve, Option<Table1>, f64, f64)> = HashMap::new();
     for (name, et) in &f.engine_types {
         let key = format!("engine_types.{name}");
-        cx.non_negative(&format!("{key}.nozzle_exit_area_m2"), et.nozzle_exit_area_m2);
+        cx.non_negative(
+            &format!("{key}.nozzle_exit_area_m2"),
+            et.nozzle_exit_area_m2,
+        );
         cx.non_negative(&format!("{key}.start_transient_s"), et.start_transient_s);
         if !(et.gimbal_limit_deg.is_finite() && (0.0..=30.0).contains(&et.gimbal_limit_deg)) {
-            cx.err(&format!("{key}.gimbal_limit_deg"), format!("must be within [0, 30] degrees (got {})", et.gimbal_limit_deg));
+            cx.err(
+                &format!("{key}.gimbal_limit_deg"),
+                format!(
+                    "must be within [0, 30] degrees (got {})",
+                    et.gimbal_limit_deg
+                ),
+            );
         }
         let curve = match (&et.thrust_table, et.thrust_vac_n, et.isp_vac_s) {
             (Some(file), None, None) => {
@@ -372,9 +487,12 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
                             && let Some(i) = c.iter().position(|v| *v < 0.0)
                         {
                             cx.errors.push(
-                                InputError::new(&t.file, format!("must not be negative (got {})", c[i]))
-                                    .at_line(t.lines[i])
-                                    .with_key(col),
+                                InputError::new(
+                                    &t.file,
+                                    format!("must not be negative (got {})", c[i]),
+                                )
+                                .at_line(t.lines[i])
+                                .with_key(col),
                             );
                         }
                     }
@@ -382,7 +500,11 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
                 match (th, mf) {
                     (Some(th), Some(mf)) => {
                         let max = mf.values().iter().copied().fold(0.0, f64::max);
-                        Some(ThrustCurve::Table { thrust_vac_n: th, mass_flow_kg_s: mf, max_mass_flow_kg_s: max })
+                        Some(ThrustCurve::Table {
+                            thrust_vac_n: th,
+                            mass_flow_kg_s: mf,
+                            max_mass_flow_kg_s: max,
+                        })
                     }
                     _ => None,
                 }
@@ -405,21 +527,38 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             }
         };
         let throttle = et.throttle_table.clone().and_then(|file| {
-            let t = cx.table1(&format!("{key}.throttle_table"), &file, "time_s", "throttle", Outside::Clamp)?;
+            let t = cx.table1(
+                &format!("{key}.throttle_table"),
+                &file,
+                "time_s",
+                "throttle",
+                Outside::Clamp,
+            )?;
             if let Some(i) = t.values().iter().position(|k| !(0.0..=1.5).contains(k)) {
                 let tab = cx.table(&key, &file);
                 if let Some(tab) = tab {
                     cx.errors.push(
-                        InputError::new(&tab.file, format!("a throttle must be within [0, 1.5] (got {})", t.values()[i]))
-                            .at_line(tab.lines[i])
-                            .with_key("throttle"),
+                        InputError::new(
+                            &tab.file,
+                            format!("a throttle must be within [0, 1.5] (got {})", t.values()[i]),
+                        )
+                        .at_line(tab.lines[i])
+                        .with_key("throttle"),
                     );
                 }
             }
             Some(t)
         });
         if let Some(curve) = curve {
-            types.insert(name.clone(), (curve, throttle, et.nozzle_exit_area_m2, et.gimbal_limit_deg.to_radians()));
+            types.insert(
+                name.clone(),
+                (
+                    curve,
+                    throttle,
+                    et.nozzle_exit_area_m2,
+                    et.gimbal_limit_deg.to_radians(),
+                ),
+            );
         }
     }
     let type_names: Vec<String> = f.engine_types.keys().cloned().collect();
@@ -427,16 +566,33 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let mut engines = Vec::new();
     for (name, ep) in &f.engines {
         let key = format!("engines.{name}");
-        let segment = cx.lookup(&format!("{key}.segment"), &ep.segment, "segment", &seg_names);
+        let segment = cx.lookup(
+            &format!("{key}.segment"),
+            &ep.segment,
+            "segment",
+            &seg_names,
+        );
         let tank = cx.lookup(&format!("{key}.tank"), &ep.tank, "tank", &tank_names);
-        cx.lookup(&format!("{key}.type"), &ep.engine_type, "engine type", &type_names);
-        let servo = ep.servo.as_ref().and_then(|s| cx.lookup(&format!("{key}.servo"), s, "servo", &servo_names));
+        cx.lookup(
+            &format!("{key}.type"),
+            &ep.engine_type,
+            "engine type",
+            &type_names,
+        );
+        let servo = ep
+            .servo
+            .as_ref()
+            .and_then(|s| cx.lookup(&format!("{key}.servo"), s, "servo", &servo_names));
         cx.positive(&format!("{key}.thrust_scale"), ep.thrust_scale);
         cx.positive(&format!("{key}.isp_scale"), ep.isp_scale);
         cx.finite(&format!("{key}.gimbal_point_m"), &ep.gimbal_point_m);
         cx.finite(&format!("{key}.misalignment_deg"), &ep.misalignment_deg);
-        let Some((curve, throttle, area, limit)) = types.get(&ep.engine_type).cloned() else { continue };
-        let (Some(segment), Some(tank)) = (segment, tank) else { continue };
+        let Some((curve, throttle, area, limit)) = types.get(&ep.engine_type).cloned() else {
+            continue;
+        };
+        let (Some(segment), Some(tank)) = (segment, tank) else {
+            continue;
+        };
         engines.push(Engine {
             name: name.clone(),
             segment,
@@ -448,7 +604,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             gimbal_limit_rad: limit,
             thrust_scale: ep.thrust_scale,
             isp_scale: ep.isp_scale,
-            misalignment_rad: [ep.misalignment_deg[0].to_radians(), ep.misalignment_deg[1].to_radians()],
+            misalignment_rad: [
+                ep.misalignment_deg[0].to_radians(),
+                ep.misalignment_deg[1].to_radians(),
+            ],
             servo,
         });
     }
@@ -471,12 +630,20 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             stacks.push(idx);
         }
         if ap.stacks.is_empty() {
-            cx.err(&format!("{key}.stacks"), "list at least one set of segments this configuration describes");
+            cx.err(
+                &format!("{key}.stacks"),
+                "list at least one set of segments this configuration describes",
+            );
         }
-        let acts_on = ap.acts_on.as_ref().and_then(|s| cx.lookup(&format!("{key}.acts_on"), s, "segment", &seg_names));
+        let acts_on = ap
+            .acts_on
+            .as_ref()
+            .and_then(|s| cx.lookup(&format!("{key}.acts_on"), s, "segment", &seg_names));
         let file = ap.table.clone();
         let tk = format!("{key}.table");
-        let Some(tab) = cx.table(&tk, &file) else { continue };
+        let Some(tab) = cx.table(&tk, &file) else {
+            continue;
+        };
         let ca_col = if tab.has_column("ca") { "ca" } else { "cd" };
         let ca = cx.table1(&tk, &file, "mach", ca_col, Outside::Clamp);
         let opt = |cx: &mut Ctx, col: &str| -> Option<Table1> {
@@ -508,8 +675,18 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let mut joints = Vec::new();
     for (name, jp) in &f.joints {
         let key = format!("joints.{name}");
-        let p = cx.lookup(&format!("{key}.between"), &jp.between[0], "segment", &seg_names);
-        let c = cx.lookup(&format!("{key}.between"), &jp.between[1], "segment", &seg_names);
+        let p = cx.lookup(
+            &format!("{key}.between"),
+            &jp.between[0],
+            "segment",
+            &seg_names,
+        );
+        let c = cx.lookup(
+            &format!("{key}.between"),
+            &jp.between[1],
+            "segment",
+            &seg_names,
+        );
         let (Some(p), Some(c)) = (p, c) else { continue };
         if segments[c].parent != Some(p) {
             cx.err(
@@ -536,12 +713,20 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             }
             DeviceKind::SeparationRockets => {
                 if jp.rockets.is_empty() {
-                    cx.err(&format!("{key}.rockets"), "separation rockets need at least one `[[joints.NAME.rockets]]`");
+                    cx.err(
+                        &format!("{key}.rockets"),
+                        "separation rockets need at least one `[[joints.NAME.rockets]]`",
+                    );
                 }
                 for (i, r) in jp.rockets.iter().enumerate() {
                     let rk = format!("{key}.rockets[{i}].thrust_table");
-                    if let Some(t) = cx.table1(&rk, &r.thrust_table.clone(), "burn_time_s", "thrust_N", Outside::Clamp)
-                        && t.values().iter().any(|v| *v < 0.0)
+                    if let Some(t) = cx.table1(
+                        &rk,
+                        &r.thrust_table.clone(),
+                        "burn_time_s",
+                        "thrust_N",
+                        Outside::Clamp,
+                    ) && t.values().iter().any(|v| *v < 0.0)
                     {
                         cx.err(&rk, "thrust must not be negative");
                     }
@@ -563,7 +748,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         {
             cx.err(
                 &format!("segments.{}.parent", s.name),
-                format!("no joint joins `{}` to its parent `{}`: declare one in [joints]", s.name, segments[p].name),
+                format!(
+                    "no joint joins `{}` to its parent `{}`: declare one in [joints]",
+                    s.name, segments[p].name
+                ),
             );
         }
     }
@@ -573,24 +761,44 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     let guidance = f.computer.as_ref().map(|c| {
         let g = &c.guidance;
         let deg_table = |cx: &mut Ctx, key: &str, file: &str, col: &str| {
-            cx.table1(key, file, "time_s", col, Outside::Clamp).and_then(|t| {
-                let rad: Vec<f64> = t.values().iter().map(|v| v.to_radians()).collect();
-                Table1::new(t.name.clone(), t.axis().to_vec(), rad, Outside::Clamp).ok()
-            })
+            cx.table1(key, file, "time_s", col, Outside::Clamp)
+                .and_then(|t| {
+                    let rad: Vec<f64> = t.values().iter().map(|v| v.to_radians()).collect();
+                    Table1::new(t.name.clone(), t.axis().to_vec(), rad, Outside::Clamp).ok()
+                })
         };
-        let pitch = deg_table(&mut cx, "computer.guidance.pitch_program", &g.pitch_program, "pitch_deg");
-        let yaw = g.yaw_program.as_ref().and_then(|p| deg_table(&mut cx, "computer.guidance.yaw_program", p, "yaw_deg"));
-        let roll = g.roll_program.as_ref().and_then(|p| deg_table(&mut cx, "computer.guidance.roll_program", p, "roll_deg"));
+        let pitch = deg_table(
+            &mut cx,
+            "computer.guidance.pitch_program",
+            &g.pitch_program,
+            "pitch_deg",
+        );
+        let yaw = g
+            .yaw_program
+            .as_ref()
+            .and_then(|p| deg_table(&mut cx, "computer.guidance.yaw_program", p, "yaw_deg"));
+        let roll = g
+            .roll_program
+            .as_ref()
+            .and_then(|p| deg_table(&mut cx, "computer.guidance.roll_program", p, "roll_deg"));
         pitch.map(|pitch| Guidance { pitch, yaw, roll })
     });
     let guidance = guidance.flatten();
     let sensor_names: Vec<String> = f.sensors.keys().cloned().collect();
     for (name, sp) in &f.sensors {
-        cx.lookup(&format!("sensors.{name}.segment"), &sp.segment, "segment", &seg_names);
+        cx.lookup(
+            &format!("sensors.{name}.segment"),
+            &sp.segment,
+            "segment",
+            &seg_names,
+        );
     }
     for (name, sv) in &f.servos {
         let key = format!("servos.{name}");
-        cx.positive(&format!("{key}.natural_frequency_rad_s"), sv.natural_frequency_rad_s);
+        cx.positive(
+            &format!("{key}.natural_frequency_rad_s"),
+            sv.natural_frequency_rad_s,
+        );
         cx.positive(&format!("{key}.damping"), sv.damping);
         cx.positive(&format!("{key}.rate_limit_deg_s"), sv.rate_limit_deg_s);
         cx.positive(&format!("{key}.limit_deg"), sv.limit_deg);
@@ -602,11 +810,21 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
     for (i, ev) in f.sequence.iter().enumerate() {
         let key = format!("sequence[{i}]");
         if event_names[..i].contains(&ev.name) {
-            cx.err(&format!("{key}.name"), format!("the event name `{}` is used twice", ev.name));
+            cx.err(
+                &format!("{key}.name"),
+                format!("the event name `{}` is used twice", ev.name),
+            );
         }
-        let n_triggers = ev.at_s.is_some() as u8 + ev.after.is_some() as u8 + ev.when.is_some() as u8;
+        let n_triggers =
+            ev.at_s.is_some() as u8 + ev.after.is_some() as u8 + ev.when.is_some() as u8;
         if n_triggers != 1 {
-            cx.err(&key, format!("event `{}` needs exactly one trigger: `at_s`, `after` (+ `delay_s`) or `when`", ev.name));
+            cx.err(
+                &key,
+                format!(
+                    "event `{}` needs exactly one trigger: `at_s`, `after` (+ `delay_s`) or `when`",
+                    ev.name
+                ),
+            );
         }
         if ev.after.is_none() && ev.delay_s != 0.0 {
             cx.err(&format!("{key}.delay_s"), "`delay_s` goes with `after`");
@@ -616,25 +834,53 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             Trigger::At(t)
         } else if let Some(a) = &ev.after {
             cx.non_negative(&format!("{key}.delay_s"), ev.delay_s);
-            let idx = cx.lookup(&format!("{key}.after"), a, "event", &event_names).unwrap_or(0);
-            Trigger::After { event: idx, delay_s: ev.delay_s }
+            let idx = cx
+                .lookup(&format!("{key}.after"), a, "event", &event_names)
+                .unwrap_or(0);
+            Trigger::After {
+                event: idx,
+                delay_s: ev.delay_s,
+            }
         } else if let Some(w) = &ev.when {
-            Trigger::When(condition(&mut cx, &format!("{key}.when"), w, &tank_names, &f.tanks))
+            Trigger::When(condition(
+                &mut cx,
+                &format!("{key}.when"),
+                w,
+                &tank_names,
+                &f.tanks,
+            ))
         } else {
             Trigger::At(f64::INFINITY)
         };
-        let ignite = ev.ignite.iter().filter_map(|e| cx.lookup(&format!("{key}.ignite"), e, "engine", &engine_names)).collect();
-        let cutoff = ev.cutoff.iter().filter_map(|e| cx.lookup(&format!("{key}.cutoff"), e, "engine", &engine_names)).collect();
-        let separate = ev.separate.iter().filter_map(|j| cx.lookup(&format!("{key}.separate"), j, "joint", &joint_names)).collect();
+        let ignite = ev
+            .ignite
+            .iter()
+            .filter_map(|e| cx.lookup(&format!("{key}.ignite"), e, "engine", &engine_names))
+            .collect();
+        let cutoff = ev
+            .cutoff
+            .iter()
+            .filter_map(|e| cx.lookup(&format!("{key}.cutoff"), e, "engine", &engine_names))
+            .collect();
+        let separate = ev
+            .separate
+            .iter()
+            .filter_map(|j| cx.lookup(&format!("{key}.separate"), j, "joint", &joint_names))
+            .collect();
         if let Some(imu) = &ev.switch_imu {
             cx.lookup(&format!("{key}.switch_imu"), imu, "sensor", &sensor_names);
         }
         if ev.release && !init.hold_down {
-            cx.err(&format!("{key}.release"), "there is nothing to release: `initial.hold_down` is false");
+            cx.err(
+                &format!("{key}.release"),
+                "there is nothing to release: `initial.hold_down` is false",
+            );
         }
         let cause = ev.note.clone().unwrap_or_else(|| match &trigger {
             Trigger::At(t) => format!("at {t} s"),
-            Trigger::After { delay_s, .. } => format!("{delay_s} s after {}", ev.after.clone().unwrap_or_default()),
+            Trigger::After { delay_s, .. } => {
+                format!("{delay_s} s after {}", ev.after.clone().unwrap_or_default())
+            }
             Trigger::When(_) => "condition became true".to_string(),
         });
         sequence.push(Event {
@@ -660,19 +906,27 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
             if cur == i {
                 cx.err(
                     &format!("sequence[{i}].after"),
-                    format!("event `{}` waits for itself through a cycle of `after`", sequence[i].name),
+                    format!(
+                        "event `{}` waits for itself through a cycle of `after`",
+                        sequence[i].name
+                    ),
                 );
                 break;
             }
         }
     }
     if init.hold_down && !sequence.iter().any(|e| e.release) {
-        cx.err("initial.hold_down", "the vehicle is held down but no event of the sequence has `release = true`");
+        cx.err(
+            "initial.hold_down",
+            "the vehicle is held down but no event of the sequence has `release = true`",
+        );
     }
     check_burn_coverage(&mut cx, &engines, &tanks, &sequence);
 
     let payload_segment = match &f.vehicle.payload_segment {
-        Some(p) => cx.lookup("vehicle.payload_segment", p, "segment", &seg_names).unwrap_or(0),
+        Some(p) => cx
+            .lookup("vehicle.payload_segment", p, "segment", &seg_names)
+            .unwrap_or(0),
         None => 0,
     };
     let reference = f.reference.as_ref().and_then(|r| {
@@ -686,7 +940,10 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
         match CsvTable::parse_mixed(&source.display(&r.table), &text, &["source"]) {
             Ok((t, text_cols)) => {
                 let cols: Result<Vec<&[f64]>, _> =
-                    ["time_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"].iter().map(|c| t.column(c)).collect();
+                    ["time_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"]
+                        .iter()
+                        .map(|c| t.column(c))
+                        .collect();
                 match cols {
                     Ok(c) => {
                         let points: Vec<ReferencePoint> = (0..t.lines.len())
@@ -698,9 +955,16 @@ pub(super) fn build(source: &Source, parsed: ParsedFile, overrides: Vec<Override
                             })
                             .collect();
                         if points.is_empty() {
-                            cx.err("reference.source", format!("no row of {} has source `{}`", r.table, r.source));
+                            cx.err(
+                                "reference.source",
+                                format!("no row of {} has source `{}`", r.table, r.source),
+                            );
                         }
-                        Some(ReferenceTrajectory { points, source: r.source.clone(), note: r.note.clone() })
+                        Some(ReferenceTrajectory {
+                            points,
+                            source: r.source.clone(),
+                            note: r.note.clone(),
+                        })
                     }
                     Err(e) => {
                         cx.errors.push(e);
@@ -744,8 +1008,16 @@ fn unreachable_epoch() -> Epoch {
     Epoch::from_calendar(2000, 1, 1, 12, 0, 0.0).unwrap_or_else(|_| std::process::abort())
 }
 
-fn condition(cx: &mut Ctx, key: &str, w: &ConditionSpec, tank_names: &[String], tanks: &Named<TankSpec>) -> Condition {
-    let forms = w.level_sensor.is_some() as u8 + w.quantity.is_some() as u8 + w.guidance_cutoff.is_some() as u8;
+fn condition(
+    cx: &mut Ctx,
+    key: &str,
+    w: &ConditionSpec,
+    tank_names: &[String],
+    tanks: &Named<TankSpec>,
+) -> Condition {
+    let forms = w.level_sensor.is_some() as u8
+        + w.quantity.is_some() as u8
+        + w.guidance_cutoff.is_some() as u8;
     if forms != 1 {
         cx.err(key, "a condition takes exactly one of `level_sensor`, `quantity` (with `above` or `below`) or `guidance_cutoff`");
     }
@@ -754,7 +1026,10 @@ fn condition(cx: &mut Ctx, key: &str, w: &ConditionSpec, tank_names: &[String], 
         for t in list {
             if let Some(i) = cx.lookup(&format!("{key}.level_sensor"), t, "tank", tank_names) {
                 if tanks[i].level_sensor_m.is_none() {
-                    cx.err(&format!("{key}.level_sensor"), format!("tank `{t}` has no `level_sensor_m`"));
+                    cx.err(
+                        &format!("{key}.level_sensor"),
+                        format!("tank `{t}` has no `level_sensor_m`"),
+                    );
                 }
                 idx.push(i);
             }
@@ -766,14 +1041,23 @@ fn condition(cx: &mut Ctx, key: &str, w: &ConditionSpec, tank_names: &[String], 
     }
     if let Some(q) = &w.quantity {
         let Some(quantity) = Quantity::parse(q) else {
-            cx.err(&format!("{key}.quantity"), format!("unknown quantity `{q}` (one of: {})", Quantity::NAMES.join(", ")));
+            cx.err(
+                &format!("{key}.quantity"),
+                format!(
+                    "unknown quantity `{q}` (one of: {})",
+                    Quantity::NAMES.join(", ")
+                ),
+            );
             return Condition::GuidanceCutoff;
         };
         return match (w.above, w.below) {
             (Some(a), None) => Condition::Above(quantity, a),
             (None, Some(b)) => Condition::Below(quantity, b),
             _ => {
-                cx.err(key, "a quantity condition takes exactly one of `above` or `below`");
+                cx.err(
+                    key,
+                    "a quantity condition takes exactly one of `above` or `below`",
+                );
                 Condition::Above(quantity, f64::INFINITY)
             }
         };
@@ -801,16 +1085,23 @@ fn check_burn_coverage(cx: &mut Ctx, engines: &[Engine], tanks: &[Tank], sequenc
                 _ => None,
             })
         };
-        let Some(t0) = fed.iter().filter_map(|e| ign(e)).reduce(f64::min) else { continue };
+        let Some(t0) = fed.iter().filter_map(|e| ign(e)).reduce(f64::min) else {
+            continue;
+        };
         // Integrate the fed engines' flow at full throttle until the usable propellant is gone.
         let dt = 0.01;
         let mut used = 0.0;
         let mut t = t0;
-        let t_end = fed.iter().filter_map(|e| ign(e).map(|ti| ti + e.table_end_s())).fold(f64::INFINITY, f64::min);
+        let t_end = fed
+            .iter()
+            .filter_map(|e| ign(e).map(|ti| ti + e.table_end_s()))
+            .fold(f64::INFINITY, f64::min);
         while used < usable && t < t_end + 1e3 {
             let flow: f64 = fed
                 .iter()
-                .map(|e| ign(e).map_or(0.0, |ti| e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s))
+                .map(|e| {
+                    ign(e).map_or(0.0, |ti| e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s)
+                })
                 .sum();
             if flow <= 0.0 && t > t_end {
                 break;
@@ -848,7 +1139,10 @@ fn check_inertia(cx: &mut Ctx, key: &str, m: &Matrix3<f64>) {
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     let tol = 1e-9 * (a.abs() + b.abs() + c.abs());
     if a <= 0.0 || b <= 0.0 || c <= 0.0 {
-        cx.err(key, format!("principal moments must be positive (got {a:.6e}, {b:.6e}, {c:.6e} kg·m²)"));
+        cx.err(
+            key,
+            format!("principal moments must be positive (got {a:.6e}, {b:.6e}, {c:.6e} kg·m²)"),
+        );
     } else if a + b < c - tol || a + c < b - tol || b + c < a - tol {
         cx.err(
             key,

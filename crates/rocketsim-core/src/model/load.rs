@@ -22,7 +22,10 @@ pub struct Override {
 impl Override {
     /// An override of `key` with `value`.
     pub fn new(key: impl Into<String>, value: impl Into<toml::Value>) -> Self {
-        Self { key: key.into(), value: value.into() }
+        Self {
+            key: key.into(),
+            value: value.into(),
+        }
     }
 }
 
@@ -54,7 +57,11 @@ pub fn parse(source: &Source, overrides: &[Override]) -> Result<ParsedFile, Inpu
 }
 
 /// Deserializes a vehicle file's text (named `name` in messages).
-pub fn parse_text(name: &str, text: &str, overrides: &[Override]) -> Result<ParsedFile, InputErrors> {
+pub fn parse_text(
+    name: &str,
+    text: &str,
+    overrides: &[Override],
+) -> Result<ParsedFile, InputErrors> {
     let spans = SpanIndex::new(text);
     let to_error = |e: toml::de::Error| {
         let mut err = InputError::new(name, e.message().to_string());
@@ -69,19 +76,26 @@ pub fn parse_text(name: &str, text: &str, overrides: &[Override]) -> Result<Pars
     } else {
         let mut table: toml::Table = toml::from_str(text).map_err(to_error)?;
         for o in overrides {
-            apply_override(&mut table, o).map_err(|m| {
-                InputError::new("<overrides>", m).with_key(o.key.clone())
-            })?;
+            apply_override(&mut table, o)
+                .map_err(|m| InputError::new("<overrides>", m).with_key(o.key.clone()))?;
         }
         VehicleFile::deserialize(toml::Value::Table(table)).map_err(|e| {
             let keys: Vec<&str> = overrides.iter().map(|o| o.key.as_str()).collect();
             InputError::new(
                 "<overrides>",
-                format!("{} (after applying the overrides {})", e.message(), keys.join(", ")),
+                format!(
+                    "{} (after applying the overrides {})",
+                    e.message(),
+                    keys.join(", ")
+                ),
             )
         })?
     };
-    Ok(ParsedFile { file, spans, name: name.to_string() })
+    Ok(ParsedFile {
+        file,
+        spans,
+        name: name.to_string(),
+    })
 }
 
 enum Step<'a> {
@@ -97,13 +111,17 @@ fn split_key(key: &str) -> Result<Vec<Step<'_>>, String> {
             None => (part, ""),
         };
         if head.is_empty() && steps.is_empty() {
-            return Err(format!("`{key}` is not a dotted key (expected e.g. `engines.core_1.thrust_scale`)"));
+            return Err(format!(
+                "`{key}` is not a dotted key (expected e.g. `engines.core_1.thrust_scale`)"
+            ));
         }
         if !head.is_empty() {
             steps.push(Step::Key(head));
         }
         while let Some(stripped) = rest.strip_prefix('[') {
-            let end = stripped.find(']').ok_or_else(|| format!("unclosed `[` in `{key}`"))?;
+            let end = stripped
+                .find(']')
+                .ok_or_else(|| format!("unclosed `[` in `{key}`"))?;
             let idx = stripped[..end]
                 .parse()
                 .map_err(|_| format!("`{}` is not an array index in `{key}`", &stripped[..end]))?;
@@ -140,7 +158,8 @@ fn set_path(cur: &mut toml::Value, steps: &[Step<'_>], o: &Override) -> Result<(
                 t.insert(k.to_string(), o.value.clone());
                 return Ok(());
             }
-            t.get_mut(*k).ok_or_else(|| format!("no `{k}` is declared here (in `{}`)", o.key))?
+            t.get_mut(*k)
+                .ok_or_else(|| format!("no `{k}` is declared here (in `{}`)", o.key))?
         }
         (Step::Key(k), toml::Value::Array(a)) => a
             .iter_mut()
@@ -148,10 +167,19 @@ fn set_path(cur: &mut toml::Value, steps: &[Step<'_>], o: &Override) -> Result<(
             .ok_or_else(|| format!("no element named `{k}` in the array (in `{}`)", o.key))?,
         (Step::Index(idx), toml::Value::Array(a)) => {
             let len = a.len();
-            a.get_mut(*idx)
-                .ok_or_else(|| format!("index {idx} is past the end of an array of {len} (in `{}`)", o.key))?
+            a.get_mut(*idx).ok_or_else(|| {
+                format!(
+                    "index {idx} is past the end of an array of {len} (in `{}`)",
+                    o.key
+                )
+            })?
         }
-        _ => return Err(format!("`{}` goes inside a {kind}, which has no such key", o.key)),
+        _ => {
+            return Err(format!(
+                "`{}` goes inside a {kind}, which has no such key",
+                o.key
+            ));
+        }
     };
     set_path(next, rest, o)
 }
@@ -187,7 +215,13 @@ dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
     #[test]
     fn overrides_change_only_what_they_name() {
         let base = parse_text("v.toml", MINI, &[]).unwrap().file;
-        let changed = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mass_kg", 12.5)]).unwrap().file;
+        let changed = parse_text(
+            "v.toml",
+            MINI,
+            &[Override::new("segments.body.dry_mass_kg", 12.5)],
+        )
+        .unwrap()
+        .file;
         assert_eq!(changed.segments["body"].dry_mass_kg, 12.5);
         assert_eq!(base.segments["body"].dry_mass_kg, 10.0);
         assert_eq!(
@@ -198,11 +232,26 @@ dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
 
     #[test]
     fn bad_overrides_are_refused_with_their_key() {
-        let e = parse_text("v.toml", MINI, &[Override::new("segmentz.body.dry_mass_kg", 1.0)]).unwrap_err();
+        let e = parse_text(
+            "v.toml",
+            MINI,
+            &[Override::new("segmentz.body.dry_mass_kg", 1.0)],
+        )
+        .unwrap_err();
         assert_eq!(e.0[0].key.as_deref(), Some("segmentz.body.dry_mass_kg"));
-        let e = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mas", 1.0)]).unwrap_err();
+        let e = parse_text(
+            "v.toml",
+            MINI,
+            &[Override::new("segments.body.dry_mas", 1.0)],
+        )
+        .unwrap_err();
         assert!(e.0[0].message.contains("dry_mas"), "{}", e.0[0]);
-        let e = parse_text("v.toml", MINI, &[Override::new("segments.body.dry_mass_kg", "heavy")]).unwrap_err();
+        let e = parse_text(
+            "v.toml",
+            MINI,
+            &[Override::new("segments.body.dry_mass_kg", "heavy")],
+        )
+        .unwrap_err();
         assert!(e.0[0].message.contains("invalid type"), "{}", e.0[0]);
     }
 }

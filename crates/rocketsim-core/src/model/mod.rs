@@ -1,11 +1,11 @@
 //! The declared vehicle: the file's serde types, loading TOML plus the CSV tables it names,
 //! validation with file:line errors, and the resolved [`Vehicle`] the simulation flies.
 
+mod build;
 pub mod load;
 pub mod schema;
 pub mod source;
 pub mod spans;
-mod build;
 mod vehicle;
 
 pub use load::{Override, ParsedFile};

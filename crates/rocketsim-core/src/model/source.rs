@@ -6,14 +6,38 @@ use crate::error::InputError;
 
 /// The files of the paper's vehicle, compiled in so the default runs from any directory.
 const PAPER_FILES: &[(&str, &str)] = &[
-    ("vehicle.toml", include_str!("../../../../data/paper/vehicle.toml")),
-    ("thrust_stage1.csv", include_str!("../../../../data/paper/thrust_stage1.csv")),
-    ("throttle_stage2.csv", include_str!("../../../../data/paper/throttle_stage2.csv")),
-    ("pitch_program.csv", include_str!("../../../../data/paper/pitch_program.csv")),
-    ("aero_full.csv", include_str!("../../../../data/paper/aero_full.csv")),
-    ("aero_upper.csv", include_str!("../../../../data/paper/aero_upper.csv")),
-    ("aero_tumbling.csv", include_str!("../../../../data/paper/aero_tumbling.csv")),
-    ("paper_table2.csv", include_str!("../../../../data/paper/paper_table2.csv")),
+    (
+        "vehicle.toml",
+        include_str!("../../../../data/paper/vehicle.toml"),
+    ),
+    (
+        "thrust_stage1.csv",
+        include_str!("../../../../data/paper/thrust_stage1.csv"),
+    ),
+    (
+        "throttle_stage2.csv",
+        include_str!("../../../../data/paper/throttle_stage2.csv"),
+    ),
+    (
+        "pitch_program.csv",
+        include_str!("../../../../data/paper/pitch_program.csv"),
+    ),
+    (
+        "aero_full.csv",
+        include_str!("../../../../data/paper/aero_full.csv"),
+    ),
+    (
+        "aero_upper.csv",
+        include_str!("../../../../data/paper/aero_upper.csv"),
+    ),
+    (
+        "aero_tumbling.csv",
+        include_str!("../../../../data/paper/aero_tumbling.csv"),
+    ),
+    (
+        "paper_table2.csv",
+        include_str!("../../../../data/paper/paper_table2.csv"),
+    ),
 ];
 
 /// A set of files a vehicle is read from; table paths are relative to the vehicle file.
@@ -31,7 +55,9 @@ pub enum Source {
 impl Source {
     /// The vehicle file on disk.
     pub fn file(path: impl AsRef<Path>) -> Self {
-        Source::Dir { vehicle_file: path.as_ref().to_path_buf() }
+        Source::Dir {
+            vehicle_file: path.as_ref().to_path_buf(),
+        }
     }
 
     /// How the vehicle file is named in messages.
@@ -57,7 +83,8 @@ impl Source {
     pub fn read_vehicle(&self) -> Result<String, InputError> {
         match self {
             Source::Dir { vehicle_file } => read_file(vehicle_file, &self.vehicle_name()),
-            Source::Embedded => embedded("vehicle.toml").ok_or_else(|| InputError::new(self.vehicle_name(), "missing")),
+            Source::Embedded => embedded("vehicle.toml")
+                .ok_or_else(|| InputError::new(self.vehicle_name(), "missing")),
         }
     }
 
@@ -83,7 +110,10 @@ impl Source {
 
 fn embedded(rel: &str) -> Option<String> {
     let rel = rel.trim_start_matches("./");
-    PAPER_FILES.iter().find(|(n, _)| *n == rel).map(|(_, c)| c.to_string())
+    PAPER_FILES
+        .iter()
+        .find(|(n, _)| *n == rel)
+        .map(|(_, c)| c.to_string())
 }
 
 fn read_file(path: &Path, name: &str) -> Result<String, InputError> {

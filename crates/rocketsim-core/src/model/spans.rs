@@ -34,11 +34,19 @@ impl SpanIndex {
 
     fn walk_table(&mut self, prefix: &str, table: &DeTable<'_>) {
         for (k, v) in table.iter() {
-            let key = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+            let key = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
             // From the key to the end of its value, so that an error spanning only the value
             // (a wrong type) still finds its key; lines are taken from the start, the key's.
             let (ks, vs) = (k.span(), v.span());
-            let end = if vs.start >= ks.start { vs.end.max(ks.end) } else { ks.end };
+            let end = if vs.start >= ks.start {
+                vs.end.max(ks.end)
+            } else {
+                ks.end
+            };
             self.push(key.clone(), ks.start..end);
             self.walk_value(&key, v.get_ref(), vs);
         }

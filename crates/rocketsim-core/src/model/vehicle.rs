@@ -60,7 +60,13 @@ pub enum Quantity {
 
 impl Quantity {
     /// Names accepted in the vehicle file.
-    pub const NAMES: [&'static str; 5] = ["altitude_m", "speed_m_s", "airspeed_m_s", "mach", "dynamic_pressure_pa"];
+    pub const NAMES: [&'static str; 5] = [
+        "altitude_m",
+        "speed_m_s",
+        "airspeed_m_s",
+        "mach",
+        "dynamic_pressure_pa",
+    ];
 
     /// Parses a name of [`Quantity::NAMES`].
     pub fn parse(name: &str) -> Option<Quantity> {
@@ -268,18 +274,27 @@ impl Vehicle {
     /// Total mass at the start of the run, kg.
     pub fn initial_mass_kg(&self) -> f64 {
         self.segments.iter().map(|s| s.dry.mass_kg).sum::<f64>()
-            + self.tanks.iter().map(|t| t.initial_propellant_kg).sum::<f64>()
+            + self
+                .tanks
+                .iter()
+                .map(|t| t.initial_propellant_kg)
+                .sum::<f64>()
     }
 
     /// Mass properties of a set of segments in the stack frame with the given propellant per tank.
-    pub fn stack_mass_properties(&self, segments: &[usize], propellant_kg: &[f64]) -> MassProperties {
+    pub fn stack_mass_properties(
+        &self,
+        segments: &[usize],
+        propellant_kg: &[f64],
+    ) -> MassProperties {
         let mut total = MassProperties::zero();
         for &s in segments {
             let origin = self.segments[s].origin_in_stack_m;
             total = total.combine(&self.segments[s].dry.translated(&origin));
             for (i, tank) in self.tanks.iter().enumerate() {
                 if tank.segment == s {
-                    total = total.combine(&tank.mass_properties(propellant_kg[i]).translated(&origin));
+                    total =
+                        total.combine(&tank.mass_properties(propellant_kg[i]).translated(&origin));
                 }
             }
         }
@@ -300,17 +315,49 @@ impl Vehicle {
             self.initial.site.lon_rad.to_degrees(),
             self.initial.site.alt_m,
             self.initial.azimuth_rad.to_degrees(),
-            if self.initial.hold_down { ", held down until release" } else { "" }
+            if self.initial.hold_down {
+                ", held down until release"
+            } else {
+                ""
+            }
         );
-        let _ = writeln!(s, "mass      {:.1} kg at the start of the run", self.initial_mass_kg());
+        let _ = writeln!(
+            s,
+            "mass      {:.1} kg at the start of the run",
+            self.initial_mass_kg()
+        );
         let names = |v: Vec<&str>| v.join(", ");
-        let _ = writeln!(s, "segments  {} ({})", self.segments.len(), names(self.segments.iter().map(|x| x.name.as_str()).collect()));
+        let _ = writeln!(
+            s,
+            "segments  {} ({})",
+            self.segments.len(),
+            names(self.segments.iter().map(|x| x.name.as_str()).collect())
+        );
         let _ = writeln!(s, "tanks     {}", self.tanks.len());
-        let _ = writeln!(s, "engines   {} ({})", self.engines.len(), names(self.engines.iter().map(|x| x.name.as_str()).collect()));
-        let _ = writeln!(s, "aero      {} ({})", self.aero.len(), names(self.aero.iter().map(|x| x.name.as_str()).collect()));
+        let _ = writeln!(
+            s,
+            "engines   {} ({})",
+            self.engines.len(),
+            names(self.engines.iter().map(|x| x.name.as_str()).collect())
+        );
+        let _ = writeln!(
+            s,
+            "aero      {} ({})",
+            self.aero.len(),
+            names(self.aero.iter().map(|x| x.name.as_str()).collect())
+        );
         let _ = writeln!(s, "joints    {}", self.joints.len());
-        let _ = writeln!(s, "sequence  {} events ({})", self.sequence.len(), names(self.sequence.iter().map(|x| x.name.as_str()).collect()));
-        let _ = write!(s, "steps     dt {} s, record every {} s, from {} s", self.sim.dt_s, self.sim.record_interval_s, self.sim.start_s);
+        let _ = writeln!(
+            s,
+            "sequence  {} events ({})",
+            self.sequence.len(),
+            names(self.sequence.iter().map(|x| x.name.as_str()).collect())
+        );
+        let _ = write!(
+            s,
+            "steps     dt {} s, record every {} s, from {} s",
+            self.sim.dt_s, self.sim.record_interval_s, self.sim.start_s
+        );
         s
     }
 }

@@ -77,18 +77,38 @@ impl Engine {
         }
         let k = self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s));
         let (f_vac, mdot, fraction) = match &self.curve {
-            ThrustCurve::Table { thrust_vac_n, mass_flow_kg_s, max_mass_flow_kg_s } => {
+            ThrustCurve::Table {
+                thrust_vac_n,
+                mass_flow_kg_s,
+                max_mass_flow_kg_s,
+            } => {
                 let mdot = mass_flow_kg_s.eval_clamped(burn_time_s);
-                let fraction = if *max_mass_flow_kg_s > 0.0 { mdot / max_mass_flow_kg_s } else { 0.0 };
+                let fraction = if *max_mass_flow_kg_s > 0.0 {
+                    mdot / max_mass_flow_kg_s
+                } else {
+                    0.0
+                };
                 (thrust_vac_n.eval_clamped(burn_time_s), mdot, fraction)
             }
-            ThrustCurve::Rated { thrust_vac_n, mass_flow_kg_s, start_transient_s } => {
-                let f = if *start_transient_s > 0.0 { (burn_time_s / start_transient_s).clamp(0.0, 1.0) } else { 1.0 };
+            ThrustCurve::Rated {
+                thrust_vac_n,
+                mass_flow_kg_s,
+                start_transient_s,
+            } => {
+                let f = if *start_transient_s > 0.0 {
+                    (burn_time_s / start_transient_s).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 (f * thrust_vac_n, f * mass_flow_kg_s, f)
             }
         };
-        let thrust = (k * f_vac * self.isp_scale - fraction * self.exit_area_m2 * pressure_pa).max(0.0);
-        EngineOutput { thrust_n: thrust * self.thrust_scale, mass_flow_kg_s: k * mdot * self.thrust_scale }
+        let thrust =
+            (k * f_vac * self.isp_scale - fraction * self.exit_area_m2 * pressure_pa).max(0.0);
+        EngineOutput {
+            thrust_n: thrust * self.thrust_scale,
+            mass_flow_kg_s: k * mdot * self.thrust_scale,
+        }
     }
 
     /// Last burn time covered by the thrust table (infinite for rated engines), s.
@@ -103,7 +123,9 @@ impl Engine {
     pub fn curve_nodes(&self) -> Vec<f64> {
         match &self.curve {
             ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.axis().to_vec(),
-            ThrustCurve::Rated { start_transient_s, .. } => vec![0.0, *start_transient_s],
+            ThrustCurve::Rated {
+                start_transient_s, ..
+            } => vec![0.0, *start_transient_s],
         }
     }
 }
@@ -118,8 +140,14 @@ mod tests {
             name: "e".into(),
             segment: 0,
             tank: 0,
-            curve: ThrustCurve::Rated { thrust_vac_n: 964975.38, mass_flow_kg_s: 287.719, start_transient_s: 1.0 },
-            throttle: Some(Table1::new("k", vec![65.0, 79.666], vec![0.49169, 1.0], Outside::Clamp).unwrap()),
+            curve: ThrustCurve::Rated {
+                thrust_vac_n: 964975.38,
+                mass_flow_kg_s: 287.719,
+                start_transient_s: 1.0,
+            },
+            throttle: Some(
+                Table1::new("k", vec![65.0, 79.666], vec![0.49169, 1.0], Outside::Clamp).unwrap(),
+            ),
             exit_area_m2: 0.9524,
             gimbal_point_m: Vector3::zeros(),
             gimbal_limit_rad: 0.07,
@@ -137,7 +165,11 @@ mod tests {
         let k = 0.49169 + (1.0 - 0.49169) * 0.5 / 14.666;
         let out = e.output(0.5, 65.5, 1000.0);
         let expected = 0.5 * (k * 964975.38 - 0.9524 * 1000.0);
-        assert!((out.thrust_n - expected).abs() < 1e-6, "{} vs {expected}", out.thrust_n);
+        assert!(
+            (out.thrust_n - expected).abs() < 1e-6,
+            "{} vs {expected}",
+            out.thrust_n
+        );
         assert!((out.mass_flow_kg_s - 0.5 * k * 287.719).abs() < 1e-9);
         assert_eq!(e.output(-0.1, 64.9, 0.0), EngineOutput::default());
     }
@@ -146,7 +178,11 @@ mod tests {
     fn sea_level_thrust_of_the_stage1_engine() {
         // T_vac − A_e p_SL = 1 033 095 N for the reference stage-1 engine.
         let mut e = rated();
-        e.curve = ThrustCurve::Rated { thrust_vac_n: 1107447.4605391521, mass_flow_kg_s: 333.6585, start_transient_s: 0.0 };
+        e.curve = ThrustCurve::Rated {
+            thrust_vac_n: 1107447.4605391521,
+            mass_flow_kg_s: 333.6585,
+            start_transient_s: 0.0,
+        };
         e.throttle = None;
         e.exit_area_m2 = 0.733798246417672;
         let out = e.output(10.0, 10.0, 101325.0);

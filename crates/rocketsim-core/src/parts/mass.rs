@@ -16,17 +16,28 @@ pub struct MassProperties {
 impl MassProperties {
     /// Nothing.
     pub fn zero() -> Self {
-        Self { mass_kg: 0.0, cg_m: Vector3::zeros(), inertia_kg_m2: Matrix3::zeros() }
+        Self {
+            mass_kg: 0.0,
+            cg_m: Vector3::zeros(),
+            inertia_kg_m2: Matrix3::zeros(),
+        }
     }
 
     /// A body of `mass_kg` at `cg_m` with `inertia_kg_m2` about its own centre of mass.
     pub fn new(mass_kg: f64, cg_m: Vector3<f64>, inertia_kg_m2: Matrix3<f64>) -> Self {
-        Self { mass_kg, cg_m, inertia_kg_m2 }
+        Self {
+            mass_kg,
+            cg_m,
+            inertia_kg_m2,
+        }
     }
 
     /// The same body seen from a frame whose origin is at `-offset` (its points move by `offset`).
     pub fn translated(&self, offset: &Vector3<f64>) -> Self {
-        Self { cg_m: self.cg_m + offset, ..*self }
+        Self {
+            cg_m: self.cg_m + offset,
+            ..*self
+        }
     }
 
     /// The union of two bodies (parallel-axis theorem about the combined centre of mass).
@@ -38,9 +49,14 @@ impl MassProperties {
         let cg = (self.cg_m * self.mass_kg + other.cg_m * other.mass_kg) / m;
         let shift = |p: &MassProperties| {
             let d = p.cg_m - cg;
-            p.inertia_kg_m2 + p.mass_kg * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+            p.inertia_kg_m2
+                + p.mass_kg * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
         };
-        MassProperties { mass_kg: m, cg_m: cg, inertia_kg_m2: shift(self) + shift(other) }
+        MassProperties {
+            mass_kg: m,
+            cg_m: cg,
+            inertia_kg_m2: shift(self) + shift(other),
+        }
     }
 }
 

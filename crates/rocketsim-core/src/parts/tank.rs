@@ -96,6 +96,8 @@ mod tests {
         let h = m / t.mass_per_height();
         assert!((p.cg_m.x - (2.5 + h / 2.0)).abs() < 1e-12);
         assert!((p.inertia_kg_m2[(0, 0)] - m * 1.655f64.powi(2) / 2.0).abs() < 1e-9);
-        assert!((p.inertia_kg_m2[(1, 1)] - m * (1.655f64.powi(2) / 4.0 + h * h / 12.0)).abs() < 1e-9);
+        assert!(
+            (p.inertia_kg_m2[(1, 1)] - m * (1.655f64.powi(2) / 4.0 + h * h / 12.0)).abs() < 1e-9
+        );
     }
 }

@@ -3,7 +3,7 @@
 
 mod writers;
 
-pub use writers::{write_atomic, EVENTS_CSV, TRAJECTORY_CSV};
+pub use writers::{EVENTS_CSV, TRAJECTORY_CSV, write_atomic};
 
 use crate::dynamics::Fidelity;
 use crate::na::Vector3;
@@ -132,7 +132,10 @@ impl Sample {
 
     /// The value of a named column of [`Sample::COLUMNS`].
     pub fn value(&self, column: &str) -> Option<f64> {
-        Self::COLUMNS.iter().position(|c| *c == column).map(|i| self.values()[i])
+        Self::COLUMNS
+            .iter()
+            .position(|c| *c == column)
+            .map(|i| self.values()[i])
     }
 
     /// Linear interpolation between two samples of the same body (`s` in [0, 1]).
@@ -271,7 +274,11 @@ impl Flight {
 
     /// The vehicle proper at the last cut-off of its engines (the end of the powered phase).
     pub fn cutoff(&self) -> Option<Sample> {
-        let ev = self.events.iter().rev().find(|e| e.name.contains("cutoff"))?;
+        let ev = self
+            .events
+            .iter()
+            .rev()
+            .find(|e| e.name.contains("cutoff"))?;
         self.at(0, ev.time_s)
     }
 }

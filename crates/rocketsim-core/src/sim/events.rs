@@ -30,7 +30,9 @@ impl EventEngine {
         }
         // Every fed tank can run dry: its engines then flame out, located like any condition.
         for (ti, tank) in v.tanks.iter().enumerate() {
-            let fed: Vec<usize> = (0..v.engines.len()).filter(|&e| v.engines[e].tank == ti).collect();
+            let fed: Vec<usize> = (0..v.engines.len())
+                .filter(|&e| v.engines[e].tank == ti)
+                .collect();
             if !fed.is_empty() {
                 events.push(Event {
                     name: format!("{}_depleted", tank.name),
@@ -45,9 +47,27 @@ impl EventEngine {
                 });
             }
         }
-        let scheduled = events.iter().map(|e| if let Trigger::At(t) = e.trigger { Some(t) } else { None }).collect();
-        let sensor_kg = v.tanks.iter().map(|t| t.propellant_at_sensor().unwrap_or(0.0)).collect();
-        Ok(Self { fired: vec![None; events.len()], scheduled, events, sensor_kg })
+        let scheduled = events
+            .iter()
+            .map(|e| {
+                if let Trigger::At(t) = e.trigger {
+                    Some(t)
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let sensor_kg = v
+            .tanks
+            .iter()
+            .map(|t| t.propellant_at_sensor().unwrap_or(0.0))
+            .collect();
+        Ok(Self {
+            fired: vec![None; events.len()],
+            scheduled,
+            events,
+            sensor_kg,
+        })
     }
 
     pub(super) fn event(&self, i: usize) -> &Event {
@@ -82,24 +102,49 @@ impl EventEngine {
 
     /// An unfired timed event due at or before `t`.
     pub(super) fn due_at(&self, t: f64) -> Option<usize> {
-        (0..self.events.len()).find(|&i| self.fired[i].is_none() && self.scheduled[i].is_some_and(|s| s <= t))
+        (0..self.events.len())
+            .find(|&i| self.fired[i].is_none() && self.scheduled[i].is_some_and(|s| s <= t))
     }
 
     /// The value of every unfired condition (positive: not yet; zero or negative: true).
-    pub(super) fn conditions(&self, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> Vec<(usize, f64)> {
+    pub(super) fn conditions(
+        &self,
+        v: &Vehicle,
+        cfg: &Config,
+        d: &dyn Dynamics,
+        t: f64,
+    ) -> Vec<(usize, f64)> {
         (0..self.events.len())
-            .filter(|&i| self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_)))
+            .filter(|&i| {
+                self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_))
+            })
             .map(|i| (i, self.condition(i, v, cfg, d, t)))
             .collect()
     }
 
-    pub(super) fn condition(&self, i: usize, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
-        let Trigger::When(c) = &self.events[i].trigger else { return f64::INFINITY };
+    pub(super) fn condition(
+        &self,
+        i: usize,
+        v: &Vehicle,
+        cfg: &Config,
+        d: &dyn Dynamics,
+        t: f64,
+    ) -> f64 {
+        let Trigger::When(c) = &self.events[i].trigger else {
+            return f64::INFINITY;
+        };
         let prop = d.propellant();
         match c {
-            Condition::LevelSensor(tanks) => tanks.iter().map(|&k| prop[k] - self.sensor_kg[k]).fold(f64::INFINITY, f64::min),
+            Condition::LevelSensor(tanks) => tanks
+                .iter()
+                .map(|&k| prop[k] - self.sensor_kg[k])
+                .fold(f64::INFINITY, f64::min),
             Condition::Depleted(tank) => {
-                let burning = v.engines.iter().enumerate().any(|(e, eng)| eng.tank == *tank && cfg.burn_time(e, t).is_some());
+                let burning = v
+                    .engines
+                    .iter()
+                    .enumerate()
+                    .any(|(e, eng)| eng.tank == *tank && cfg.burn_time(e, t).is_some());
                 if burning { prop[*tank] } else { f64::INFINITY }
             }
             Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),

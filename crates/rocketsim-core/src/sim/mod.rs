@@ -28,7 +28,13 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self { fidelity: Fidelity::PointMass, dt_s: None, until_s: None, seed: 0, sample_at_s: Vec::new() }
+        Self {
+            fidelity: Fidelity::PointMass,
+            dt_s: None,
+            until_s: None,
+            seed: 0,
+            sample_at_s: Vec::new(),
+        }
     }
 }
 
@@ -37,7 +43,11 @@ const NS: f64 = 1e9;
 fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
     let ns = (t * NS).round();
     if !t.is_finite() || (t * NS - ns).abs() > 1e-3 || ns.abs() > 9e18 {
-        return Err(InputError::new("<option>", format!("{t} s is not a whole number of nanoseconds")).with_key(name));
+        return Err(InputError::new(
+            "<option>",
+            format!("{t} s is not a whole number of nanoseconds"),
+        )
+        .with_key(name));
     }
     Ok(ns as i64)
 }
@@ -62,7 +72,11 @@ impl Simulation {
     /// Prepares a run of `vehicle` (fires the events due at the start time).
     pub fn new(vehicle: &Vehicle, opts: &RunOptions) -> Result<Simulation, Error> {
         if !opts.fidelity.is_available() {
-            let ok: Vec<&str> = Fidelity::NAMES.iter().copied().filter(|n| Fidelity::parse(n).is_some_and(|f| f.is_available())).collect();
+            let ok: Vec<&str> = Fidelity::NAMES
+                .iter()
+                .copied()
+                .filter(|n| Fidelity::parse(n).is_some_and(|f| f.is_available()))
+                .collect();
             return Err(InputError::new(
                 "<option>",
                 format!(
@@ -77,38 +91,69 @@ impl Simulation {
         let v = vehicle.clone();
         let dt = opts.dt_s.unwrap_or(v.sim.dt_s);
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(InputError::new("<option>", format!("dt must be a positive number of seconds (got {dt})")).with_key("dt").into());
+            return Err(InputError::new(
+                "<option>",
+                format!("dt must be a positive number of seconds (got {dt})"),
+            )
+            .with_key("dt")
+            .into());
         }
         let dt_ns = to_ns("dt", dt)?;
         if dt_ns <= 0 {
-            return Err(InputError::new("<option>", format!("dt must be at least 1 ns (got {dt})")).with_key("dt").into());
+            return Err(InputError::new(
+                "<option>",
+                format!("dt must be at least 1 ns (got {dt})"),
+            )
+            .with_key("dt")
+            .into());
         }
         let rec_ns = to_ns("record_interval_s", v.sim.record_interval_s)?;
         if rec_ns % dt_ns != 0 {
             return Err(InputError::new(
                 "<option>",
-                format!("dt = {dt} s does not divide the record interval {} s", v.sim.record_interval_s),
+                format!(
+                    "dt = {dt} s does not divide the record interval {} s",
+                    v.sim.record_interval_s
+                ),
             )
             .with_key("dt")
             .into());
         }
         let end_s = match opts.until_s {
             Some(u) if !(u.is_finite()) => {
-                return Err(InputError::new("<option>", format!("until must be a finite time (got {u})")).with_key("until").into());
+                return Err(InputError::new(
+                    "<option>",
+                    format!("until must be a finite time (got {u})"),
+                )
+                .with_key("until")
+                .into());
             }
             Some(u) if u <= v.sim.start_s => {
-                return Err(InputError::new("<option>", format!("until = {u} s is not after the start, {} s", v.sim.start_s))
-                    .with_key("until")
-                    .into());
+                return Err(InputError::new(
+                    "<option>",
+                    format!("until = {u} s is not after the start, {} s", v.sim.start_s),
+                )
+                .with_key("until")
+                .into());
             }
             Some(u) => u.min(v.sim.end_s),
             None => v.sim.end_s,
         };
         if let Some(t) = opts.sample_at_s.iter().find(|t| !t.is_finite()) {
-            return Err(InputError::new("<option>", format!("sample time {t} is not finite")).with_key("at").into());
+            return Err(
+                InputError::new("<option>", format!("sample time {t} is not finite"))
+                    .with_key("at")
+                    .into(),
+            );
         }
         let start_ns = to_ns("start_s", v.sim.start_s)?;
-        let mut stops: Vec<f64> = opts.sample_at_s.iter().chain(v.sim.characterized_s.iter()).copied().chain([end_s]).collect();
+        let mut stops: Vec<f64> = opts
+            .sample_at_s
+            .iter()
+            .chain(v.sim.characterized_s.iter())
+            .copied()
+            .chain([end_s])
+            .collect();
         stops.sort_by(f64::total_cmp);
         stops.dedup();
         let cfg = Config::initial(&v);
@@ -177,7 +222,8 @@ impl Simulation {
     /// The latest sample of each body.
     pub fn current_samples(&self) -> Vec<Sample> {
         let mut out = Vec::new();
-        self.dynamics.samples(&self.vehicle, &self.cfg, self.time(), &mut out);
+        self.dynamics
+            .samples(&self.vehicle, &self.cfg, self.time(), &mut out);
         out
     }
 
@@ -220,14 +266,18 @@ impl Simulation {
         let t1 = self.tick_time(self.tick + 1).min(self.end_s.max(t0));
         if let Err(msg) = self.advance(t0, t1) {
             let t = self.time();
-            self.flight.events.push(EventRecord { time_s: t, name: "error".into(), cause: msg.clone() });
+            self.flight.events.push(EventRecord {
+                time_s: t,
+                name: "error".into(),
+                cause: msg.clone(),
+            });
             self.flight.outcome = Outcome::Stopped(msg);
             self.finished = true;
             return false;
         }
         self.tick += 1;
         let t = self.time();
-        if !self.finished && (self.tick % self.record_every == 0 || self.stops.iter().any(|s| *s == t)) {
+        if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
         if t >= self.end_s {
@@ -242,11 +292,18 @@ impl Simulation {
         while tc < t1 && !self.finished {
             let next_timed = self.events.next_timed_after(tc).filter(|t| *t <= t1);
             let next_stop = self.stops.iter().copied().find(|s| *s > tc && *s < t1);
-            let tn = [next_timed, next_stop].into_iter().flatten().fold(t1, f64::min);
+            let tn = [next_timed, next_stop]
+                .into_iter()
+                .flatten()
+                .fold(t1, f64::min);
             self.dynamics.checkpoint();
-            let g0 = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc);
+            let g0 = self
+                .events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc);
             self.dynamics.step(&self.vehicle, &self.cfg, tc, tn - tc)?;
-            let g1 = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn);
+            let g1 = self
+                .events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn);
             let crossed: Vec<(usize, f64, f64)> = g0
                 .iter()
                 .zip(&g1)
@@ -271,9 +328,16 @@ impl Simulation {
             }
             let (t_star, _) = first.unwrap_or((tn, 0));
             self.dynamics.rollback();
-            self.dynamics.step(&self.vehicle, &self.cfg, tc, t_star - tc)?;
-            let g = self.events.conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
-            let due: Vec<usize> = g.iter().filter(|(_, v)| *v <= 0.0).map(|(i, _)| *i).collect();
+            self.dynamics
+                .step(&self.vehicle, &self.cfg, tc, t_star - tc)?;
+            let g = self
+                .events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
+            let due: Vec<usize> = g
+                .iter()
+                .filter(|(_, v)| *v <= 0.0)
+                .map(|(i, _)| *i)
+                .collect();
             tc = t_star;
             for i in due {
                 self.fire(i, tc);
@@ -299,7 +363,9 @@ impl Simulation {
             }
             self.dynamics.rollback();
             self.dynamics.step(&self.vehicle, &self.cfg, t0, tm - t0)?;
-            let gm = self.events.condition(idx, &self.vehicle, &self.cfg, &*self.dynamics, tm);
+            let gm = self
+                .events
+                .condition(idx, &self.vehicle, &self.cfg, &*self.dynamics, tm);
             if gm > 0.0 {
                 a = tm;
                 ga = gm;
@@ -357,7 +423,11 @@ impl Simulation {
                 }
             }
         }
-        self.flight.events.push(EventRecord { time_s: t, name: ev.name.clone(), cause: ev.cause.clone() });
+        self.flight.events.push(EventRecord {
+            time_s: t,
+            name: ev.name.clone(),
+            cause: ev.cause.clone(),
+        });
         self.record(t);
         if ev.end {
             self.finished = true;
@@ -374,7 +444,12 @@ impl Simulation {
         self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
         for mut s in out {
             let name = &self.cfg.body_names[s.body];
-            s.body = self.flight.bodies.iter().position(|b| b == name).unwrap_or(0);
+            s.body = self
+                .flight
+                .bodies
+                .iter()
+                .position(|b| b == name)
+                .unwrap_or(0);
             self.flight.samples.push(s);
         }
     }

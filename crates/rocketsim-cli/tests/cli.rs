@@ -1,0 +1,182 @@
+//! The `rocketsim` command as a user runs it: output, exit codes and files.
+
+use std::process::{Command, Output};
+
+fn rocketsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args(args)
+        .output()
+        .expect("run rocketsim")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn run_prints_table_2_events_and_the_cutoff_point() {
+    // From a directory with no data/ in it: the paper vehicle is compiled in.
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .arg("run")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for t in ["t = 30 s", "t = 60 s", "t = 90 s", "t = 120 s"] {
+        assert!(out.contains(t), "{t} missing:\n{out}");
+    }
+    assert!(out.contains("paper Std") && out.contains("difference"));
+    // The paper's own X at 30 s is printed beside ours.
+    assert!(out.contains("12008.700"), "{out}");
+    assert!(
+        out.contains("out-of-plane"),
+        "the one-line reason for Z and Vz:\n{out}"
+    );
+    assert!(out.contains("stage1_cutoff") && out.contains("62.73"));
+    assert!(out.contains("cut-off point at 120.0430 s"), "{out}");
+}
+
+#[test]
+fn run_json_has_the_documented_keys() {
+    let o = rocketsim(&["run", "--json", "--at", "30,60"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+    for k in [
+        "vehicle", "fidelity", "dt_s", "seed", "events", "points", "cutoff", "impacts",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["fidelity"], "point-mass");
+    let p = &v["points"][0];
+    for k in [
+        "time_s",
+        "body",
+        "position_m",
+        "velocity_m_s",
+        "mass_kg",
+        "geodetic",
+        "attitude_deg",
+        "attitude_ned_deg",
+        "quaternion_l_to_b",
+        "body_rates_rad_s",
+    ] {
+        assert!(p.get(k).is_some(), "point misses {k}");
+    }
+    assert_eq!(p["time_s"], 30.0);
+    assert_eq!(v["points"].as_array().unwrap().len(), 2);
+    for k in ["lat_deg", "lon_deg", "alt_m"] {
+        assert!(p["geodetic"][k].is_number());
+    }
+    for k in ["pitch", "yaw", "roll"] {
+        assert!(p["attitude_deg"][k].is_number() && p["attitude_ned_deg"][k].is_number());
+    }
+    let e = &v["events"][2];
+    assert_eq!(e["name"], "stage1_cutoff");
+    assert!((e["time_s"].as_f64().unwrap() - 62.73).abs() < 0.01);
+}
+
+#[test]
+fn run_out_writes_trajectory_and_events() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("flight");
+    let o = rocketsim(&["run", "--until", "10", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let traj = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = traj.lines().next().unwrap();
+    assert!(header.starts_with("time_s,body,x_m,y_m,z_m"), "{header}");
+    assert!(
+        header.contains("thrust_n")
+            && header.contains("dynamic_pressure_pa")
+            && header.contains("mach")
+    );
+    let last = traj.lines().last().unwrap();
+    assert!(last.starts_with("10,"), "{last}");
+    let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    assert!(events.starts_with("time_s,name,cause\n") && events.contains("liftoff"));
+    // Nothing half-written is left beside them.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn an_unknown_or_unbuilt_fidelity_is_an_error_not_a_fallback() {
+    let o = rocketsim(&["run", "--fidelity", "6dof"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--fidelity") && stderr(&o).contains("point-mass"),
+        "{}",
+        stderr(&o)
+    );
+    let o = rocketsim(&["run", "--fidelity", "multibody"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stderr(&o).contains("multibody"), "{}", stderr(&o));
+}
+
+#[test]
+fn validate_summarises_a_good_file_and_lists_every_error_of_a_bad_one() {
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let o = rocketsim(&["validate", good]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("segments  7"), "{}", stdout(&o));
+
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[vehicle]\nname = \"b\"\n\n[initial]\nkind = \"free\"\nlatitude_deg = 95.0\nlongitude_deg = 0.0\n\n\
+         [segments.s]\ndry_mass_kg = -1.0\ndry_cg_m = [0.0, 0.0, 0.0]\ndry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }\n",
+    )
+    .unwrap();
+    let o = rocketsim(&["validate", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("bad.toml:6: initial.latitude_deg"), "{err}");
+    assert!(err.contains("bad.toml:10: segments.s.dry_mass_kg"), "{err}");
+    assert!(!err.contains("panicked"));
+
+    let o = rocketsim(&[
+        "validate",
+        dir.path().join("missing.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
+}
+
+#[test]
+fn env_json_gives_us76_and_j2_gravity() {
+    let o = rocketsim(&["env", "--lat", "0", "--lon", "0", "--alt", "0", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let num = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    assert!((num("temperature_k") - 288.15).abs() < 1e-9);
+    assert!((num("pressure_pa") - 101_325.0).abs() < 1e-6);
+    assert!((num("density_kg_m3") - 1.2250).abs() < 5e-5);
+    assert!((num("speed_of_sound_m_s") - 340.294).abs() < 5e-4);
+    // On the equator J2 gravitation is μ/a² (1 + 1.5 J2), straight down.
+    let g = 3.986_004_418e14 / 6_378_137.0f64.powi(2) * (1.0 + 1.5 * 1.082_63e-3);
+    assert!((num("gravity_m_s2") - g).abs() < 1e-12 * g);
+    let ned = v["gravity_ned_m_s2"].as_array().unwrap();
+    assert_eq!(ned.len(), 3);
+    assert!(
+        ned[0].as_f64().unwrap().abs() < 1e-12 && (ned[2].as_f64().unwrap() - g).abs() < 1e-12 * g
+    );
+
+    let o = rocketsim(&["env", "--lat", "-30", "--lon", "120", "--alt", "86000"]);
+    assert!(
+        o.status.success() && stdout(&o).contains("temperature"),
+        "{}",
+        stderr(&o)
+    );
+    let o = rocketsim(&["env", "--lat", "91", "--lon", "0", "--alt", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--lat"));
+}
