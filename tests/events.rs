@@ -26,6 +26,10 @@ name = "then"
 after = "later"
 
 [[sequence]]
+name = "low"
+when = { quantity = "altitude_m", below = 300.0 }
+
+[[sequence]]
 name = "fast_again"
 when = { quantity = "speed_m_s", above = 120.0 }
 end = true
@@ -47,6 +51,11 @@ end = true
     let last = f.samples.last().unwrap();
     assert!((last.time_s - end).abs() < 1e-12);
     assert!((last.velocity_m_s.norm() - 120.0).abs() < 1e-4);
+    // `low` is true from the start (height 0 < 300 m): a condition is an edge, so it fires only when
+    // it becomes true again on the way down, not when `high` fires.
+    let low = f.event("low").unwrap().time_s;
+    let t_low = (100.0 + (100.0f64 * 100.0 - 2.0 * G0 * 300.0).sqrt()) / G0;
+    assert!((low - t_low).abs() < 1e-6, "{low} vs {t_low}");
     // The order of the log is the order of time.
     assert!(f.events.windows(2).all(|w| w[0].time_s <= w[1].time_s));
 }

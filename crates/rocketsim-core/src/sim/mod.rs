@@ -333,10 +333,13 @@ impl Simulation {
             let g = self
                 .events
                 .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
+            // Conditions are edges (false → true, as Modelica's `when`): one that was already
+            // true at the start of the step does not fire here just because another did.
             let due: Vec<usize> = g
                 .iter()
-                .filter(|(_, v)| *v <= 0.0)
-                .map(|(i, _)| *i)
+                .zip(&g0)
+                .filter(|((_, v), (_, before))| *v <= 0.0 && *before > 0.0)
+                .map(|((i, _), _)| *i)
                 .collect();
             tc = t_star;
             for i in due {
