@@ -8,6 +8,7 @@
 
 pub use rapier3d_f64::na;
 
+pub mod avionics;
 pub mod dynamics;
 pub mod env;
 pub mod error;

@@ -5,7 +5,9 @@
 
 pub mod aero;
 pub mod engine;
+pub mod imu;
 pub mod mass;
+pub mod servo;
 pub mod tank;
 
 pub use aero::{AeroCoefficients, AeroModel};

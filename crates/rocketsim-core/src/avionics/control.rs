@@ -1,0 +1,1 @@
+//! Attitude control and allocation (being written).

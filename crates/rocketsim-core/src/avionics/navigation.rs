@@ -1,0 +1,1 @@
+//! Strapdown navigation (being written).

@@ -1,0 +1,1 @@
+//! Gimbal servo actuators (being written).
