@@ -34,8 +34,13 @@ pub fn load(text: &str) -> Vehicle {
 
 /// Flies a vehicle at point-mass granularity with step `dt` (s).
 pub fn fly(v: &Vehicle, dt: Option<f64>, at: &[f64]) -> Flight {
+    fly_as(v, Fidelity::PointMass, dt, at)
+}
+
+/// Flies a vehicle at the granularity `fidelity` with step `dt` (s).
+pub fn fly_as(v: &Vehicle, fidelity: Fidelity, dt: Option<f64>, at: &[f64]) -> Flight {
     let opts = RunOptions {
-        fidelity: Fidelity::PointMass,
+        fidelity,
         dt_s: dt,
         sample_at_s: at.to_vec(),
         ..RunOptions::default()

@@ -4,11 +4,13 @@
 
 pub mod attitude;
 pub mod point_mass;
+pub mod rigid_body;
 
 use crate::model::Vehicle;
 use crate::record::Sample;
 
 pub use point_mass::PointMass;
+pub use rigid_body::RigidBody;
 
 /// A dynamics granularity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -46,7 +48,7 @@ impl Fidelity {
 
     /// Whether this build can fly it yet.
     pub fn is_available(&self) -> bool {
-        matches!(self, Fidelity::PointMass)
+        matches!(self, Fidelity::PointMass | Fidelity::RigidBody)
     }
 }
 
@@ -75,6 +77,10 @@ pub struct Config {
     pub held_down: bool,
     /// Attitude command (pitch, yaw, roll, rad) set from outside, replacing the programme.
     pub attitude_override: Option<[f64; 3]>,
+    /// Per engine: actual swing angles (δy, δz), rad, as the servos hold them over the step.
+    pub gimbal_rad: Vec<[f64; 2]>,
+    /// Reaction-control torque on the vehicle proper, body axes, N·m (held over the step).
+    pub rcs_torque_n_m: crate::na::Vector3<f64>,
 }
 
 impl Config {
@@ -87,6 +93,8 @@ impl Config {
             body_names: Vec::new(),
             held_down: v.initial.hold_down,
             attitude_override: None,
+            gimbal_rad: vec![[0.0; 2]; v.engines.len()],
+            rcs_torque_n_m: crate::na::Vector3::zeros(),
         };
         c.rebuild_bodies(v);
         c
@@ -143,8 +151,7 @@ impl Config {
             .position(|s| s.contains(&v.payload_segment))
             .unwrap_or(0);
         let mut ordered = vec![sets[proper].clone()];
-        let mut old: Vec<&Vec<usize>> = self.bodies.iter().skip(1).collect();
-        old.retain(|_| true);
+        let old: Vec<&Vec<usize>> = self.bodies.iter().skip(1).collect();
         let mut rest: Vec<Vec<usize>> = sets
             .into_iter()
             .enumerate()
@@ -172,6 +179,27 @@ impl Config {
             })
             .collect();
         self.bodies = ordered;
+    }
+}
+
+/// C_BL at the start of a run: standing on the pad (pitch 90°) for a launch site; the declared
+/// north-east-down attitude of a free state, else its guidance program, else pointing up.
+pub fn initial_c_bl(v: &Vehicle, t0: f64) -> crate::na::Matrix3<f64> {
+    use crate::model::schema::InitialKind;
+    let up = || attitude::c_bl(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+    match (v.initial.kind, v.initial.attitude_ned_rad, &v.guidance) {
+        (InitialKind::LaunchSite, _, _) => up(),
+        (InitialKind::Free, Some([yaw, pitch, roll]), _) => attitude::c_bl_from_ned(
+            yaw,
+            pitch,
+            roll,
+            &v.environment.ned_at(&crate::na::Vector3::zeros(), t0),
+        ),
+        (InitialKind::Free, None, Some(g)) => {
+            let [p, y, r] = g.program(t0);
+            attitude::c_bl(p, y, r)
+        }
+        (InitialKind::Free, None, None) => up(),
     }
 }
 

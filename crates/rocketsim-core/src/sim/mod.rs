@@ -4,7 +4,7 @@
 
 mod events;
 
-use crate::dynamics::{Config, Dynamics, Fidelity, PointMass};
+use crate::dynamics::{Config, Dynamics, Fidelity, PointMass, RigidBody};
 use crate::error::{Error, InputError};
 use crate::model::Vehicle;
 use crate::record::{EventRecord, Flight, Outcome, Sample};
@@ -158,7 +158,10 @@ impl Simulation {
         stops.dedup();
         let cfg = Config::initial(&v);
         let events = EventEngine::new(&v)?;
-        let dynamics: Box<dyn Dynamics> = Box::new(PointMass::new(&v, v.sim.start_s));
+        let dynamics: Box<dyn Dynamics> = match opts.fidelity {
+            Fidelity::RigidBody => Box::new(RigidBody::new(&v, &cfg, v.sim.start_s)),
+            _ => Box::new(PointMass::new(&v, v.sim.start_s)),
+        };
         let flight = Flight {
             vehicle: v.name.clone(),
             fidelity: opts.fidelity,
