@@ -90,6 +90,7 @@ fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
             "stage1_cutoff",
             "stage1_separation",
             "stage2_ignition",
+            "stage2_tvc_authority",
             "stage2_cutoff"
         ]
     );

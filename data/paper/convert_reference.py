@@ -145,6 +145,12 @@ for name, prefix, etype in [("core", "core", "stage1")] + [(f"booster_{k}", f"bo
         w(f'tank = "{name}"')
         gp = [0.0 if abs(x) < 1e-12 else x for x in sub(e["gimbal_point_m"], origins[name])]
         w(f"gimbal_point_m = {vec(gp)}")
+        # The boosters steer stage 1 and the four stage-2 engines steer stage 2; the core
+        # engines are fixed (the paper swings the boosters' engines over the 458 bus).
+        if name.startswith("booster"):
+            w('servo = "stage1_tvc"')
+        elif name == "stage2":
+            w('servo = "stage2_tvc"')
         w("")
 stage1_engines = [e for e, s in engines if s != "stage2"]
 stage2_engines = [e for e, s in engines if s == "stage2"]
@@ -192,11 +198,79 @@ w("[joints.stage2_payload]")
 w('between = ["stage2", "payload"]')
 w('device = "explosive-bolts"')
 w("")
+# --- Avionics (none of it is in the paper's published data; every value below is a design
+# choice of this file, explained where it is made).
+w("# Inertial measurement groups: one on the first core, one in the stage-2 forward bay. Small")
+w("# uniform noise (the paper's choice of distribution), no bias: a navigation-grade unit.")
+for imu, segname, at in [("imu_stage1", "core", [5.0, 0.0, 0.0]), ("imu_stage2", "stage2", [9.0, 0.0, 0.0])]:
+    w(f"[sensors.{imu}]")
+    w('kind = "imu"')
+    w(f'segment = "{segname}"')
+    w(f"at_m = {vec(at)}")
+    w('noise = "uniform"')
+    w("accel_noise_m_s_sqrt_s = 1.0e-4")
+    w("accel_quantum_m_s = 1.0e-4")
+    w("gyro_noise_rad_sqrt_s = 1.0e-6")
+    w("gyro_quantum_rad = 1.0e-7")
+    w("")
+w("# Gimbal servos: 5 Hz, ζ 0.7, 20°/s, limited at the engine's gimbal limit.")
+for sv, lim in [("stage1_tvc", p1["gimbal_limit_deg"]), ("stage2_tvc", p2["gimbal_limit_deg"])]:
+    w(f"[servos.{sv}]")
+    w("natural_frequency_rad_s = 31.4")
+    w("damping = 0.7")
+    w("rate_limit_deg_s = 20.0")
+    w(f"limit_deg = {f(lim)}")
+    w("")
 w("[computer]")
 w("cycle_s = 0.02")
+w('imu = "imu_stage1"')
 w("")
 w("[computer.guidance]")
 w('pitch_program = "pitch_program.csv"')
+w("# Perturbation guidance (stage 2): k from `rocketsim guidance design data/paper/vehicle.toml`.")
+w('cutoff_gains = "cutoff_gains.csv"')
+w(f"nominal_cutoff_s = {f(tl_cut := p['timeline_s']['stage2_cutoff_s'])}")
+w("")
+w("[computer.control]")
+w('gains = "control_gains.csv"')
+w("filter_tau_s = 0.02")
+w("")
+def cluster(engs):
+    """Allocation of a centred cluster (closed form of allocation_from_geometry): δz = u_pitch,
+    δy = u_yaw, roll shared in proportion to the radius."""
+    pos = []
+    for ename, segname in engs:
+        e = [x for x in seg[segname]["propulsion"]["engines"]]
+        idx = 0 if len(e) == 1 else int(ename.rsplit("_", 1)[1]) - 1
+        g = e[idx]["gimbal_point_m"]
+        pos.append((g[1], g[2]))
+    rs = [math.hypot(y, z) for y, z in pos]
+    c = sum(rs) / sum(r * r for r in rs)
+    rows = []
+    for (y, z) in pos:
+        rows.append([0.0, 1.0, y * c])
+        rows.append([1.0, 0.0, z * c])
+    return rows
+booster_engines = [(e, sname) for e, sname in engines if sname.startswith("booster")]
+stage2_list = [(e, sname) for e, sname in engines if sname == "stage2"]
+w("# The paper's synthetic controller: channel commands (pitch, yaw, roll) to each engine's")
+w("# swing angles (rows δy, δz per engine). Centred clusters: δz = u_pitch, δy = u_yaw, roll")
+w("# by tangential swings.")
+for phase, engs in [("stage1", booster_engines), ("stage2", stage2_list)]:
+    w(f"[computer.allocation.{phase}]")
+    w("engines = " + "[" + ", ".join(f'"{e}"' for e, _ in engs) + "]")
+    w("matrix = [")
+    for row in cluster(engs):
+        w("  " + vec([0.0 if abs(x) < 1e-15 else x for x in row]) + ",")
+    w("]")
+    w("")
+w("# Cold-gas attitude hold for the coast between stage-1 cut-off and stage-2 thrust build-up,")
+w("# when the stack is statically unstable and has no thrust to steer with (reference README §6):")
+w("# about 1 rad/s bandwidth on the upper stack, saturating at 20 kN·m (roll) and 200 kN·m.")
+w("[computer.rcs]")
+w("kp_n_m_per_rad = [5.0e5, 1.0e7, 1.0e7]")
+w("kd_n_m_s_per_rad = [7.0e5, 1.4e7, 1.4e7]")
+w("max_torque_n_m = [2.0e4, 2.0e5, 2.0e5]")
 w("")
 tl = p["timeline_s"]
 q = lambda xs: "[" + ", ".join(f'"{x}"' for x in xs) + "]"
@@ -218,12 +292,14 @@ w('name = "stage1_cutoff"')
 w("when = { level_sensor = " + q(["core"] + [f"booster_{k}" for k in range(1, 5)]) + " }")
 w('note = "exhausted cut-off: a stage-1 tank level fell to its sensor"')
 w(f"cutoff = {q(stage1_engines)}")
+w("rcs = true")
 w("")
 w("[[sequence]]")
 w('name = "stage1_separation"')
 w(f"at_s = {f(tl['stage1_and_booster_separation_s'])}")
 w('note = "core and booster separation (Table 1 time_stage1_sep)"')
 w("separate = " + q([f"core_booster_{k}" for k in range(1, 5)] + ["core_stage2"]))
+w('switch_imu = "imu_stage2"')
 w("")
 w("[[sequence]]")
 w('name = "stage2_ignition"')
@@ -232,9 +308,16 @@ w('note = "stage-2 ignition (Table 1 time_stage2_start), 1 s start transient"')
 w(f"ignite = {q(stage2_engines)}")
 w("")
 w("[[sequence]]")
+w('name = "stage2_tvc_authority"')
+w('after = "stage2_ignition"')
+w(f"delay_s = {f(p2['start_transient_s'])}")
+w('note = "stage-2 thrust built up: the engines steer, the reaction control stops"')
+w("rcs = false")
+w("")
+w("[[sequence]]")
 w('name = "stage2_cutoff"')
-w(f"at_s = {f(tl['stage2_cutoff_s'])}")
-w('note = "stage-2 cut-off at the paper\'s computed guidance time 120.043 s"')
+w("when = { guidance_cutoff = true }")
+w('note = "perturbation-guidance cut-off: J = k·(r, v) reached its nominal value (the paper computed 120.043 s)"')
 w(f"cutoff = {q(stage2_engines)}")
 w("end = true")
 w("")
@@ -300,6 +383,58 @@ with open(out / "aero_tumbling.csv", "w") as fo:
     fo.write("mach,ca\n")
     for m, c in zip(tum["cd_mach"], tum["cd"]):
         fo.write(f"{m},{c}\n")
+# Attitude-control gains, scheduled on the nominal mass properties (reference
+# mass_properties_nominal.csv). Per channel the loop θ̈ = −b·(a0 θ + a1 θ̇) + a θ is placed at
+# ωn, ζ: a0 = (ωn² + a)/b, a1 = 2ζωn/b, with b the control moment per rad of channel command
+# over the inertia (n engines of thrust F: pitch/yaw n·F·l / I_yy with l the lever from the
+# gimbal plane to the centre of mass; roll F·Σr / I_xx) and a the aerodynamic instability
+# q·S·CNα·(x_cp − x_cg)/I_yy from an approximate dynamic-pressure profile of the nominal flight
+# (peak 85.3 kPa at 37.5 s, 13.6 kPa at stage-1 cut-off, reference README §7).
+mp = read_csv("mass_properties_nominal.csv")
+def at_t(rows, key, t):
+    ts = [float(r["t_s"]) for r in rows]
+    for i in range(len(ts) - 1):
+        if ts[i] <= t <= ts[i + 1]:
+            u = (t - ts[i]) / (ts[i + 1] - ts[i]) if ts[i + 1] > ts[i] else 0.0
+            return float(rows[i][key]) * (1 - u) + float(rows[i + 1][key]) * u
+    return float(rows[-1][key]) if t > ts[-1] else float(rows[0][key])
+q_nodes = [(0, 0), (10, 8e3), (20, 35e3), (30, 70e3), (37.5, 85.3e3), (45, 72e3), (50, 55e3), (55, 35e3),
+           (60, 19e3), (62.73, 13.6e3), (65, 11e3), (70, 6e3), (80, 2e3), (90, 2e2), (100, 0), (140, 0)]
+def q_at(t):
+    for (t0, q0), (t1, q1) in zip(q_nodes, q_nodes[1:]):
+        if t0 <= t <= t1:
+            return q0 + (q1 - q0) * (t - t0) / (t1 - t0)
+    return 0.0
+thr2 = read_csv("throttle2.csv")
+def throttle(t):
+    ts = [float(r["time_s"]) for r in thr2]
+    vs = [float(r["throttle"]) for r in thr2]
+    if t <= ts[0]:
+        return vs[0]
+    for i in range(len(ts) - 1):
+        if ts[i] <= t <= ts[i + 1]:
+            return vs[i] + (vs[i + 1] - vs[i]) * (t - ts[i]) / (ts[i + 1] - ts[i])
+    return vs[-1]
+S = a["S_ref_m2"]
+x2 = seg["stage2"]["geometry"]["x_base_m"]
+with open(out / "control_gains.csv", "w") as fo:
+    fo.write("# Attitude-control gains against flight time, designed by convert_reference.py (see there):\n")
+    fo.write("# stage 1 (boosters' engines) ωn 2.5 rad/s, stage 2 ωn 2.0 rad/s, roll ωn 3.0 rad/s, ζ 0.7.\n")
+    fo.write("time_s,a0_pitch,a1_pitch_s,a0_yaw,a1_yaw_s,a0_roll,a1_roll_s\n")
+    for t in [0.0, 10.0, 20.0, 30.0, 37.5, 45.0, 50.0, 55.0, 60.0, 62.73, 65.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0, 132.0]:
+        xcg, iyy, ixx = at_t(mp, "x_cg_m", t), at_t(mp, "Iyy_kgm2", t), at_t(mp, "Ixx_kgm2", t)
+        if t <= 62.73:
+            wn, n, F, l, rsum = 2.5, 4, p1["thrust_sl_per_engine_N"] * 0.5 + p1["thrust_vac_per_engine_N"] * 0.5, xcg, 4 * 2.8
+            cna, xcp = 6.3, 15.65
+        else:
+            wn, n, F, l, rsum = 2.0, 4, p2["thrust_vac_per_engine_N"] * throttle(t), xcg - x2, 4 * 1.0
+            cna, xcp = 2.3, 29.2
+        b = n * F * l / iyy
+        aero = q_at(t) * S * cna * (xcp - xcg) / iyy
+        b_roll = F * rsum / ixx
+        a0, a1 = (wn * wn + aero) / b, 2 * 0.7 * wn / b
+        r0, r1 = 3.0 ** 2 / b_roll, 2 * 0.7 * 3.0 / b_roll
+        fo.write(f"{t},{a0:.5f},{a1:.5f},{a0:.5f},{a1:.5f},{r0:.5f},{r1:.5f}\n")
 with open(out / "paper_table2.csv", "w") as fo:
     fo.write((ref / "paper_table2.csv").read_text())
 print("wrote", out)

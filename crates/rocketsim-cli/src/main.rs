@@ -57,6 +57,11 @@ enum Command {
         /// Vehicle file (TOML).
         path: PathBuf,
     },
+    /// Guidance tools.
+    Guidance {
+        #[command(subcommand)]
+        command: GuidanceCommand,
+    },
     /// Atmosphere (US Standard Atmosphere 1976) and J2 gravitation at a point.
     Env {
         /// Geodetic latitude, degrees.
@@ -74,6 +79,21 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum GuidanceCommand {
+    /// Design the perturbation-guidance cut-off gains: fly the nominal trajectory (point mass,
+    /// cut-off at `computer.guidance.nominal_cutoff_s`), differentiate the ballistic impact
+    /// range of its burnout state, and write the gains table the vehicle names.
+    Design {
+        /// Vehicle file (TOML); without it, the embedded paper vehicle.
+        vehicle: Option<PathBuf>,
+        /// Where to write the table (default: the file `computer.guidance.cutoff_gains` names,
+        /// beside the vehicle; for the embedded vehicle, standard output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -88,6 +108,9 @@ fn main() -> ExitCode {
             json,
         } => run(vehicle, &fidelity, dt, until, at, seed, out, json),
         Command::Validate { path } => validate(&path),
+        Command::Guidance {
+            command: GuidanceCommand::Design { vehicle, out },
+        } => guidance_design(vehicle, out),
         Command::Env {
             lat,
             lon,
@@ -168,6 +191,46 @@ fn run(
             ExitCode::from(3)
         }
     })
+}
+
+fn guidance_design(vehicle: Option<PathBuf>, out: Option<PathBuf>) -> Result<ExitCode, Error> {
+    let source = match &vehicle {
+        Some(p) => Source::file(p),
+        None => Source::Embedded,
+    };
+    let d = rocketsim_core::avionics::guidance::design(&source, &[])?;
+    let v = Vehicle::nominal_without_cutoff_guidance(&source, &[])?;
+    let csv = d.to_csv(&v.name);
+    // The table's name as the file declares it (the nominal vehicle no longer reads it).
+    let declared = rocketsim_core::model::load::parse(&source, &[])?;
+    let target = out.or_else(|| {
+        let name = declared
+            .file
+            .computer
+            .as_ref()?
+            .guidance
+            .cutoff_gains
+            .clone()?;
+        let dir = vehicle.as_ref()?.parent()?.to_path_buf();
+        Some(dir.join(name))
+    });
+    let g = &d.gains;
+    eprintln!(
+        "nominal cut-off at {} s: impact range {:.1} m, J* = {:.6e} m",
+        g.t_nominal_s, d.impact.range_m, g.j_nominal
+    );
+    eprintln!(
+        "k = ({:.6e}, {:.6e}, {:.6e}) m/m, ({:.6e}, {:.6e}, {:.6e}) s",
+        g.k[0], g.k[1], g.k[2], g.k[3], g.k[4], g.k[5]
+    );
+    match target {
+        Some(path) => {
+            rocketsim_core::record::write_atomic(&path, csv.as_bytes())?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => print!("{csv}"),
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {

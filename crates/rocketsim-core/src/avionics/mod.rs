@@ -1,4 +1,6 @@
 //! The flight computer: navigation, guidance, attitude control and allocation, phase manager.
 
+pub mod computer;
 pub mod control;
+pub mod guidance;
 pub mod navigation;

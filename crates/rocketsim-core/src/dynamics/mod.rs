@@ -81,6 +81,9 @@ pub struct Config {
     pub gimbal_rad: Vec<[f64; 2]>,
     /// Reaction-control torque on the vehicle proper, body axes, N·m (held over the step).
     pub rcs_torque_n_m: crate::na::Vector3<f64>,
+    /// The flight computer's navigation error (navigated minus true position, m, and
+    /// velocity, m/s) at its last cycle; zero where navigation is perfect (point mass).
+    pub nav_error: [crate::na::Vector3<f64>; 2],
 }
 
 impl Config {
@@ -95,6 +98,7 @@ impl Config {
             attitude_override: None,
             gimbal_rad: vec![[0.0; 2]; v.engines.len()],
             rcs_torque_n_m: crate::na::Vector3::zeros(),
+            nav_error: [crate::na::Vector3::zeros(); 2],
         };
         c.rebuild_bodies(v);
         c
@@ -218,6 +222,27 @@ pub struct Observation {
     pub dynamic_pressure_pa: f64,
 }
 
+/// The true motion of the vehicle proper at one instant, as its sensors would sample it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// Time, s.
+    pub t_s: f64,
+    /// Centre-of-mass position in L, m.
+    pub r: crate::na::Vector3<f64>,
+    /// Centre-of-mass inertial velocity in L, m/s.
+    pub v: crate::na::Vector3<f64>,
+    /// Attitude (body → L).
+    pub q: crate::na::UnitQuaternion<f64>,
+    /// Inertial angular velocity, body axes, rad/s.
+    pub rate_b: crate::na::Vector3<f64>,
+    /// Angular acceleration, body axes, rad/s².
+    pub rate_dot_b: crate::na::Vector3<f64>,
+    /// Specific force at the centre of mass, body axes, m/s².
+    pub specific_force_b: crate::na::Vector3<f64>,
+    /// Centre of mass in the stack frame, m.
+    pub cg_m: crate::na::Vector3<f64>,
+}
+
 /// The interface every granularity implements.
 pub trait Dynamics: Send {
     /// Which granularity this is.
@@ -237,4 +262,11 @@ pub trait Dynamics: Send {
     fn restructure(&mut self, v: &Vehicle, cfg: &Config, t: f64);
     /// One sample per flying body, the vehicle proper first.
     fn samples(&self, v: &Vehicle, cfg: &Config, t: f64, out: &mut Vec<Sample>);
+    /// The true motion of the vehicle proper for its sensors; `None` where the granularity
+    /// has no attitude dynamics (point mass).
+    fn sensed(&self, _v: &Vehicle, _cfg: &Config, _t: f64) -> Option<Sensed> {
+        None
+    }
+    /// True centre-of-mass position and velocity of the vehicle proper in L.
+    fn position_velocity(&self) -> (crate::na::Vector3<f64>, crate::na::Vector3<f64>);
 }

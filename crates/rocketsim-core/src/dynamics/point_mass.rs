@@ -279,6 +279,10 @@ impl Dynamics for PointMass {
         // The mass follows `cfg.bodies[0]`; nothing else of a point changes at a separation.
     }
 
+    fn position_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {
+        (self.state.r, self.state.v)
+    }
+
     fn samples(&self, v: &Vehicle, cfg: &Config, t: f64, out: &mut Vec<Sample>) {
         let s = &self.state;
         let mut flows = vec![0.0; s.propellant.len()];

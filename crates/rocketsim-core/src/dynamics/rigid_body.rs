@@ -309,8 +309,13 @@ impl Dynamics for RigidBody {
                 s.v = s0.v + kv[stage - 1] * a;
                 s.q = UnitQuaternion::new_normalize(s0.q.into_inner() + kq[stage - 1] * a);
                 s.w = s0.w + kw[stage - 1] * a;
-                for j in 0..n {
-                    s.propellant[j] = s0.propellant[j] + kp[stage - 1][j] * a;
+                for ((p, p0), k) in s
+                    .propellant
+                    .iter_mut()
+                    .zip(&s0.propellant)
+                    .zip(&kp[stage - 1])
+                {
+                    *p = p0 + k * a;
                 }
             }
             let e = Self::eval(v, cfg, t + fr[stage] * h, &s, &mut flows);
@@ -393,6 +398,38 @@ impl Dynamics for RigidBody {
         self.state.r += c_lb * d;
         self.state.v += c_lb * self.state.w.cross(&d);
         self.segments = new.clone();
+    }
+
+    fn position_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {
+        (self.state.r, self.state.v)
+    }
+
+    fn sensed(&self, v: &Vehicle, cfg: &Config, t: f64) -> Option<super::Sensed> {
+        let mut flows = vec![0.0; self.state.propellant.len()];
+        let e = Self::eval(v, cfg, t, &self.state, &mut flows);
+        let s = &self.state;
+        // Held down, the pad carries the vehicle: it senses the Earth's rotation and the pad's
+        // reaction, which the free-flight forces do not contain.
+        let (specific, w_dot) = if cfg.held_down {
+            let we = v.environment.earth_rate();
+            let centripetal = we.cross(&we.cross(&(v.environment.r0() + s.r)));
+            (
+                s.q.inverse() * (centripetal - v.environment.gravity_at(&s.r)),
+                Vector3::zeros(),
+            )
+        } else {
+            (e.specific_force_b, e.w_dot)
+        };
+        Some(super::Sensed {
+            t_s: t,
+            r: s.r,
+            v: s.v,
+            q: s.q,
+            rate_b: s.w,
+            rate_dot_b: w_dot,
+            specific_force_b: specific,
+            cg_m: e.cg_m,
+        })
     }
 
     fn samples(&self, v: &Vehicle, cfg: &Config, t: f64, out: &mut Vec<Sample>) {

@@ -16,6 +16,8 @@ use super::schema::*;
 use super::source::Source;
 use super::vehicle::*;
 
+mod avionics;
+
 struct Ctx<'a> {
     parsed: &'a ParsedFile,
     source: &'a Source,
@@ -785,24 +787,9 @@ pub(super) fn build(
     });
     let guidance = guidance.flatten();
     let sensor_names: Vec<String> = f.sensors.keys().cloned().collect();
-    for (name, sp) in &f.sensors {
-        cx.lookup(
-            &format!("sensors.{name}.segment"),
-            &sp.segment,
-            "segment",
-            &seg_names,
-        );
-    }
-    for (name, sv) in &f.servos {
-        let key = format!("servos.{name}");
-        cx.positive(
-            &format!("{key}.natural_frequency_rad_s"),
-            sv.natural_frequency_rad_s,
-        );
-        cx.positive(&format!("{key}.damping"), sv.damping);
-        cx.positive(&format!("{key}.rate_limit_deg_s"), sv.rate_limit_deg_s);
-        cx.positive(&format!("{key}.limit_deg"), sv.limit_deg);
-    }
+    let imus = avionics::imus(&mut cx, f, &seg_names);
+    let servos = avionics::servos(&mut cx, f);
+    let computer = avionics::computer(&mut cx, f, &engines, &engine_names, &sensor_names);
 
     // --- sequence
     let event_names: Vec<String> = f.sequence.iter().map(|e| e.name.clone()).collect();
@@ -867,9 +854,10 @@ pub(super) fn build(
             .iter()
             .filter_map(|j| cx.lookup(&format!("{key}.separate"), j, "joint", &joint_names))
             .collect();
-        if let Some(imu) = &ev.switch_imu {
-            cx.lookup(&format!("{key}.switch_imu"), imu, "sensor", &sensor_names);
-        }
+        let switch_imu = ev
+            .switch_imu
+            .as_ref()
+            .and_then(|imu| cx.lookup(&format!("{key}.switch_imu"), imu, "sensor", &sensor_names));
         if ev.release && !init.hold_down {
             cx.err(
                 &format!("{key}.release"),
@@ -891,7 +879,8 @@ pub(super) fn build(
             cutoff,
             separate,
             release: ev.release,
-            switch_imu: ev.switch_imu.clone(),
+            switch_imu,
+            rcs: ev.rcs,
             end: ev.end,
         });
     }
@@ -997,6 +986,9 @@ pub(super) fn build(
         aero,
         joints,
         guidance,
+        imus,
+        servos,
+        computer,
         sequence,
         payload_segment,
         reference,
@@ -1064,6 +1056,24 @@ fn condition(
     }
     if w.above.is_some() || w.below.is_some() {
         cx.err(key, "`above` and `below` go with `quantity`");
+    }
+    if w.guidance_cutoff == Some(false) {
+        cx.err(
+            &format!("{key}.guidance_cutoff"),
+            "must be `true` (or leave the condition out)",
+        );
+    }
+    let has_gains = cx
+        .parsed
+        .file
+        .computer
+        .as_ref()
+        .is_some_and(|c| c.guidance.cutoff_gains.is_some());
+    if !has_gains {
+        cx.err(
+            &format!("{key}.guidance_cutoff"),
+            "needs `computer.guidance.cutoff_gains` (write them with `rocketsim guidance design`)",
+        );
     }
     Condition::GuidanceCutoff
 }

@@ -31,6 +31,43 @@ impl Vehicle {
         build::build(source, parsed, overrides.to_vec())
     }
 
+    /// The vehicle as it flies without perturbation guidance: every `guidance_cutoff` event
+    /// becomes a timed event at the nominal cut-off `computer.guidance.nominal_cutoff_s`, and
+    /// the cut-off gains are not read (they may not exist yet). This is the nominal trajectory
+    /// `rocketsim guidance design` works on.
+    pub fn nominal_without_cutoff_guidance(
+        source: &Source,
+        overrides: &[Override],
+    ) -> Result<Vehicle, InputErrors> {
+        let mut parsed = load::parse(source, overrides)?;
+        let t = parsed
+            .file
+            .computer
+            .as_ref()
+            .and_then(|c| c.guidance.nominal_cutoff_s);
+        let Some(t) = t else {
+            let e = parsed.error_at(
+                "computer.guidance.nominal_cutoff_s",
+                "the nominal cut-off time is needed to design the cut-off gains",
+            );
+            return Err(InputErrors(vec![e]));
+        };
+        if let Some(c) = parsed.file.computer.as_mut() {
+            c.guidance.cutoff_gains = None;
+        }
+        for ev in &mut parsed.file.sequence {
+            if ev
+                .when
+                .as_ref()
+                .is_some_and(|w| w.guidance_cutoff.is_some())
+            {
+                ev.when = None;
+                ev.at_s = Some(t);
+            }
+        }
+        build::build(source, parsed, overrides.to_vec())
+    }
+
     /// The same vehicle with declared values changed by dotted key.
     pub fn with_overrides(&self, overrides: &[Override]) -> Result<Vehicle, InputErrors> {
         let mut all = self.overrides.clone();

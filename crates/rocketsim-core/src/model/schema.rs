@@ -556,9 +556,26 @@ pub struct ComputerSpec {
     /// Attitude control (none: the point-mass granularity needs none).
     #[serde(default)]
     pub control: Option<ControlSpec>,
-    /// Control allocation per phase name.
+    /// Control allocation per phase name; an allocation is active while any of its engines
+    /// burns.
     #[serde(default)]
     pub allocation: Named<AllocationSpec>,
+    /// Reaction control for the coasts, switched by the sequence's `rcs` actions.
+    #[serde(default)]
+    pub rcs: Option<RcsSpec>,
+}
+
+/// Reaction-control attitude hold: torque = −(kp·Δangle + kd·Δrate) per axis (roll about x,
+/// yaw about y, pitch about z), saturated.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RcsSpec {
+    /// Proportional gains about body x, y, z, N·m/rad.
+    pub kp_n_m_per_rad: [f64; 3],
+    /// Rate gains about body x, y, z, N·m·s/rad.
+    pub kd_n_m_s_per_rad: [f64; 3],
+    /// Largest torque about body x, y, z, N·m.
+    pub max_torque_n_m: [f64; 3],
 }
 
 /// Guidance: program angles and the cut-off functional.
@@ -573,9 +590,13 @@ pub struct GuidanceSpec {
     /// CSV `time_s,roll_deg` (default zero).
     #[serde(default)]
     pub roll_program: Option<String>,
-    /// Perturbation-guidance cut-off gains, CSV `name,value` (k for x,y,z,vx,vy,vz and J*).
+    /// Perturbation-guidance cut-off gains: a one-row CSV `k_x,k_y,k_z,k_vx_s,k_vy_s,k_vz_s,
+    /// j_nominal_m,t_nominal_s`, written by `rocketsim guidance design`.
     #[serde(default)]
     pub cutoff_gains: Option<String>,
+    /// Nominal cut-off time the gains are designed at, s.
+    #[serde(default)]
+    pub nominal_cutoff_s: Option<f64>,
     /// Lateral guidance gain on the out-of-plane position and velocity, rad per m and per m/s.
     #[serde(default)]
     pub lateral_gains: Option<[f64; 2]>,
@@ -598,7 +619,7 @@ pub struct ControlSpec {
 pub struct AllocationSpec {
     /// Engines driven in this phase.
     pub engines: Vec<String>,
-    /// One row per engine and gimbal axis (δz then δy for each engine), three columns
+    /// One row per engine and gimbal axis (δy then δz for each engine), three columns
     /// (pitch, yaw, roll).
     pub matrix: Vec<[f64; 3]>,
 }
@@ -691,6 +712,9 @@ pub struct EventSpec {
     /// Switch the computer to this IMU.
     #[serde(default)]
     pub switch_imu: Option<String>,
+    /// Switch the reaction-control attitude hold on (true) or off (false).
+    #[serde(default)]
+    pub rcs: Option<bool>,
     /// End the run.
     #[serde(default)]
     pub end: bool,

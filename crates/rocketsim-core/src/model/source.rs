@@ -38,6 +38,14 @@ const PAPER_FILES: &[(&str, &str)] = &[
         "paper_table2.csv",
         include_str!("../../../../data/paper/paper_table2.csv"),
     ),
+    (
+        "control_gains.csv",
+        include_str!("../../../../data/paper/control_gains.csv"),
+    ),
+    (
+        "cutoff_gains.csv",
+        include_str!("../../../../data/paper/cutoff_gains.csv"),
+    ),
 ];
 
 /// A set of files a vehicle is read from; table paths are relative to the vehicle file.

@@ -141,10 +141,70 @@ pub struct Event {
     pub separate: Vec<usize>,
     /// Releases the hold-down.
     pub release: bool,
-    /// Name of the IMU the computer switches to.
-    pub switch_imu: Option<String>,
+    /// Index (into [`Vehicle::imus`]) of the IMU the computer switches to.
+    pub switch_imu: Option<usize>,
+    /// Switches the reaction-control hold on or off.
+    pub rcs: Option<bool>,
     /// Ends the run.
     pub end: bool,
+}
+
+/// An inertial measurement unit fixed to a segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuDecl {
+    /// Name (also seeds its noise streams).
+    pub name: String,
+    /// Segment it is fixed to.
+    pub segment: usize,
+    /// Mounting point in the segment frame, m.
+    pub at_m: Vector3<f64>,
+    /// Its error model.
+    pub errors: crate::parts::imu::ImuErrors,
+    /// Initial alignment error (small rotation, body axes), rad.
+    pub alignment_error_rad: Vector3<f64>,
+}
+
+/// A control allocation: channel commands to the swing angles of some engines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AllocationDecl {
+    /// Name (the phase).
+    pub name: String,
+    /// Engine indices.
+    pub engines: Vec<usize>,
+    /// Two rows per engine (δy, δz), columns (pitch, yaw, roll).
+    pub matrix: Vec<[f64; 3]>,
+}
+
+/// Reaction-control attitude hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RcsDecl {
+    /// Proportional gains about body x, y, z, N·m/rad.
+    pub kp: Vector3<f64>,
+    /// Rate gains about body x, y, z, N·m·s/rad.
+    pub kd: Vector3<f64>,
+    /// Torque limits about body x, y, z, N·m.
+    pub max_torque: Vector3<f64>,
+}
+
+/// The flight computer as declared.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComputerDecl {
+    /// Cycle, s.
+    pub cycle_s: f64,
+    /// IMU read first (index into [`Vehicle::imus`]).
+    pub imu: Option<usize>,
+    /// Attitude-control gains (pitch, yaw, roll), if declared.
+    pub gains: Option<[crate::avionics::control::ChannelGains; 3]>,
+    /// Output filter time constant, s.
+    pub filter_tau_s: f64,
+    /// Control allocations.
+    pub allocations: Vec<AllocationDecl>,
+    /// Reaction control.
+    pub rcs: Option<RcsDecl>,
+    /// Perturbation-guidance cut-off gains.
+    pub cutoff: Option<crate::avionics::guidance::CutoffGains>,
+    /// Nominal cut-off time (for `guidance design`), s.
+    pub nominal_cutoff_s: Option<f64>,
 }
 
 /// Guidance programs.
@@ -257,6 +317,12 @@ pub struct Vehicle {
     pub joints: Vec<Joint>,
     /// Guidance programs.
     pub guidance: Option<Guidance>,
+    /// IMUs.
+    pub imus: Vec<ImuDecl>,
+    /// Servo parameters, by index (an engine with a servo has one per gimbal axis).
+    pub servos: Vec<crate::parts::servo::ServoParams>,
+    /// The flight computer.
+    pub computer: Option<ComputerDecl>,
     /// Event sequence.
     pub sequence: Vec<Event>,
     /// Segment that marks the vehicle proper.

@@ -15,16 +15,17 @@ pub(super) struct EventEngine {
 impl EventEngine {
     pub(super) fn new(v: &Vehicle) -> Result<Self, Error> {
         let mut events = v.sequence.clone();
+        let gains = v.computer.as_ref().and_then(|c| c.cutoff);
         for e in &events {
-            if matches!(e.trigger, Trigger::When(Condition::GuidanceCutoff)) {
+            if matches!(e.trigger, Trigger::When(Condition::GuidanceCutoff)) && gains.is_none() {
                 return Err(InputError::new(
                     v.source.vehicle_name(),
                     format!(
-                        "event `{}` waits for the perturbation-guidance cut-off, which needs the flight computer (not built yet); use `at_s` for now",
+                        "event `{}` waits for the perturbation-guidance cut-off, but no cut-off gains are declared",
                         e.name
                     ),
                 )
-                .with_key("sequence")
+                .with_key("computer.guidance.cutoff_gains")
                 .into());
             }
         }
@@ -43,6 +44,7 @@ impl EventEngine {
                     separate: vec![],
                     release: false,
                     switch_imu: None,
+                    rcs: None,
                     end: false,
                 });
             }
@@ -149,7 +151,14 @@ impl EventEngine {
             }
             Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),
             Condition::Below(q, x) => quantity(*q, v, cfg, d, t) - x,
-            Condition::GuidanceCutoff => f64::INFINITY,
+            Condition::GuidanceCutoff => match v.computer.as_ref().and_then(|c| c.cutoff) {
+                // J of the navigated state: the truth plus the computer's navigation error.
+                Some(g) => {
+                    let (r, vel) = d.position_velocity();
+                    g.to_go(&(r + cfg.nav_error[0]), &(vel + cfg.nav_error[1]))
+                }
+                None => f64::INFINITY,
+            },
         }
     }
 }

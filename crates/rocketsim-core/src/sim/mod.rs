@@ -4,6 +4,7 @@
 
 mod events;
 
+use crate::avionics::computer::FlightComputer;
 use crate::dynamics::{Config, Dynamics, Fidelity, PointMass, RigidBody};
 use crate::error::{Error, InputError};
 use crate::model::Vehicle;
@@ -56,6 +57,10 @@ fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
 pub struct Simulation {
     vehicle: Vehicle,
     dynamics: Box<dyn Dynamics>,
+    /// The flight computer (rigid body with a declared computer and IMU).
+    computer: Option<FlightComputer>,
+    /// Physics steps per computer cycle.
+    cycle_ticks: i64,
     cfg: Config,
     events: EventEngine,
     flight: Flight,
@@ -162,6 +167,25 @@ impl Simulation {
             Fidelity::RigidBody => Box::new(RigidBody::new(&v, &cfg, v.sim.start_s)),
             _ => Box::new(PointMass::new(&v, v.sim.start_s)),
         };
+        let computer = dynamics
+            .sensed(&v, &cfg, v.sim.start_s)
+            .and_then(|truth| FlightComputer::new(&v, opts.seed, &truth));
+        let cycle_ns = to_ns(
+            "computer.cycle_s",
+            v.computer.as_ref().map_or(dt, |c| c.cycle_s),
+        )?;
+        if computer.is_some() && cycle_ns % dt_ns != 0 {
+            return Err(InputError::new(
+                "<option>",
+                format!(
+                    "dt = {dt} s does not divide the computer cycle {} s",
+                    cycle_ns as f64 / NS
+                ),
+            )
+            .with_key("dt")
+            .into());
+        }
+        let cycle_ticks = (cycle_ns / dt_ns).max(1);
         let flight = Flight {
             vehicle: v.name.clone(),
             fidelity: opts.fidelity,
@@ -178,6 +202,8 @@ impl Simulation {
             vehicle: v,
             dynamics,
             cfg,
+            computer,
+            cycle_ticks,
             events,
             flight,
             start_ns,
@@ -280,6 +306,9 @@ impl Simulation {
         }
         self.tick += 1;
         let t = self.time();
+        if self.tick % self.cycle_ticks == 0 {
+            self.computer_cycle(t);
+        }
         if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
@@ -299,6 +328,12 @@ impl Simulation {
                 .into_iter()
                 .flatten()
                 .fold(t1, f64::min);
+            if let Some(c) = self.computer.as_mut() {
+                if let Some(s0) = self.dynamics.sensed(&self.vehicle, &self.cfg, tc) {
+                    c.begin_step(s0);
+                }
+                c.apply(&mut self.cfg);
+            }
             self.dynamics.checkpoint();
             let g0 = self
                 .events
@@ -314,6 +349,7 @@ impl Simulation {
                 .map(|((i, a), (_, b))| (*i, *a, *b))
                 .collect();
             if crossed.is_empty() {
+                self.end_substep(tn - tc, tn);
                 tc = tn;
                 self.fire_due(tc);
                 if self.stops.contains(&tc) && tc < t1 {
@@ -333,6 +369,7 @@ impl Simulation {
             self.dynamics.rollback();
             self.dynamics
                 .step(&self.vehicle, &self.cfg, tc, t_star - tc)?;
+            self.end_substep(t_star - tc, t_star);
             let g = self
                 .events
                 .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
@@ -351,6 +388,27 @@ impl Simulation {
             self.fire_due(tc);
         }
         Ok(())
+    }
+
+    /// A committed sub-step of `h` seconds ended at `t`: the avionics sample it.
+    fn end_substep(&mut self, h: f64, t: f64) {
+        if let Some(c) = self.computer.as_mut()
+            && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
+        {
+            c.end_step(&self.vehicle, &self.cfg, h, &s);
+        }
+    }
+
+    /// One flight-computer cycle at `t`; its navigation error goes to the cut-off functional.
+    fn computer_cycle(&mut self, t: f64) {
+        if let Some(c) = self.computer.as_mut()
+            && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
+        {
+            c.cycle(&self.vehicle, &self.cfg, t, &s);
+            let st = c.status();
+            self.cfg.nav_error = [st.nav_error_m, st.nav_error_m_s];
+            c.apply(&mut self.cfg);
+        }
     }
 
     /// Finds where event `idx`'s condition crosses zero between ta (g > 0) and tb (g ≤ 0) by
@@ -427,6 +485,17 @@ impl Simulation {
                 if !self.flight.bodies.contains(name) {
                     self.flight.bodies.push(name.clone());
                 }
+            }
+        }
+        // After any separation, so that the lever arms are the new body's.
+        if let Some(c) = self.computer.as_mut() {
+            if let Some(on) = ev.rcs {
+                c.set_rcs(on);
+            }
+            if let Some(k) = ev.switch_imu
+                && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
+            {
+                c.switch_imu(&self.vehicle, k, &s);
             }
         }
         self.flight.events.push(EventRecord {

@@ -1,0 +1,291 @@
+//! The flight computer of the rigid-body granularity: it hears the IMUs, navigates, compares
+//! the navigated attitude with the guidance program, runs the attitude control laws, allocates
+//! the channel commands to the engines' swing angles, drives the servos and, in the coasts,
+//! the reaction-control hold. The phase manager's part (which IMU, RCS on or off) arrives from
+//! the sequence through [`FlightComputer::switch_imu`] and [`FlightComputer::set_rcs`].
+//!
+//! It sees the vehicle only through the IMU increments; the truth it is handed each step is
+//! what the sensors sample, and the navigation error is reported for the recorder and for the
+//! cut-off functional (which the event engine evaluates on the navigated state).
+
+use crate::avionics::control::{Allocation, AttitudeController};
+use crate::avionics::navigation::Strapdown;
+use crate::dynamics::attitude::{c_bl, rates_between};
+use crate::dynamics::{Config, Sensed};
+use crate::model::Vehicle;
+use crate::na::{UnitQuaternion, Vector3};
+use crate::parts::imu::{Imu, specific_force_at};
+use crate::parts::servo::Servo;
+
+/// What the computer reports for the recorder, at its last cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ComputerStatus {
+    /// Navigated minus program attitude (pitch, yaw, roll), rad.
+    pub attitude_error_rad: [f64; 3],
+    /// Channel commands after the filter (pitch, yaw, roll), rad.
+    pub channels_rad: [f64; 3],
+    /// Navigated minus true position of the IMU in use, m.
+    pub nav_error_m: Vector3<f64>,
+    /// Navigated minus true velocity of the IMU in use, m/s.
+    pub nav_error_m_s: Vector3<f64>,
+    /// Reaction-control torque, body axes, N·m.
+    pub rcs_torque_n_m: Vector3<f64>,
+}
+
+/// The flight computer and the avionics it drives (IMUs and servos).
+pub struct FlightComputer {
+    imus: Vec<Imu>,
+    active: Option<usize>,
+    nav: Option<Strapdown>,
+    controller: Option<AttitudeController>,
+    allocations: Vec<Allocation>,
+    /// Per engine, its two servos (δy, δz), when it has one.
+    servos: Vec<Option<[Servo; 2]>>,
+    /// Per engine, the commanded swing angles (δy, δz), rad.
+    command: Vec<[f64; 2]>,
+    rcs_on: bool,
+    cycle_s: f64,
+    status: ComputerStatus,
+    /// Sensing at the start of the current sub-step (for the trapezoid of the increments).
+    start: Option<Sensed>,
+}
+
+impl FlightComputer {
+    /// The computer of `v` at the start of a run, aligned on the true state `truth`.
+    pub fn new(v: &Vehicle, seed: u64, truth: &Sensed) -> Option<FlightComputer> {
+        let decl = v.computer.as_ref()?;
+        let imus: Vec<Imu> = v
+            .imus
+            .iter()
+            .map(|d| Imu::new(&d.name, d.errors.clone(), seed))
+            .collect();
+        let controller = decl
+            .gains
+            .clone()
+            .map(|g| AttitudeController::new(g, decl.filter_tau_s));
+        let allocations = decl
+            .allocations
+            .iter()
+            .filter_map(|a| {
+                let limits = a
+                    .engines
+                    .iter()
+                    .map(|&e| v.engines[e].gimbal_limit_rad)
+                    .collect();
+                Allocation::new(a.engines.clone(), a.matrix.clone(), limits).ok()
+            })
+            .collect();
+        let servos = v
+            .engines
+            .iter()
+            .map(|e| {
+                e.servo
+                    .map(|s| [Servo::new(v.servos[s]), Servo::new(v.servos[s])])
+            })
+            .collect();
+        let mut fc = FlightComputer {
+            imus,
+            active: decl.imu,
+            nav: None,
+            controller,
+            allocations,
+            servos,
+            command: vec![[0.0; 2]; v.engines.len()],
+            rcs_on: false,
+            cycle_s: decl.cycle_s,
+            status: ComputerStatus::default(),
+            start: None,
+        };
+        if let Some(k) = fc.active {
+            let (r, vel) = Self::imu_point(v, k, truth);
+            let align = v.imus[k].alignment_error_rad;
+            fc.nav = Some(Strapdown::aligned(truth.t_s, r, vel, truth.q, &align));
+        }
+        Some(fc)
+    }
+
+    /// Position and velocity in L of IMU `k`'s mounting point.
+    fn imu_point(v: &Vehicle, k: usize, s: &Sensed) -> (Vector3<f64>, Vector3<f64>) {
+        let lever = Self::lever(v, k, s);
+        (s.r + s.q * lever, s.v + s.q * s.rate_b.cross(&lever))
+    }
+
+    /// IMU `k`'s mounting point relative to the centre of mass, body axes, m.
+    fn lever(v: &Vehicle, k: usize, s: &Sensed) -> Vector3<f64> {
+        let d = &v.imus[k];
+        v.segments[d.segment].origin_in_stack_m + d.at_m - s.cg_m
+    }
+
+    /// The actual swing angles the servos hold, into `cfg` for the next step, with the RCS
+    /// torque.
+    pub fn apply(&self, cfg: &mut Config) {
+        for (i, g) in cfg.gimbal_rad.iter_mut().enumerate() {
+            *g = match &self.servos[i] {
+                Some([sy, sz]) => [sy.position_rad(), sz.position_rad()],
+                None => self.command[i],
+            };
+        }
+        cfg.rcs_torque_n_m = self.status.rcs_torque_n_m;
+    }
+
+    /// The sensing at the start of a committed sub-step.
+    pub fn begin_step(&mut self, s: Sensed) {
+        self.start = Some(s);
+    }
+
+    /// A committed sub-step of `h` seconds ended with the sensing `end`: the IMUs on the vehicle
+    /// proper accumulate their increments and the servos move toward their commands.
+    pub fn end_step(&mut self, v: &Vehicle, cfg: &Config, h: f64, end: &Sensed) {
+        if let Some(start) = self.start.take() {
+            for (k, imu) in self.imus.iter_mut().enumerate() {
+                if !cfg.bodies[0].contains(&v.imus[k].segment) {
+                    continue;
+                }
+                let f = |s: &Sensed| {
+                    let lever = Self::lever(v, k, s);
+                    specific_force_at(&s.specific_force_b, &s.rate_b, &s.rate_dot_b, &lever)
+                };
+                let f_mid = (f(&start) + f(end)) * 0.5;
+                let w_mid = (start.rate_b + end.rate_b) * 0.5;
+                imu.sample(h, &f_mid, &w_mid);
+            }
+        }
+        for (i, s) in self.servos.iter_mut().enumerate() {
+            if let Some([sy, sz]) = s {
+                sy.step(self.command[i][0], h);
+                sz.step(self.command[i][1], h);
+            }
+        }
+    }
+
+    /// The phase manager switches navigation to IMU `k`: the solution carries over to the new
+    /// mounting point (a transfer alignment), and the new IMU's pending increments are dropped.
+    pub fn switch_imu(&mut self, v: &Vehicle, k: usize, truth: &Sensed) {
+        if self.active == Some(k) || k >= self.imus.len() {
+            return;
+        }
+        let _ = self.imus[k].read();
+        if let (Some(nav), Some(old)) = (self.nav.as_mut(), self.active) {
+            let d = Self::lever(v, k, truth) - Self::lever(v, old, truth);
+            nav.r_m += nav.q * d;
+            nav.v_m_s += nav.q * truth.rate_b.cross(&d);
+            // The coning and sculling terms must not mix the old IMU's last increments in.
+            nav.reset_history();
+        }
+        self.active = Some(k);
+    }
+
+    /// Switches the reaction-control hold.
+    pub fn set_rcs(&mut self, on: bool) {
+        self.rcs_on = on;
+        if !on {
+            self.status.rcs_torque_n_m = Vector3::zeros();
+        }
+    }
+
+    /// One computer cycle at time `t`: navigation, attitude errors, control, allocation.
+    pub fn cycle(&mut self, v: &Vehicle, cfg: &Config, t: f64, truth: &Sensed) {
+        let (Some(k), Some(nav)) = (self.active, self.nav.as_mut()) else {
+            return;
+        };
+        let inc = self.imus[k].read();
+        if inc.dt_s > 0.0 {
+            let env = &v.environment;
+            nav.update(&inc, &|r: &Vector3<f64>| env.gravity_at(r));
+        }
+        let (r_true, v_true) = Self::imu_point(v, k, truth);
+        self.status.nav_error_m = nav.r_m - r_true;
+        self.status.nav_error_m_s = nav.v_m_s - v_true;
+        let program = cfg
+            .attitude_override
+            .or_else(|| v.guidance.as_ref().map(|g| g.program(t)))
+            .unwrap_or([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+        let att = nav.euler_launch();
+        let wrap = |a: f64| {
+            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+        };
+        let err = [
+            wrap(att[0] - program[0]),
+            wrap(att[1] - program[1]),
+            wrap(att[2] - program[2]),
+        ];
+        // Rates measured by the gyros over the cycle, less the program's own rate.
+        let w_meas = if inc.dt_s > 0.0 {
+            inc.dtheta_rad / inc.dt_s
+        } else {
+            Vector3::zeros()
+        };
+        let eps = 1e-3;
+        let next = cfg
+            .attitude_override
+            .or_else(|| v.guidance.as_ref().map(|g| g.program(t + eps)))
+            .unwrap_or(program);
+        let c0 = c_bl(program[0], program[1], program[2]);
+        let w_prog = rates_between(&c0, &c_bl(next[0], next[1], next[2]), eps);
+        let dw = w_meas - w_prog;
+        // Channels: pitch about body z, yaw about body y, roll about body x.
+        let rates = [dw.z, dw.y, dw.x];
+        self.status.attitude_error_rad = err;
+        let held_down = cfg.held_down;
+        if let Some(ctl) = self.controller.as_mut() {
+            let u = if held_down {
+                [0.0; 3]
+            } else {
+                ctl.update(t, self.cycle_s, err, rates)
+            };
+            if held_down {
+                ctl.reset();
+            }
+            self.status.channels_rad = u;
+            for c in self.command.iter_mut() {
+                *c = [0.0; 2];
+            }
+            for a in &self.allocations {
+                if a.engines().iter().any(|&e| cfg.burn_time(e, t).is_some()) {
+                    for (e, dy, dz) in a.allocate(u) {
+                        self.command[e] = [dy, dz];
+                    }
+                }
+            }
+        }
+        if let Some(rcs) = v.computer.as_ref().and_then(|c| c.rcs)
+            && self.rcs_on
+            && !held_down
+        {
+            // Body axes x, y, z carry roll, yaw, pitch.
+            let e_b = Vector3::new(err[2], err[1], err[0]);
+            let mut tq = -(rcs.kp.component_mul(&e_b) + rcs.kd.component_mul(&dw));
+            for i in 0..3 {
+                tq[i] = tq[i].clamp(-rcs.max_torque[i], rcs.max_torque[i]);
+            }
+            self.status.rcs_torque_n_m = tq;
+        } else {
+            self.status.rcs_torque_n_m = Vector3::zeros();
+        }
+    }
+
+    /// What the computer reports.
+    pub fn status(&self) -> &ComputerStatus {
+        &self.status
+    }
+
+    /// The commanded swing angles (δy, δz) per engine, rad.
+    pub fn commands(&self) -> &[[f64; 2]] {
+        &self.command
+    }
+
+    /// The navigation solution, if an IMU is in use.
+    pub fn navigation(&self) -> Option<&Strapdown> {
+        self.nav.as_ref()
+    }
+
+    /// Whether the reaction-control hold is on.
+    pub fn rcs_on(&self) -> bool {
+        self.rcs_on
+    }
+
+    /// The attitude quaternion the navigation holds (body → L), if any.
+    pub fn navigated_attitude(&self) -> Option<UnitQuaternion<f64>> {
+        self.nav.as_ref().map(|n| n.q)
+    }
+}
