@@ -266,11 +266,12 @@ for phase, engs in [("stage1", booster_engines), ("stage2", stage2_list)]:
     w("")
 w("# Cold-gas attitude hold for the coast between stage-1 cut-off and stage-2 thrust build-up,")
 w("# when the stack is statically unstable and has no thrust to steer with (reference README §6):")
-w("# about 1 rad/s bandwidth on the upper stack, saturating at 20 kN·m (roll) and 200 kN·m.")
+w("# ωn ≈ 3 rad/s on the upper stack (I ≈ 3.1e6 kg·m²), 2 rad/s on the spent full stack, so that")
+w("# it follows the program's kinks of the coast; saturating at 50 kN·m (roll) and 500 kN·m.")
 w("[computer.rcs]")
-w("kp_n_m_per_rad = [5.0e5, 1.0e7, 1.0e7]")
-w("kd_n_m_s_per_rad = [7.0e5, 1.4e7, 1.4e7]")
-w("max_torque_n_m = [2.0e4, 2.0e5, 2.0e5]")
+w("kp_n_m_per_rad = [1.0e6, 3.0e7, 3.0e7]")
+w("kd_n_m_s_per_rad = [1.0e6, 2.4e7, 2.4e7]")
+w("max_torque_n_m = [5.0e4, 5.0e5, 5.0e5]")
 w("")
 tl = p["timeline_s"]
 q = lambda xs: "[" + ", ".join(f'"{x}"' for x in xs) + "]"

@@ -142,3 +142,48 @@ dry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}
 "#
     )
 }
+
+/// A copy of the paper's vehicle directory in a temporary directory, with `edits` applied to
+/// its files: (file name, text to find, replacement). Panics if a text is not found.
+pub fn paper_copy(edits: &[(&str, &str, &str)]) -> (Scratch, PathBuf) {
+    let s = Scratch::new();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    for entry in std::fs::read_dir(&src).expect("data/paper") {
+        let entry = entry.unwrap();
+        let name = entry.file_name().into_string().unwrap();
+        let mut text = std::fs::read_to_string(entry.path()).unwrap();
+        for (file, find, replace) in edits {
+            if *file == name {
+                assert!(text.contains(find), "{find:?} not in {name}");
+                text = text.replace(find, replace);
+            }
+        }
+        s.write(&name, &text);
+    }
+    let p = s.dir.path().join("vehicle.toml");
+    (s, p)
+}
+
+/// The aerodynamic tables of the paper's vehicle with the normal force removed (C_Nα = 0),
+/// as edits for [`paper_copy`].
+pub fn without_normal_force() -> Vec<(String, String)> {
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    let mut out = Vec::new();
+    for name in ["aero_full.csv", "aero_upper.csv"] {
+        let text = std::fs::read_to_string(src.join(name)).unwrap();
+        let lines: Vec<String> = text
+            .lines()
+            .map(|l| {
+                if l.starts_with('#') || l.starts_with("mach") {
+                    l.to_string()
+                } else {
+                    let mut f: Vec<&str> = l.split(',').collect();
+                    f[2] = "0.0";
+                    f.join(",")
+                }
+            })
+            .collect();
+        out.push((name.to_string(), lines.join("\n") + "\n"));
+    }
+    out
+}

@@ -14,7 +14,7 @@ use crate::dynamics::attitude::{c_bl, rates_between};
 use crate::dynamics::{Config, Sensed};
 use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
-use crate::parts::imu::{Imu, specific_force_at};
+use crate::parts::imu::Imu;
 use crate::parts::servo::Servo;
 
 /// What the computer reports for the recorder, at its last cycle.
@@ -106,14 +106,13 @@ impl FlightComputer {
 
     /// Position and velocity in L of IMU `k`'s mounting point.
     fn imu_point(v: &Vehicle, k: usize, s: &Sensed) -> (Vector3<f64>, Vector3<f64>) {
-        let lever = Self::lever(v, k, s);
-        (s.r + s.q * lever, s.v + s.q * s.rate_b.cross(&lever))
+        s.point(&Self::mount(v, k))
     }
 
-    /// IMU `k`'s mounting point relative to the centre of mass, body axes, m.
-    fn lever(v: &Vehicle, k: usize, s: &Sensed) -> Vector3<f64> {
+    /// IMU `k`'s mounting point in the stack frame, m.
+    fn mount(v: &Vehicle, k: usize) -> Vector3<f64> {
         let d = &v.imus[k];
-        v.segments[d.segment].origin_in_stack_m + d.at_m - s.cg_m
+        v.segments[d.segment].origin_in_stack_m + d.at_m
     }
 
     /// The actual swing angles the servos hold, into `cfg` for the next step, with the RCS
@@ -141,10 +140,8 @@ impl FlightComputer {
                 if !cfg.bodies[0].contains(&v.imus[k].segment) {
                     continue;
                 }
-                let f = |s: &Sensed| {
-                    let lever = Self::lever(v, k, s);
-                    specific_force_at(&s.specific_force_b, &s.rate_b, &s.rate_dot_b, &lever)
-                };
+                let at = Self::mount(v, k);
+                let f = |s: &Sensed| s.specific_force_at(&at);
                 let f_mid = (f(&start) + f(end)) * 0.5;
                 let w_mid = (start.rate_b + end.rate_b) * 0.5;
                 imu.sample(h, &f_mid, &w_mid);
@@ -158,15 +155,21 @@ impl FlightComputer {
         }
     }
 
-    /// The phase manager switches navigation to IMU `k`: the solution carries over to the new
-    /// mounting point (a transfer alignment), and the new IMU's pending increments are dropped.
+    /// The phase manager switches navigation to IMU `k`: the old IMU's increments since the
+    /// last cycle are navigated first, then the solution carries over to the new mounting
+    /// point (a transfer alignment), and the new IMU's pending increments are dropped.
     pub fn switch_imu(&mut self, v: &Vehicle, k: usize, truth: &Sensed) {
         if self.active == Some(k) || k >= self.imus.len() {
             return;
         }
         let _ = self.imus[k].read();
         if let (Some(nav), Some(old)) = (self.nav.as_mut(), self.active) {
-            let d = Self::lever(v, k, truth) - Self::lever(v, old, truth);
+            let inc = self.imus[old].read();
+            if inc.dt_s > 0.0 {
+                let env = &v.environment;
+                nav.update(&inc, &|r: &Vector3<f64>| env.gravity_at(r));
+            }
+            let d = Self::mount(v, k) - Self::mount(v, old);
             nav.r_m += nav.q * d;
             nav.v_m_s += nav.q * truth.rate_b.cross(&d);
             // The coning and sculling terms must not mix the old IMU's last increments in.

@@ -227,9 +227,9 @@ pub struct Observation {
 pub struct Sensed {
     /// Time, s.
     pub t_s: f64,
-    /// Centre-of-mass position in L, m.
+    /// Position in L of the granularity's reference point, m.
     pub r: crate::na::Vector3<f64>,
-    /// Centre-of-mass inertial velocity in L, m/s.
+    /// Inertial velocity in L of the reference point, m/s.
     pub v: crate::na::Vector3<f64>,
     /// Attitude (body → L).
     pub q: crate::na::UnitQuaternion<f64>,
@@ -241,6 +241,30 @@ pub struct Sensed {
     pub specific_force_b: crate::na::Vector3<f64>,
     /// Centre of mass in the stack frame, m.
     pub cg_m: crate::na::Vector3<f64>,
+    /// Where the point `r`, `v` describe sits in the stack frame, m.
+    pub reference_m: crate::na::Vector3<f64>,
+}
+
+impl Sensed {
+    /// Specific force at the structure point `at_m` (stack frame), body axes: the rigid-body
+    /// terms about the current centre of mass.
+    pub fn specific_force_at(&self, at_m: &crate::na::Vector3<f64>) -> crate::na::Vector3<f64> {
+        crate::parts::imu::specific_force_at(
+            &self.specific_force_b,
+            &self.rate_b,
+            &self.rate_dot_b,
+            &(at_m - self.cg_m),
+        )
+    }
+
+    /// Position and inertial velocity in L of the structure point `at_m` (stack frame).
+    pub fn point(
+        &self,
+        at_m: &crate::na::Vector3<f64>,
+    ) -> (crate::na::Vector3<f64>, crate::na::Vector3<f64>) {
+        let d = at_m - self.reference_m;
+        (self.r + self.q * d, self.v + self.q * self.rate_b.cross(&d))
+    }
 }
 
 /// The interface every granularity implements.

@@ -315,6 +315,7 @@ impl Dynamics for PointMass {
             beta_rad: e.beta,
             axial_load_factor: e.axial_g,
             thrust_n: e.thrust_n,
+            gnc: crate::record::GncSample::default(),
         });
     }
 }

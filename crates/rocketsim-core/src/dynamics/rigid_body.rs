@@ -1,10 +1,15 @@
 //! The rigid-body granularity (6-DOF): the vehicle proper as one rigid body whose mass,
 //! centre of mass and inertia follow the propellant left in each tank.
 //!
-//! State: centre-of-mass position r and velocity v in L, the attitude quaternion q (body → L),
-//! the body rates ω (inertial, body axes) and the propellant per tank. Equations:
+//! State: position r and velocity v in L of the *reference point* R, the point of the structure
+//! where the centre of mass was at the start (for a pad launch, the launch frame's origin),
+//! the attitude quaternion q (body → L), the body rates ω (inertial, body axes) and the
+//! propellant per tank. Tracking a structure point rather than the centre of mass keeps the
+//! kinematics of the structure (and of the IMUs on it) exact while the centre of mass drifts
+//! through it as the tanks drain, and it is the point the point-mass model flies. Equations,
+//! with ρ = R − cg in body axes:
 //!
-//! - m·a = C_LB·(Σ thrust + aerodynamics) + m·g(r);
+//! - m·a_cg = C_LB·(Σ thrust + aerodynamics) + m·g, a_R = a_cg + C_LB·(ω̇×ρ + ω×(ω×ρ));
 //! - I·ω̇ = M − ω × (I·ω) − İ·ω (Euler's equations with the gyroscopic term and the rate of
 //!   the inertia tensor as the tanks drain; jet damping is not modelled);
 //! - q̇ = ½ q ⊗ (0, ω).
@@ -37,6 +42,8 @@ pub struct RigidBodyState {
     pub w: Vector3<f64>,
     /// Propellant per tank, kg.
     pub propellant: Vec<f64>,
+    /// Where the reference point R sits in the stack frame, m (the centre of mass at the start).
+    pub reference_m: Vector3<f64>,
 }
 
 /// Rigid-body dynamics of the vehicle proper. Separated segments leave the body (they fly on
@@ -48,9 +55,8 @@ pub struct RigidBody {
     /// Segments of the body the state describes (to move r to the new centre of mass when a
     /// separation changes them).
     segments: Vec<usize>,
-    /// Attitude on the pad at the start (held down, the body turns with the Earth).
+    /// Attitude standing on the pad at lift-off (held down, the body turns with the Earth).
     pad_q: UnitQuaternion<f64>,
-    t0: f64,
 }
 
 /// Forces, moments and diagnostics at one instant.
@@ -89,6 +95,14 @@ pub fn thrust_direction(delta_y: f64, delta_z: f64) -> Vector3<f64> {
     Vector3::new(cz * cy, sz * cy, -sy)
 }
 
+/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors.
+fn earth_turn(we: &Vector3<f64>, t: f64) -> UnitQuaternion<f64> {
+    match Unit::try_new(*we, 0.0) {
+        Some(axis) => UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
+        None => UnitQuaternion::identity(),
+    }
+}
+
 /// Quaternion derivative q̇ = ½ q ⊗ (0, ω) with ω in body axes.
 fn q_dot(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
     q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5
@@ -99,12 +113,16 @@ impl RigidBody {
     pub fn new(v: &Vehicle, cfg: &Config, t0: f64) -> RigidBody {
         let env = &v.environment;
         let c = super::initial_c_bl(v, t0);
-        let q = super::attitude::quaternion_l_to_b(&c);
+        // Standing on the pad at lift-off (t = 0, when L is defined); before that the pad has
+        // not yet turned with the Earth into the launch frame's axes.
+        let standing = super::attitude::quaternion_l_to_b(&c);
+        let mut q = standing;
         let propellant: Vec<f64> = v.tanks.iter().map(|t| t.initial_propellant_kg).collect();
         let (r, vel, w) = match v.initial.kind {
             InitialKind::LaunchSite => {
                 let (r, vel) = env.pad_state(t0);
-                (r, vel, c * env.earth_rate())
+                q = earth_turn(&env.earth_rate(), t0) * standing;
+                (r, vel, q.inverse() * env.earth_rate())
             }
             InitialKind::Free => {
                 let r = Vector3::zeros();
@@ -115,6 +133,7 @@ impl RigidBody {
                 )
             }
         };
+        let reference_m = Self::mass(v, &cfg.bodies[0], &propellant).cg_m;
         RigidBody {
             state: RigidBodyState {
                 r,
@@ -122,11 +141,11 @@ impl RigidBody {
                 q,
                 w,
                 propellant,
+                reference_m,
             },
             saved: None,
             segments: cfg.bodies[0].clone(),
-            pad_q: q,
-            t0,
+            pad_q: standing,
         }
     }
 
@@ -236,8 +255,11 @@ impl RigidBody {
             .try_inverse()
             .map_or(Vector3::zeros(), |inv: Matrix3<f64>| inv * rhs);
         let specific_b = force_b / m;
+        let rho = s.reference_m - cg;
+        let r_cg = s.r - c_lb * rho;
+        let relative = w_dot.cross(&rho) + s.w.cross(&s.w.cross(&rho));
         RigidEval {
-            accel: env.gravity_at(&s.r) + c_lb * specific_b,
+            accel: env.gravity_at(&r_cg) + c_lb * (specific_b + relative),
             w_dot,
             specific_force_b: specific_b,
             thrust_n: thrust,
@@ -266,11 +288,7 @@ impl RigidBody {
         let env = &v.environment;
         let (r, vel) = env.pad_state(t);
         let we = env.earth_rate();
-        let turn = match Unit::try_new(we, 0.0) {
-            Some(axis) => UnitQuaternion::from_axis_angle(&axis, we.norm() * (t - self.t0)),
-            None => UnitQuaternion::identity(),
-        };
-        let q = turn * self.pad_q;
+        let q = earth_turn(&we, t) * self.pad_q;
         (r, vel, q, q.inverse() * we)
     }
 }
@@ -339,6 +357,7 @@ impl Dynamics for RigidBody {
                 q,
                 w,
                 propellant,
+                reference_m: s0.reference_m,
             }
         } else {
             let dq = (kq[0] + kq[1] * 2.0 + kq[2] * 2.0 + kq[3]) * (h / 6.0);
@@ -348,6 +367,7 @@ impl Dynamics for RigidBody {
                 q: UnitQuaternion::new_normalize(s0.q.into_inner() + dq),
                 w: s0.w + sum_v(&kw),
                 propellant,
+                reference_m: s0.reference_m,
             }
         };
         let finite = next
@@ -384,20 +404,10 @@ impl Dynamics for RigidBody {
         &self.state.propellant
     }
 
-    fn restructure(&mut self, v: &Vehicle, cfg: &Config, _t: f64) {
-        // The state follows the centre of mass: move it to the new body's, with the velocity
-        // of that point of the (rigid) old body.
-        let new = &cfg.bodies[0];
-        if *new == self.segments {
-            return;
-        }
-        let old_cg = Self::mass(v, &self.segments, &self.state.propellant).cg_m;
-        let new_cg = Self::mass(v, new, &self.state.propellant).cg_m;
-        let d = new_cg - old_cg;
-        let c_lb = self.state.q.to_rotation_matrix().into_inner();
-        self.state.r += c_lb * d;
-        self.state.v += c_lb * self.state.w.cross(&d);
-        self.segments = new.clone();
+    fn restructure(&mut self, _v: &Vehicle, cfg: &Config, _t: f64) {
+        // The reference point stays where it is in the stack frame (now fixed to the remaining
+        // body, even if it lies outside its material): position and velocity are continuous.
+        self.segments = cfg.bodies[0].clone();
     }
 
     fn position_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {
@@ -421,6 +431,7 @@ impl Dynamics for RigidBody {
             (e.specific_force_b, e.w_dot)
         };
         Some(super::Sensed {
+            reference_m: s.reference_m,
             t_s: t,
             r: s.r,
             v: s.v,
@@ -461,6 +472,7 @@ impl Dynamics for RigidBody {
             beta_rad: e.beta,
             axial_load_factor: e.specific_force_b.dot(&e_b) / G0_M_S2,
             thrust_n: e.thrust_n,
+            gnc: crate::record::GncSample::default(),
         });
     }
 }

@@ -3,7 +3,7 @@
 
 mod writers;
 
-pub use writers::{EVENTS_CSV, TRAJECTORY_CSV, write_atomic};
+pub use writers::{EVENTS_CSV, GIMBALS_CSV, TRAJECTORY_CSV, write_atomic};
 
 use crate::dynamics::Fidelity;
 use crate::na::Vector3;
@@ -49,11 +49,27 @@ pub struct Sample {
     pub axial_load_factor: f64,
     /// Total thrust, N.
     pub thrust_n: f64,
+    /// What the flight computer saw (zero without one).
+    pub gnc: GncSample,
+}
+
+/// The flight computer's view at a sample: attitude errors, navigation errors, cut-off
+/// functional. Zero where there is no computer (point mass navigates perfectly).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GncSample {
+    /// Navigated minus program attitude (pitch, yaw, roll), rad.
+    pub attitude_error_rad: [f64; 3],
+    /// Navigated minus true position (of the IMU in use) in L, m.
+    pub nav_error_m: [f64; 3],
+    /// Navigated minus true velocity in L, m/s.
+    pub nav_error_m_s: [f64; 3],
+    /// J* − J of the navigated state (positive until the guidance cut-off is due), m.
+    pub cutoff_to_go_m: f64,
 }
 
 impl Sample {
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 33] = [
+    pub const COLUMNS: [&'static str; 43] = [
         "time_s",
         "x_m",
         "y_m",
@@ -87,10 +103,20 @@ impl Sample {
         "beta_deg",
         "axial_load_factor",
         "thrust_n",
+        "pitch_error_deg",
+        "yaw_error_deg",
+        "roll_error_deg",
+        "nav_dx_m",
+        "nav_dy_m",
+        "nav_dz_m",
+        "nav_dvx_m_s",
+        "nav_dvy_m_s",
+        "nav_dvz_m_s",
+        "cutoff_to_go_m",
     ];
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
-    pub fn values(&self) -> [f64; 33] {
+    pub fn values(&self) -> [f64; 43] {
         let d = f64::to_degrees;
         let q = self.quaternion_l_to_b;
         [
@@ -127,6 +153,16 @@ impl Sample {
             d(self.beta_rad),
             self.axial_load_factor,
             self.thrust_n,
+            d(self.gnc.attitude_error_rad[0]),
+            d(self.gnc.attitude_error_rad[1]),
+            d(self.gnc.attitude_error_rad[2]),
+            self.gnc.nav_error_m[0],
+            self.gnc.nav_error_m[1],
+            self.gnc.nav_error_m[2],
+            self.gnc.nav_error_m_s[0],
+            self.gnc.nav_error_m_s[1],
+            self.gnc.nav_error_m_s[2],
+            self.gnc.cutoff_to_go_m,
         ]
     }
 
@@ -175,6 +211,12 @@ impl Sample {
             beta_rad: l(self.beta_rad, other.beta_rad),
             axial_load_factor: l(self.axial_load_factor, other.axial_load_factor),
             thrust_n: l(self.thrust_n, other.thrust_n),
+            gnc: GncSample {
+                attitude_error_rad: l3(self.gnc.attitude_error_rad, other.gnc.attitude_error_rad),
+                nav_error_m: l3(self.gnc.nav_error_m, other.gnc.nav_error_m),
+                nav_error_m_s: l3(self.gnc.nav_error_m_s, other.gnc.nav_error_m_s),
+                cutoff_to_go_m: l(self.gnc.cutoff_to_go_m, other.gnc.cutoff_to_go_m),
+            },
         }
     }
 }
@@ -235,6 +277,24 @@ pub struct Flight {
     pub impacts: Vec<Impact>,
     /// How the run ended.
     pub outcome: Outcome,
+    /// Engine names (the columns of [`Flight::gimbals`]).
+    pub engines: Vec<String>,
+    /// Gimbal angles and reaction-control torque at each sample time of the vehicle proper
+    /// (empty without a flight computer).
+    pub gimbals: Vec<GimbalSample>,
+}
+
+/// The actuators at one sample time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GimbalSample {
+    /// Time, s.
+    pub time_s: f64,
+    /// Per engine, commanded swing angles (δy, δz), rad.
+    pub commanded_rad: Vec<[f64; 2]>,
+    /// Per engine, actual swing angles (δy, δz), rad.
+    pub actual_rad: Vec<[f64; 2]>,
+    /// Reaction-control torque, body axes, N·m.
+    pub rcs_torque_n_m: [f64; 3],
 }
 
 impl Flight {

@@ -13,6 +13,8 @@ use crate::error::Error;
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// File name of the event log in an output directory.
 pub const EVENTS_CSV: &str = "events.csv";
+/// File name of the actuator log.
+pub const GIMBALS_CSV: &str = "gimbals.csv";
 
 /// Writes `contents` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
@@ -83,9 +85,43 @@ impl Flight {
         String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
     }
 
-    /// Writes `trajectory.csv` and `events.csv` into `dir`.
+    /// The actuators as CSV: per engine commanded and actual δy, δz (degrees), and the
+    /// reaction-control torque; `None` without a flight computer.
+    pub fn gimbals_csv(&self) -> Option<String> {
+        if self.gimbals.is_empty() {
+            return None;
+        }
+        let mut out = String::from("time_s");
+        for e in &self.engines {
+            for c in ["dy_cmd_deg", "dy_deg", "dz_cmd_deg", "dz_deg"] {
+                out.push_str(&format!(",{e}_{c}"));
+            }
+        }
+        out.push_str(",rcs_mx_n_m,rcs_my_n_m,rcs_mz_n_m\n");
+        for g in &self.gimbals {
+            out.push_str(&num(g.time_s));
+            for (c, a) in g.commanded_rad.iter().zip(&g.actual_rad) {
+                for x in [c[0], a[0], c[1], a[1]] {
+                    out.push(',');
+                    out.push_str(&num(x.to_degrees()));
+                }
+            }
+            for x in g.rcs_torque_n_m {
+                out.push(',');
+                out.push_str(&num(x));
+            }
+            out.push('\n');
+        }
+        Some(out)
+    }
+
+    /// Writes `trajectory.csv` and `events.csv` into `dir`, and `gimbals.csv` when a flight
+    /// computer flew.
     pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
         write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
+        if let Some(g) = self.gimbals_csv() {
+            write_atomic(&dir.join(GIMBALS_CSV), g.as_bytes())?;
+        }
         write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
     }
 

@@ -8,7 +8,7 @@ use crate::avionics::computer::FlightComputer;
 use crate::dynamics::{Config, Dynamics, Fidelity, PointMass, RigidBody};
 use crate::error::{Error, InputError};
 use crate::model::Vehicle;
-use crate::record::{EventRecord, Flight, Outcome, Sample};
+use crate::record::{EventRecord, Flight, GimbalSample, GncSample, Outcome, Sample};
 
 use events::EventEngine;
 
@@ -196,6 +196,8 @@ impl Simulation {
             events: Vec::new(),
             impacts: Vec::new(),
             outcome: Outcome::Completed,
+            engines: v.engines.iter().map(|e| e.name.clone()).collect(),
+            gimbals: Vec::new(),
         };
         let mut sim = Simulation {
             record_every: rec_ns / dt_ns,
@@ -329,10 +331,11 @@ impl Simulation {
                 .flatten()
                 .fold(t1, f64::min);
             if let Some(c) = self.computer.as_mut() {
+                // The actuators first: the sensing at the start must see the forces of the step.
+                c.apply(&mut self.cfg);
                 if let Some(s0) = self.dynamics.sensed(&self.vehicle, &self.cfg, tc) {
                     c.begin_step(s0);
                 }
-                c.apply(&mut self.cfg);
             }
             self.dynamics.checkpoint();
             let g0 = self
@@ -388,6 +391,27 @@ impl Simulation {
             self.fire_due(tc);
         }
         Ok(())
+    }
+
+    /// The computer's view of the vehicle proper now, for the recorder.
+    fn gnc_sample(&self) -> GncSample {
+        let [dr, dv] = self.cfg.nav_error;
+        let (r, v) = self.dynamics.position_velocity();
+        let to_go = self
+            .vehicle
+            .computer
+            .as_ref()
+            .and_then(|c| c.cutoff)
+            .map_or(0.0, |g| g.to_go(&(r + dr), &(v + dv)));
+        GncSample {
+            attitude_error_rad: self
+                .computer
+                .as_ref()
+                .map_or([0.0; 3], |c| c.status().attitude_error_rad),
+            nav_error_m: [dr.x, dr.y, dr.z],
+            nav_error_m_s: [dv.x, dv.y, dv.z],
+            cutoff_to_go_m: to_go,
+        }
     }
 
     /// A committed sub-step of `h` seconds ended at `t`: the avionics sample it.
@@ -517,6 +541,21 @@ impl Simulation {
         }
         let mut out = Vec::new();
         self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
+        if let Some(s) = out.first_mut() {
+            s.gnc = self.gnc_sample();
+        }
+        if let Some(c) = &self.computer {
+            while self.flight.gimbals.last().is_some_and(|g| g.time_s == t) {
+                self.flight.gimbals.pop();
+            }
+            let tq = c.status().rcs_torque_n_m;
+            self.flight.gimbals.push(GimbalSample {
+                time_s: t,
+                commanded_rad: c.commands().to_vec(),
+                actual_rad: self.cfg.gimbal_rad.clone(),
+                rcs_torque_n_m: [tq.x, tq.y, tq.z],
+            });
+        }
         for mut s in out {
             let name = &self.cfg.body_names[s.body];
             s.body = self
