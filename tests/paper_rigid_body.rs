@@ -307,3 +307,46 @@ fn an_imu_at_rest_on_the_pad_reads_normal_gravity_up_and_the_earth_rate() {
     let bound = 3f64.sqrt() * d.errors.gyro_noise_rad_sqrt_s + d.errors.gyro_quantum_rad;
     assert!((inc.dtheta_rad - w).amax() <= bound);
 }
+
+#[test]
+fn lateral_guidance_takes_out_a_yaw_program_error() {
+    // A 0.3° yaw error in the program from stage-2 thrust build-up on pushes the burnout out
+    // of the launch plane; lateral guidance steers the yaw on the predicted impact
+    // cross-range and must take most of it out.
+    let yaw = "# disturbance\ntime_s,yaw_deg\n0,0\n66,0\n66.5,0.3\n200,0.3\n";
+    let edits = [(
+        "vehicle.toml",
+        "pitch_program = \"pitch_program.csv\"",
+        "pitch_program = \"pitch_program.csv\"\nyaw_program = \"yaw_program.csv\"",
+    )];
+    let (s, path) = paper_copy(&edits);
+    s.write("yaw_program.csv", yaw);
+    let off = [Override::new(
+        "computer.guidance.lateral_gains",
+        vec![0.0, 0.0],
+    )];
+    let crossrange = |v: &Vehicle| {
+        let f = rigid(v, 0);
+        let cut = f.event("stage2_cutoff").unwrap().time_s;
+        let s = f.at(0, cut).unwrap();
+        let site = [v.initial.site.lat_rad, v.initial.site.lon_rad];
+        let imp =
+            ballistic_impact(&v.environment, site, s.position_m, s.velocity_m_s, cut, 0.5).unwrap();
+        imp.crossrange_m(v.initial.azimuth_rad)
+    };
+    let nominal = crossrange(&Vehicle::paper().unwrap());
+    let disturbed = Vehicle::load(&path).unwrap();
+    let guided = crossrange(&disturbed) - nominal;
+    let unguided = crossrange(&disturbed.with_overrides(&off).unwrap()) - nominal;
+    println!(
+        "impact cross-range error of a 0.3° yaw program error: {unguided:+.0} m unguided, {guided:+.0} m with lateral guidance"
+    );
+    assert!(
+        unguided.abs() > 1000.0,
+        "the disturbance is real: {unguided}"
+    );
+    assert!(
+        guided.abs() * 5.0 < unguided.abs(),
+        "{guided} vs {unguided}"
+    );
+}

@@ -14,4 +14,11 @@ def repo():
 def paper_flight():
     import rocketsim
 
+    return rocketsim.simulate(fidelity="point-mass")
+
+
+@pytest.fixture(scope="session")
+def rigid_flight():
+    import rocketsim
+
     return rocketsim.simulate()

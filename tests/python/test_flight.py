@@ -78,11 +78,26 @@ def test_json_and_csv_carry_the_same_flight(paper_flight, tmp_path):
     assert names == [e[1] for e in paper_flight.events]
 
 
+def test_the_default_is_the_closed_loop_rigid_body(rigid_flight):
+    f = rigid_flight
+    assert f.fidelity == "rigid-body" and f.outcome == "completed"
+    cols = f.columns
+    after = f.time > 12.0
+    # The flight computer holds the program within a degree after the pitch-over.
+    for k in ("pitch_error_deg", "yaw_error_deg", "roll_error_deg"):
+        assert np.max(np.abs(cols[k][after])) < 1.0, k
+    # The attitude columns are the program plus the error the computer navigated (its
+    # navigation is good to well under a millidegree here).
+    np.testing.assert_allclose(cols["pitch_deg"][after] - cols["pitch_program_deg"][after], cols["pitch_error_deg"][after], atol=0.05)
+    cut = dict((name, t) for t, name, _ in f.events)["stage2_cutoff"]
+    assert cut == pytest.approx(120.043, abs=0.02)
+
+
 def test_same_seed_same_flight_and_the_gil_is_released():
     results = []
 
     def fly():
-        results.append(rocketsim.simulate(until=20.0).position)
+        results.append(rocketsim.simulate(until=20.0, seed=3).position)
 
     threads = [threading.Thread(target=fly) for _ in range(2)]
     for t in threads:

@@ -17,10 +17,10 @@ def test_overrides_change_the_flight_and_leave_the_original_alone():
     # More thrust at the same Isp burns the core faster (a weaker engine would outlast its
     # thrust table, which validation refuses).
     strong = v.with_overrides({"engines.core_1.thrust_scale": 1.02, "engines.core_2.thrust_scale": 1.02})
-    a = rocketsim.simulate(v, until=30.0)
-    b = rocketsim.simulate(strong, until=30.0)
+    a = rocketsim.simulate(v, fidelity="point-mass", until=30.0)
+    b = rocketsim.simulate(strong, fidelity="point-mass", until=30.0)
     assert b.at(30.0)["y_m"] > a.at(30.0)["y_m"]
-    assert rocketsim.simulate(v, until=30.0).at(30.0)["y_m"] == a.at(30.0)["y_m"]
+    assert rocketsim.simulate(v, fidelity="point-mass", until=30.0).at(30.0)["y_m"] == a.at(30.0)["y_m"]
 
 
 def test_unknown_override_key_names_the_key():

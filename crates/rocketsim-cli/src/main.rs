@@ -223,10 +223,21 @@ fn guidance_design(vehicle: Option<PathBuf>, out: Option<PathBuf>) -> Result<Exi
         "k = ({:.6e}, {:.6e}, {:.6e}) m/m, ({:.6e}, {:.6e}, {:.6e}) s",
         g.k[0], g.k[1], g.k[2], g.k[3], g.k[4], g.k[5]
     );
+    let lateral = d.lateral_csv(&v.name);
+    let lateral_target = declared
+        .file
+        .computer
+        .as_ref()
+        .and_then(|c| c.guidance.lateral_nominal.clone())
+        .and_then(|name| Some(target.as_ref()?.with_file_name(name)));
     match target {
         Some(path) => {
             rocketsim_core::record::write_atomic(&path, csv.as_bytes())?;
             eprintln!("wrote {}", path.display());
+            if let Some(lp) = lateral_target {
+                rocketsim_core::record::write_atomic(&lp, lateral.as_bytes())?;
+                eprintln!("wrote {}", lp.display());
+            }
         }
         None => print!("{csv}"),
     }
@@ -325,9 +336,45 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
             );
         }
     }
+    if !f.gimbals.is_empty() {
+        print_gnc(f);
+    }
     if let Outcome::Stopped(m) = &f.outcome {
         println!("\nstopped: {m}");
     }
+}
+
+/// What the flight computer did: the largest attitude errors in flight, the navigation error
+/// at the end, the largest gimbal angle.
+fn print_gnc(f: &Flight) {
+    println!("\nflight computer (navigated minus program attitude, after lift-off)");
+    for (k, name) in ["pitch", "yaw", "roll"].iter().enumerate() {
+        let worst = f
+            .body_samples(0)
+            .filter(|s| s.time_s > 0.0)
+            .map(|s| (s.gnc.attitude_error_rad[k].abs().to_degrees(), s.time_s))
+            .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+        println!("  max |{name} error|  {:.3}° at {:.2} s", worst.0, worst.1);
+    }
+    if let Some(last) = f.body_samples(0).last() {
+        let n = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        println!(
+            "  navigation error at {:.2} s: {:.3} m, {:.4} m/s",
+            last.time_s,
+            n(last.gnc.nav_error_m),
+            n(last.gnc.nav_error_m_s)
+        );
+    }
+    let (mut worst, mut at, mut who) = (0.0f64, 0.0, String::new());
+    for g in &f.gimbals {
+        for (i, a) in g.actual_rad.iter().enumerate() {
+            let d = a[0].abs().max(a[1].abs()).to_degrees();
+            if d > worst {
+                (worst, at, who) = (d, g.time_s, f.engines[i].clone());
+            }
+        }
+    }
+    println!("  largest swing angle {worst:.3}° ({who} at {at:.2} s)");
 }
 
 fn validate(path: &std::path::Path) -> Result<ExitCode, Error> {

@@ -30,6 +30,8 @@ pub struct ComputerStatus {
     pub nav_error_m_s: Vector3<f64>,
     /// Reaction-control torque, body axes, N·m.
     pub rcs_torque_n_m: Vector3<f64>,
+    /// Yaw correction of lateral guidance added to the program, rad.
+    pub lateral_yaw_rad: f64,
 }
 
 /// The flight computer and the avionics it drives (IMUs and servos).
@@ -48,6 +50,8 @@ pub struct FlightComputer {
     status: ComputerStatus,
     /// Sensing at the start of the current sub-step (for the trapezoid of the increments).
     start: Option<Sensed>,
+    /// Predicted cross-range error at the previous cycle, m (for its rate).
+    crossrange_prev: Option<f64>,
 }
 
 impl FlightComputer {
@@ -95,6 +99,7 @@ impl FlightComputer {
             cycle_s: decl.cycle_s,
             status: ComputerStatus::default(),
             start: None,
+            crossrange_prev: None,
         };
         if let Some(k) = fc.active {
             let (r, vel) = Self::imu_point(v, k, truth);
@@ -199,10 +204,30 @@ impl FlightComputer {
         let (r_true, v_true) = Self::imu_point(v, k, truth);
         self.status.nav_error_m = nav.r_m - r_true;
         self.status.nav_error_m_s = nav.v_m_s - v_true;
-        let program = cfg
+        let mut program = cfg
             .attitude_override
             .or_else(|| v.guidance.as_ref().map(|g| g.program(t)))
             .unwrap_or([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+        // Lateral guidance: steer the yaw program against the predicted impact cross-range of
+        // the navigated reference point (truth plus the navigation error just found).
+        let decl = v.computer.as_ref();
+        let mut dpsi = 0.0;
+        if let (Some(lat), Some(g)) = (
+            decl.and_then(|c| c.lateral.as_ref()),
+            decl.and_then(|c| c.cutoff),
+        ) && t >= lat.from_s
+            && !cfg.held_down
+            && cfg.attitude_override.is_none()
+        {
+            let r_hat = truth.r + self.status.nav_error_m;
+            let v_hat = truth.v + self.status.nav_error_m_s;
+            let h = g.crossrange(&r_hat, &v_hat) - lat.nominal.eval_clamped(t);
+            let h_dot = self.crossrange_prev.map_or(0.0, |p| (h - p) / self.cycle_s);
+            self.crossrange_prev = Some(h);
+            dpsi = (lat.gains[0] * h + lat.gains[1] * h_dot).clamp(-lat.limit_rad, lat.limit_rad);
+            program[1] += dpsi;
+        }
+        self.status.lateral_yaw_rad = dpsi;
         let att = nav.euler_launch();
         let wrap = |a: f64| {
             (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
@@ -219,10 +244,11 @@ impl FlightComputer {
             Vector3::zeros()
         };
         let eps = 1e-3;
-        let next = cfg
+        let mut next = cfg
             .attitude_override
             .or_else(|| v.guidance.as_ref().map(|g| g.program(t + eps)))
             .unwrap_or(program);
+        next[1] += dpsi;
         let c0 = c_bl(program[0], program[1], program[2]);
         let w_prog = rates_between(&c0, &c_bl(next[0], next[1], next[2]), eps);
         let dw = w_meas - w_prog;

@@ -21,6 +21,10 @@ pub struct CutoffGains {
     pub j_nominal: f64,
     /// The nominal cut-off time the gains were designed at, s.
     pub t_nominal_s: f64,
+    /// ∂(impact cross-range)/∂(x, y, z, vx, vy, vz) for lateral guidance.
+    pub h: [f64; 6],
+    /// Cross-range of the nominal impact, m.
+    pub h_nominal: f64,
 }
 
 impl CutoffGains {
@@ -28,6 +32,12 @@ impl CutoffGains {
     pub fn j(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
         let k = &self.k;
         k[0] * r.x + k[1] * r.y + k[2] * r.z + k[3] * v.x + k[4] * v.y + k[5] * v.z
+    }
+
+    /// Predicted cross-range of the impact, H = h · (r, v) (to first order about the nominal), m.
+    pub fn crossrange(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        let h = &self.h;
+        h[0] * r.x + h[1] * r.y + h[2] * r.z + h[3] * v.x + h[4] * v.y + h[5] * v.z
     }
 
     /// How far J still is from J*, m: positive before the cut-off, ≤ 0 once it is due.
@@ -47,6 +57,18 @@ pub struct BallisticImpact {
     pub lat_lon_rad: [f64; 2],
     /// Ground range from the launch site along the great circle (on the mean sphere), m.
     pub range_m: f64,
+    /// Initial bearing from the site to the impact, rad (clockwise from north).
+    pub bearing_rad: f64,
+}
+
+impl BallisticImpact {
+    /// Signed distance of the impact from the launch plane's great circle (the one leaving
+    /// the site along `azimuth_rad`), on the mean sphere, m: positive to the right of the
+    /// flight direction (the launch frame's +z side).
+    pub fn crossrange_m(&self, azimuth_rad: f64) -> f64 {
+        let d = self.range_m / MEAN_EARTH_RADIUS_M;
+        MEAN_EARTH_RADIUS_M * (d.sin() * (self.bearing_rad - azimuth_rad).sin()).asin()
+    }
 }
 
 /// Propagates the state (r, v) at time t (L frame) under the environment's gravity alone —
@@ -124,6 +146,7 @@ pub fn ballistic_impact(
                 position_m: ri,
                 lat_lon_rad: [g.lat_rad, g.lon_rad],
                 range_m: range,
+                bearing_rad: bearing(site_lat_lon_rad, [g.lat_rad, g.lon_rad]),
             });
         }
         if !(r1.iter().chain(v1.iter()).all(|x| x.is_finite())) {
@@ -143,6 +166,14 @@ pub fn great_circle_m(a: [f64; 2], b: [f64; 2]) -> f64 {
     2.0 * MEAN_EARTH_RADIUS_M * h.sqrt().min(1.0).asin()
 }
 
+/// Initial great-circle bearing from `a` to `b` (lat, lon), rad clockwise from north.
+pub fn bearing(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let dlon = b[1] - a[1];
+    let y = dlon.sin() * b[0].cos();
+    let x = a[0].cos() * b[0].sin() - a[0].sin() * b[0].cos() * dlon.cos();
+    y.atan2(x)
+}
+
 /// Central-difference gradient of the impact range with respect to the burnout state (r, v)
 /// at time t: steps of 1 m and 1 mm/s, where the range is smooth and the truncation error
 /// (∝ step²) is far below the cut-off's other errors.
@@ -152,6 +183,19 @@ pub fn range_gradient(
     r: Vector3<f64>,
     v: Vector3<f64>,
     t: f64,
+) -> Result<[f64; 6], String> {
+    impact_gradient(env, site, r, v, t, &|i: &BallisticImpact| i.range_m)
+}
+
+/// Central-difference gradient of any function of the ballistic impact (range, cross-range)
+/// with respect to the burnout state, with the steps of [`range_gradient`].
+pub fn impact_gradient(
+    env: &Environment,
+    site: [f64; 2],
+    r: Vector3<f64>,
+    v: Vector3<f64>,
+    t: f64,
+    of: &dyn Fn(&BallisticImpact) -> f64,
 ) -> Result<[f64; 6], String> {
     let step = 0.5;
     let mut k = [0.0; 6];
@@ -166,8 +210,8 @@ pub fn range_gradient(
             plus.1[i - 3] += d;
             minus.1[i - 3] -= d;
         }
-        let rp = ballistic_impact(env, site, plus.0, plus.1, t, step)?.range_m;
-        let rm = ballistic_impact(env, site, minus.0, minus.1, t, step)?.range_m;
+        let rp = of(&ballistic_impact(env, site, plus.0, plus.1, t, step)?);
+        let rm = of(&ballistic_impact(env, site, minus.0, minus.1, t, step)?);
         *ki = (rp - rm) / (2.0 * d);
     }
     Ok(k)
@@ -182,9 +226,24 @@ pub struct CutoffDesign {
     pub state: (Vector3<f64>, Vector3<f64>),
     /// Where the nominal burnout state comes down.
     pub impact: BallisticImpact,
+    /// Predicted cross-range H = h·(r, v) along the nominal trajectory: (time s, m).
+    pub lateral_nominal: Vec<(f64, f64)>,
 }
 
 impl CutoffDesign {
+    /// The nominal cross-range table `computer.guidance.lateral_nominal` names.
+    pub fn lateral_csv(&self, vehicle: &str) -> String {
+        let mut out = format!(
+            "# Predicted impact cross-range H = h·(r, v) along the nominal trajectory of `{vehicle}`,\n\
+             # written by `rocketsim guidance design`; lateral guidance holds it.\n\
+             time_s,crossrange_m\n"
+        );
+        for (t, h) in &self.lateral_nominal {
+            out.push_str(&format!("{t},{h:e}\n"));
+        }
+        out
+    }
+
     /// The one-row CSV the vehicle names in `computer.guidance.cutoff_gains`.
     pub fn to_csv(&self, vehicle: &str) -> String {
         let g = &self.gains;
@@ -193,9 +252,25 @@ impl CutoffDesign {
             "# Perturbation-guidance cut-off gains of `{vehicle}`, written by `rocketsim guidance design`:\n\
              # k = ∂(impact range)/∂(r, v) at the nominal cut-off (point-mass nominal flight, ballistic\n\
              # arc under gravity alone), J* = k·(r*, v*). Nominal impact range {:.1} m.\n\
-             k_x,k_y,k_z,k_vx_s,k_vy_s,k_vz_s,j_nominal_m,t_nominal_s\n\
-             {:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
-            self.impact.range_m, k[0], k[1], k[2], k[3], k[4], k[5], g.j_nominal, g.t_nominal_s
+             # h = ∂(impact cross-range)/∂(r, v), H* = h·(r*, v*), for lateral guidance.\n\
+             k_x,k_y,k_z,k_vx_s,k_vy_s,k_vz_s,j_nominal_m,t_nominal_s,h_x,h_y,h_z,h_vx_s,h_vy_s,h_vz_s,h_nominal_m\n\
+             {:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            self.impact.range_m,
+            k[0],
+            k[1],
+            k[2],
+            k[3],
+            k[4],
+            k[5],
+            g.j_nominal,
+            g.t_nominal_s,
+            g.h[0],
+            g.h[1],
+            g.h[2],
+            g.h[3],
+            g.h[4],
+            g.h[5],
+            g.h_nominal
         )
     }
 }
@@ -228,15 +303,34 @@ pub fn design(
     let site = [nominal.initial.site.lat_rad, nominal.initial.site.lon_rad];
     let (r, vel) = (s.position_m, s.velocity_m_s);
     let k = range_gradient(env, site, r, vel, t).map_err(crate::Error::Run)?;
+    let az = nominal.initial.azimuth_rad;
+    let h = impact_gradient(env, site, r, vel, t, &|i: &BallisticImpact| {
+        i.crossrange_m(az)
+    })
+    .map_err(crate::Error::Run)?;
     let impact = ballistic_impact(env, site, r, vel, t, 0.5).map_err(crate::Error::Run)?;
     let mut gains = CutoffGains {
         k,
         j_nominal: 0.0,
         t_nominal_s: t,
+        h,
+        h_nominal: 0.0,
     };
     gains.j_nominal = gains.j(&r, &vel);
+    gains.h_nominal = gains.crossrange(&r, &vel);
+    // The nominal H(t) from lift-off to the cut-off, at the record's samples.
+    let mut lateral_nominal: Vec<(f64, f64)> = Vec::new();
+    for s in flight
+        .body_samples(0)
+        .filter(|s| s.time_s >= 0.0 && s.time_s <= t)
+    {
+        if lateral_nominal.last().is_none_or(|(tl, _)| s.time_s > *tl) {
+            lateral_nominal.push((s.time_s, gains.crossrange(&s.position_m, &s.velocity_m_s)));
+        }
+    }
     Ok(CutoffDesign {
         gains,
+        lateral_nominal,
         state: (r, vel),
         impact,
     })
@@ -300,6 +394,28 @@ mod tests {
     }
 
     #[test]
+    fn cross_range_of_points_beside_a_northbound_plane() {
+        // From the equator heading north, a point 1° east at the equator lies 1° of arc to the
+        // right; one due north lies on the plane.
+        let imp = |lat: f64, lon: f64| {
+            let (a, b) = ([0.0, 0.0], [lat.to_radians(), lon.to_radians()]);
+            BallisticImpact {
+                time_s: 0.0,
+                position_m: Vector3::zeros(),
+                lat_lon_rad: b,
+                range_m: great_circle_m(a, b),
+                bearing_rad: bearing(a, b),
+            }
+        };
+        let arc = MEAN_EARTH_RADIUS_M * 1f64.to_radians();
+        assert!((imp(0.0, 1.0).crossrange_m(0.0) - arc).abs() < 1e-6);
+        assert!((imp(0.0, -1.0).crossrange_m(0.0) + arc).abs() < 1e-6);
+        assert!(imp(5.0, 0.0).crossrange_m(0.0).abs() < 1e-6);
+        // Heading east along the equator, a point 1° north is 1° to the left.
+        assert!((imp(1.0, 3.0).crossrange_m(std::f64::consts::FRAC_PI_2) + arc).abs() < 1.0);
+    }
+
+    #[test]
     fn great_circle_of_a_quarter_meridian() {
         let d = great_circle_m([0.0, 0.0], [std::f64::consts::FRAC_PI_2, 0.0]);
         assert!((d - MEAN_EARTH_RADIUS_M * std::f64::consts::FRAC_PI_2).abs() < 1e-6);
@@ -312,6 +428,8 @@ mod tests {
             k: [1.0, 2.0, 3.0, 10.0, 20.0, 30.0],
             j_nominal: 0.0,
             t_nominal_s: 0.0,
+            h: [0.0; 6],
+            h_nominal: 0.0,
         };
         let (r, v) = (Vector3::new(1.0, 1.0, 1.0), Vector3::new(0.1, 0.1, 0.1));
         assert!((g.j(&r, &v) - 12.0).abs() < 1e-12);

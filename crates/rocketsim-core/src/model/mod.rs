@@ -54,6 +54,8 @@ impl Vehicle {
         };
         if let Some(c) = parsed.file.computer.as_mut() {
             c.guidance.cutoff_gains = None;
+            c.guidance.lateral_gains = None;
+            c.guidance.lateral_nominal = None;
         }
         for ev in &mut parsed.file.sequence {
             if ev

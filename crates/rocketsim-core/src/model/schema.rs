@@ -597,9 +597,20 @@ pub struct GuidanceSpec {
     /// Nominal cut-off time the gains are designed at, s.
     #[serde(default)]
     pub nominal_cutoff_s: Option<f64>,
-    /// Lateral guidance gain on the out-of-plane position and velocity, rad per m and per m/s.
+    /// Lateral guidance gains on the predicted impact cross-range error and its rate, rad per m
+    /// and rad per m/s (the yaw program is steered by their sum).
     #[serde(default)]
     pub lateral_gains: Option<[f64; 2]>,
+    /// CSV `time_s,crossrange_m`: the predicted cross-range H = h·(r, v) along the nominal
+    /// trajectory, which lateral guidance holds (written by `rocketsim guidance design`).
+    #[serde(default)]
+    pub lateral_nominal: Option<String>,
+    /// Lateral guidance steers from this time on, s (default: from the start).
+    #[serde(default)]
+    pub lateral_from_s: Option<f64>,
+    /// Largest yaw correction of lateral guidance, degrees.
+    #[serde(default = "default_lateral_limit")]
+    pub lateral_limit_deg: f64,
 }
 
 /// Attitude control: δ = a0(t)·Δangle + a1(t)·rate, then a first-order filter.
@@ -770,6 +781,10 @@ fn default_end() -> f64 {
 fn default_record() -> f64 {
     0.1
 }
+fn default_lateral_limit() -> f64 {
+    5.0
+}
+
 fn default_cycle() -> f64 {
     0.02
 }

@@ -46,6 +46,10 @@ const PAPER_FILES: &[(&str, &str)] = &[
         "cutoff_gains.csv",
         include_str!("../../../../data/paper/cutoff_gains.csv"),
     ),
+    (
+        "lateral_nominal.csv",
+        include_str!("../../../../data/paper/lateral_nominal.csv"),
+    ),
 ];
 
 /// A set of files a vehicle is read from; table paths are relative to the vehicle file.

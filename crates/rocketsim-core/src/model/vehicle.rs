@@ -205,6 +205,22 @@ pub struct ComputerDecl {
     pub cutoff: Option<crate::avionics::guidance::CutoffGains>,
     /// Nominal cut-off time (for `guidance design`), s.
     pub nominal_cutoff_s: Option<f64>,
+    /// Lateral guidance.
+    pub lateral: Option<LateralDecl>,
+}
+
+/// Lateral guidance: the yaw program is steered by Δψ = k_h·ΔH + k_ḣ·ΔḢ, with ΔH the
+/// predicted impact cross-range of the navigated state less its nominal value at that time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LateralDecl {
+    /// (k_h in rad/m, k_ḣ in rad per m/s).
+    pub gains: [f64; 2],
+    /// It steers from this time on, s.
+    pub from_s: f64,
+    /// Largest yaw correction, rad.
+    pub limit_rad: f64,
+    /// Predicted cross-range along the nominal trajectory, m against flight time.
+    pub nominal: crate::table::Table1,
 }
 
 /// Guidance programs.

@@ -65,11 +65,13 @@ pub struct GncSample {
     pub nav_error_m_s: [f64; 3],
     /// J* − J of the navigated state (positive until the guidance cut-off is due), m.
     pub cutoff_to_go_m: f64,
+    /// Yaw correction of lateral guidance, rad.
+    pub lateral_yaw_rad: f64,
 }
 
 impl Sample {
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 43] = [
+    pub const COLUMNS: [&'static str; 44] = [
         "time_s",
         "x_m",
         "y_m",
@@ -113,10 +115,11 @@ impl Sample {
         "nav_dvy_m_s",
         "nav_dvz_m_s",
         "cutoff_to_go_m",
+        "lateral_yaw_deg",
     ];
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
-    pub fn values(&self) -> [f64; 43] {
+    pub fn values(&self) -> [f64; 44] {
         let d = f64::to_degrees;
         let q = self.quaternion_l_to_b;
         [
@@ -163,6 +166,7 @@ impl Sample {
             self.gnc.nav_error_m_s[1],
             self.gnc.nav_error_m_s[2],
             self.gnc.cutoff_to_go_m,
+            d(self.gnc.lateral_yaw_rad),
         ]
     }
 
@@ -216,6 +220,7 @@ impl Sample {
                 nav_error_m: l3(self.gnc.nav_error_m, other.gnc.nav_error_m),
                 nav_error_m_s: l3(self.gnc.nav_error_m_s, other.gnc.nav_error_m_s),
                 cutoff_to_go_m: l(self.gnc.cutoff_to_go_m, other.gnc.cutoff_to_go_m),
+                lateral_yaw_rad: l(self.gnc.lateral_yaw_rad, other.gnc.lateral_yaw_rad),
             },
         }
     }

@@ -411,6 +411,10 @@ impl Simulation {
             nav_error_m: [dr.x, dr.y, dr.z],
             nav_error_m_s: [dv.x, dv.y, dv.z],
             cutoff_to_go_m: to_go,
+            lateral_yaw_rad: self
+                .computer
+                .as_ref()
+                .map_or(0.0, |c| c.status().lateral_yaw_rad),
         }
     }
 

@@ -3,7 +3,7 @@
 The physics runs in Rust (rocketsim-core); this module gives it a numpy face::
 
     import rocketsim
-    flight = rocketsim.simulate()                 # the embedded paper vehicle
+    flight = rocketsim.simulate()                 # the embedded paper vehicle, 6-DOF
     flight.position[-1], flight.events[:3]
     rocketsim.atmosphere([0.0, 11e3, 86e3])["density_kg_m3"]
 
@@ -38,7 +38,7 @@ ArrayLike = Union[float, Sequence[float], np.ndarray]
 
 def simulate(
     vehicle: Optional[Vehicle] = None,
-    fidelity: str = "point-mass",
+    fidelity: str = "rigid-body",
     dt: Optional[float] = None,
     until: Optional[float] = None,
     seed: int = 0,
@@ -51,8 +51,9 @@ def simulate(
     vehicle:
         A :class:`Vehicle`; by default the embedded paper vehicle (``Vehicle.default()``).
     fidelity:
-        ``"point-mass"``; ``"rigid-body"`` and ``"multibody"`` raise :class:`InputError` until
-        they are built (``rocketsim.fidelities()`` tells which exist).
+        ``"rigid-body"`` (6-DOF, flown by the vehicle's flight computer) or ``"point-mass"``
+        (3-DOF, attitude = the guidance program); ``"multibody"`` raises :class:`InputError`
+        until it is built (``rocketsim.fidelities()`` tells which exist).
     dt:
         Physics step in s; by default the vehicle's declared step.
     until:

@@ -5,7 +5,7 @@ use super::{Ctx, v3};
 use crate::avionics::control::{Allocation, gains_from_csv};
 use crate::avionics::guidance::CutoffGains;
 use crate::model::schema::{NoiseKind, VehicleFile};
-use crate::model::vehicle::{AllocationDecl, ComputerDecl, ImuDecl, RcsDecl};
+use crate::model::vehicle::{AllocationDecl, ComputerDecl, ImuDecl, LateralDecl, RcsDecl};
 use crate::parts::Engine;
 use crate::parts::imu::{ImuErrors, Noise};
 use crate::parts::servo::ServoParams;
@@ -200,8 +200,15 @@ pub(super) fn computer(
             "k_vz_s",
             "j_nominal_m",
             "t_nominal_s",
+            "h_x",
+            "h_y",
+            "h_z",
+            "h_vx_s",
+            "h_vy_s",
+            "h_vz_s",
+            "h_nominal_m",
         ];
-        let mut vals = [0.0; 8];
+        let mut vals = [0.0; 15];
         for (i, col) in cols.iter().enumerate() {
             match t.column(col) {
                 Ok(c) if c.len() == 1 => vals[i] = c[0],
@@ -225,6 +232,48 @@ pub(super) fn computer(
             k: [vals[0], vals[1], vals[2], vals[3], vals[4], vals[5]],
             j_nominal: vals[6],
             t_nominal_s: vals[7],
+            h: [vals[8], vals[9], vals[10], vals[11], vals[12], vals[13]],
+            h_nominal: vals[14],
+        })
+    });
+    let lateral_nominal = match (&g.lateral_gains, &g.lateral_nominal) {
+        (Some(_), Some(file)) => cx.table1(
+            "computer.guidance.lateral_nominal",
+            file,
+            "time_s",
+            "crossrange_m",
+            crate::table::Outside::Clamp,
+        ),
+        (Some(_), None) => {
+            cx.err(
+                "computer.guidance.lateral_gains",
+                "lateral guidance needs `lateral_nominal`, the nominal cross-range table (written by `rocketsim guidance design`)",
+            );
+            None
+        }
+        _ => None,
+    };
+    let lateral = g.lateral_gains.and_then(|k| {
+        if k.iter().any(|x| !x.is_finite()) {
+            cx.err("computer.guidance.lateral_gains", format!("must be finite numbers (got {k:?})"));
+        }
+        if g.cutoff_gains.is_none() {
+            cx.err(
+                "computer.guidance.lateral_gains",
+                "lateral guidance steers on the cross-range gains of `cutoff_gains` (write them with `rocketsim guidance design`)",
+            );
+        }
+        if !(g.lateral_limit_deg.is_finite() && g.lateral_limit_deg > 0.0 && g.lateral_limit_deg <= 30.0) {
+            cx.err(
+                "computer.guidance.lateral_limit_deg",
+                format!("must be within (0, 30] degrees (got {})", g.lateral_limit_deg),
+            );
+        }
+        Some(LateralDecl {
+            gains: k,
+            from_s: g.lateral_from_s.unwrap_or(f64::NEG_INFINITY),
+            limit_rad: g.lateral_limit_deg.to_radians(),
+            nominal: lateral_nominal.clone()?,
         })
     });
     Some(ComputerDecl {
@@ -235,6 +284,9 @@ pub(super) fn computer(
         allocations,
         rcs,
         cutoff,
-        nominal_cutoff_s: g.nominal_cutoff_s.or(cutoff.map(|c| c.t_nominal_s)),
+        nominal_cutoff_s: g
+            .nominal_cutoff_s
+            .or(cutoff.as_ref().map(|c| c.t_nominal_s)),
+        lateral,
     })
 }
