@@ -339,6 +339,18 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
     if !f.gimbals.is_empty() {
         print_gnc(f);
     }
+    if !f.impacts.is_empty() {
+        println!("\nimpacts");
+        for i in &f.impacts {
+            println!(
+                "  {:>10.2} s  {:<12} {:>10.5}° N {:>11.5}° E  {:.1} m/s",
+                i.time_s, i.body, i.lat_deg, i.lon_deg, i.speed_m_s
+            );
+        }
+    }
+    for (name, value) in &f.diagnostics {
+        println!("{name} = {value:.3e}");
+    }
     if let Outcome::Stopped(m) = &f.outcome {
         println!("\nstopped: {m}");
     }
@@ -347,16 +359,17 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
 /// What the flight computer did: the largest attitude errors in flight, the navigation error
 /// at the end, the largest gimbal angle.
 fn print_gnc(f: &Flight) {
-    println!("\nflight computer (navigated minus program attitude, after lift-off)");
+    let end = f.cutoff().map_or(f64::INFINITY, |c| c.time_s);
+    println!("\nflight computer (navigated minus program attitude, lift-off to cut-off)");
     for (k, name) in ["pitch", "yaw", "roll"].iter().enumerate() {
         let worst = f
             .body_samples(0)
-            .filter(|s| s.time_s > 0.0)
+            .filter(|s| s.time_s > 0.0 && s.time_s <= end)
             .map(|s| (s.gnc.attitude_error_rad[k].abs().to_degrees(), s.time_s))
             .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
         println!("  max |{name} error|  {:.3}° at {:.2} s", worst.0, worst.1);
     }
-    if let Some(last) = f.body_samples(0).last() {
+    if let Some(last) = f.body_samples(0).filter(|s| s.time_s <= end).last() {
         let n = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         println!(
             "  navigation error at {:.2} s: {:.3} m, {:.4} m/s",

@@ -3,12 +3,14 @@
 //! the equations of motion differ.
 
 pub mod attitude;
+pub mod multibody;
 pub mod point_mass;
 pub mod rigid_body;
 
 use crate::model::Vehicle;
 use crate::record::Sample;
 
+pub use multibody::Multibody;
 pub use point_mass::PointMass;
 pub use rigid_body::RigidBody;
 
@@ -48,7 +50,7 @@ impl Fidelity {
 
     /// Whether this build can fly it yet.
     pub fn is_available(&self) -> bool {
-        matches!(self, Fidelity::PointMass | Fidelity::RigidBody)
+        true
     }
 }
 
@@ -291,6 +293,18 @@ pub trait Dynamics: Send {
     fn sensed(&self, _v: &Vehicle, _cfg: &Config, _t: f64) -> Option<Sensed> {
         None
     }
-    /// True centre-of-mass position and velocity of the vehicle proper in L.
+    /// True position and velocity in L of the vehicle proper's reference point.
     fn position_velocity(&self) -> (crate::na::Vector3<f64>, crate::na::Vector3<f64>);
+    /// Whether separated bodies are still in the air (only the multibody flies them).
+    fn spent_bodies_flying(&self, _cfg: &Config) -> bool {
+        false
+    }
+    /// Ground impacts so far.
+    fn impacts(&self) -> &[crate::record::Impact] {
+        &[]
+    }
+    /// Named numbers the granularity measured about itself (e.g. joint drift), for the record.
+    fn diagnostics(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
 }

@@ -287,6 +287,8 @@ pub struct Flight {
     /// Gimbal angles and reaction-control torque at each sample time of the vehicle proper
     /// (empty without a flight computer).
     pub gimbals: Vec<GimbalSample>,
+    /// Named numbers the granularity measured about itself (multibody: `max_joint_drift_m`).
+    pub diagnostics: Vec<(String, f64)>,
 }
 
 /// The actuators at one sample time.

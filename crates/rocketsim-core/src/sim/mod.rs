@@ -5,7 +5,7 @@
 mod events;
 
 use crate::avionics::computer::FlightComputer;
-use crate::dynamics::{Config, Dynamics, Fidelity, PointMass, RigidBody};
+use crate::dynamics::{Config, Dynamics, Fidelity, Multibody, PointMass, RigidBody};
 use crate::error::{Error, InputError};
 use crate::model::Vehicle;
 use crate::record::{EventRecord, Flight, GimbalSample, GncSample, Outcome, Sample};
@@ -71,6 +71,9 @@ pub struct Simulation {
     record_every: i64,
     stops: Vec<f64>,
     finished: bool,
+    /// An `end` event fired while separated bodies were still flying: the run goes on until
+    /// they have landed (multibody).
+    ending: bool,
 }
 
 impl Simulation {
@@ -165,6 +168,7 @@ impl Simulation {
         let events = EventEngine::new(&v)?;
         let dynamics: Box<dyn Dynamics> = match opts.fidelity {
             Fidelity::RigidBody => Box::new(RigidBody::new(&v, &cfg, v.sim.start_s)),
+            Fidelity::Multibody => Box::new(Multibody::new(&v, &cfg, v.sim.start_s)),
             _ => Box::new(PointMass::new(&v, v.sim.start_s)),
         };
         let computer = dynamics
@@ -198,6 +202,7 @@ impl Simulation {
             outcome: Outcome::Completed,
             engines: v.engines.iter().map(|e| e.name.clone()).collect(),
             gimbals: Vec::new(),
+            diagnostics: Vec::new(),
         };
         let mut sim = Simulation {
             record_every: rec_ns / dt_ns,
@@ -214,6 +219,7 @@ impl Simulation {
             end_s,
             stops,
             finished: false,
+            ending: false,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -314,9 +320,19 @@ impl Simulation {
         if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
-        if t >= self.end_s {
+        if self.flight.impacts.len() != self.dynamics.impacts().len() {
+            self.flight.impacts = self.dynamics.impacts().to_vec();
+        }
+        if self.ending && !self.finished && !self.dynamics.spent_bodies_flying(&self.cfg) {
             self.record(t);
             self.finished = true;
+        }
+        if t >= self.end_s && !self.finished {
+            self.record(t);
+            self.finished = true;
+        }
+        if self.finished {
+            self.flight.diagnostics = self.dynamics.diagnostics();
         }
         !self.finished
     }
@@ -533,7 +549,11 @@ impl Simulation {
         });
         self.record(t);
         if ev.end {
-            self.finished = true;
+            if self.dynamics.spent_bodies_flying(&self.cfg) {
+                self.ending = true;
+            } else {
+                self.finished = true;
+            }
         }
     }
 

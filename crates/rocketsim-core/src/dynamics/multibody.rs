@@ -1,0 +1,809 @@
+//! The multibody granularity: every segment a rapier3d-f64 rigid body, fixed impulse joints
+//! between them, joints removed when a separation fires, and every spent body flying on under
+//! its own forces until it reaches the ground.
+//!
+//! The world frame is the launch frame L (inertial). Each segment's rapier body has its origin
+//! at the segment frame's origin and its own mass properties (dry structure plus its own tanks'
+//! slugs). Forces are computed at mid-step — thrust, mass and attitude sampled there are
+//! second-order accurate where start-of-step sampling is first-order (DESIGN.md §6) — and
+//! applied as world forces for the whole step.
+//!
+//! rapier's defaults that would break a rocket (DESIGN.md §6), and what is set instead:
+//! - world gravity is zero: J2 gravity is an external force on each body;
+//! - `normalized_max_linear_velocity` is `f64::MAX`: the default clamps bodies at 400 m/s;
+//! - bodies cannot sleep: a coasting stage would otherwise freeze;
+//! - mass properties are recomputed before forces are applied, or the lever arms would use a
+//!   stale centre of mass;
+//! - `num_internal_stabilization_iterations` at its default, not 0 (see `parameters`);
+//! - every state is checked for NaN after each step (rapier quarantines a NaN body silently).
+
+use rapier3d_f64::math::{Pose, Rotation, Vector as RVec};
+use rapier3d_f64::prelude::{
+    FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, IslandManager,
+    MassProperties as RMass, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
+};
+
+use super::attitude::{euler_from_c_bl, ned_euler};
+use super::rigid_body::thrust_direction;
+use super::{Config, Dynamics, Fidelity, Observation, Sensed};
+use crate::env::constants::G0_M_S2;
+use crate::model::Vehicle;
+use crate::model::schema::{AeroKind, InitialKind};
+use crate::na::{Quaternion, Unit, UnitQuaternion, Vector3};
+use crate::parts::MassProperties;
+use crate::record::{GncSample, Impact, Sample};
+
+fn to_r(v: &Vector3<f64>) -> RVec {
+    RVec::new(v.x, v.y, v.z)
+}
+
+fn from_r(v: RVec) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+fn rot_to_r(q: &UnitQuaternion<f64>) -> Rotation {
+    Rotation::from_xyzw(q.i, q.j, q.k, q.w)
+}
+
+fn rot_from_r(q: Rotation) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_normalize(Quaternion::new(q.w, q.x, q.y, q.z))
+}
+
+/// The part of the state rapier does not hold, saved with its sets for a trial step.
+#[derive(Clone)]
+struct Saved {
+    bodies: RigidBodySet,
+    joints: ImpulseJointSet,
+    islands: IslandManager,
+    propellant: Vec<f64>,
+    landed: Vec<bool>,
+    impacts: Vec<Impact>,
+    sensed: SensedForces,
+    drift: f64,
+    last_reference: (Vector3<f64>, Vector3<f64>),
+}
+
+/// Forces on the vehicle proper from the last step, for its sensors.
+#[derive(Debug, Clone, Copy, Default)]
+struct SensedForces {
+    /// Non-gravitational force on the vehicle proper, L frame, N.
+    force_l: Vector3<f64>,
+    /// Angular acceleration of its root segment, body axes, rad/s².
+    w_dot: Vector3<f64>,
+}
+
+/// Every segment a rapier body.
+pub struct Multibody {
+    world: PhysicsWorld,
+    /// Per segment.
+    handles: Vec<RigidBodyHandle>,
+    /// Per joint, while it holds.
+    joints: Vec<Option<ImpulseJointHandle>>,
+    propellant: Vec<f64>,
+    /// Per segment: on the ground.
+    landed: Vec<bool>,
+    impacts: Vec<Impact>,
+    /// The reference point (centre of mass at the start) in the stack frame, m.
+    reference_m: Vector3<f64>,
+    /// The stack's attitude standing on the pad at lift-off.
+    pad_q: UnitQuaternion<f64>,
+    sensed: SensedForces,
+    /// Largest anchor separation of a holding joint so far, m.
+    drift: f64,
+    /// Position and velocity of the vehicle proper's reference point after the last step.
+    last_reference: (Vector3<f64>, Vector3<f64>),
+    saved: Option<Saved>,
+}
+
+/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors.
+fn earth_turn(we: &Vector3<f64>, t: f64) -> UnitQuaternion<f64> {
+    match Unit::try_new(*we, 0.0) {
+        Some(axis) => UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
+        None => UnitQuaternion::identity(),
+    }
+}
+
+impl Multibody {
+    /// The stack at the start of a run, every joint holding.
+    pub fn new(v: &Vehicle, cfg: &Config, t0: f64) -> Multibody {
+        let mut world = PhysicsWorld::new();
+        world.gravity = RVec::ZERO;
+        world.integration_parameters = Self::parameters(v.sim.dt_s);
+        let propellant: Vec<f64> = v.tanks.iter().map(|t| t.initial_propellant_kg).collect();
+        let reference_m = v.stack_mass_properties(&cfg.bodies[0], &propellant).cg_m;
+        let env = &v.environment;
+        let standing = super::attitude::quaternion_l_to_b(&super::initial_c_bl(v, t0));
+        let (r_ref, v_ref, q, w_l) = match v.initial.kind {
+            InitialKind::LaunchSite => {
+                let (r, vel) = env.pad_state(t0);
+                let q = earth_turn(&env.earth_rate(), t0) * standing;
+                (r, vel, q, env.earth_rate())
+            }
+            InitialKind::Free => {
+                let r = Vector3::zeros();
+                let vel = env.velocity_from_ned(&r, t0, &v.initial.velocity_ned_m_s);
+                (r, vel, standing, standing * v.initial.body_rates_rad_s)
+            }
+        };
+        let mut handles = Vec::new();
+        for (k, seg) in v.segments.iter().enumerate() {
+            let origin = r_ref + q * (seg.origin_in_stack_m - reference_m);
+            let mp = Self::segment_mass(v, k, &propellant);
+            let com_world = origin + q * mp.cg_m;
+            let body = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(to_r(&origin), rot_to_r(&q)))
+                .linvel(to_r(&(v_ref + w_l.cross(&(com_world - r_ref)))))
+                .angvel(to_r(&w_l))
+                .can_sleep(false)
+                .additional_mass_properties(Self::rapier_mass(&mp))
+                .build();
+            handles.push(world.bodies.insert(body));
+        }
+        let mut joints = Vec::new();
+        for j in &v.joints {
+            let p = &v.segments[j.parent];
+            let c = &v.segments[j.child];
+            // The child's frame sits at `origin_m` in the parent's: the same point in each.
+            let a1 = j.at_m;
+            let a2 = j.at_m - (c.origin_in_stack_m - p.origin_in_stack_m);
+            let joint = FixedJointBuilder::new()
+                .local_anchor1(to_r(&a1))
+                .local_anchor2(to_r(&a2))
+                .build();
+            joints.push(Some(world.impulse_joints.insert(
+                handles[j.parent],
+                handles[j.child],
+                joint,
+                true,
+            )));
+        }
+        let n = v.segments.len();
+        let mut mb = Multibody {
+            world,
+            handles,
+            joints,
+            propellant,
+            landed: vec![false; n],
+            impacts: Vec::new(),
+            reference_m,
+            pad_q: standing,
+            sensed: SensedForces::default(),
+            drift: 0.0,
+            last_reference: (r_ref, v_ref),
+            saved: None,
+        };
+        for k in 0..n {
+            mb.update_mass(v, k);
+        }
+        mb.last_reference = mb.reference(v, cfg);
+        mb
+    }
+
+    fn parameters(dt: f64) -> IntegrationParameters {
+        IntegrationParameters {
+            dt,
+            // No 400 m/s clamp (the default): a rocket flies at km/s.
+            normalized_max_linear_velocity: f64::MAX,
+            // Four substeps keep the fixed joints of a 7-body stack within 2e-4 m at 10 ms.
+            // `num_internal_stabilization_iterations` stays at its default: DESIGN.md §6
+            // measured better angular-momentum conservation with 0 on a single body, but with 0
+            // the paper's seven-segment stack diverged in roll within a second of free flight
+            // (measured): the stabilization pass is what holds the fixed joints together.
+            num_solver_iterations: 4,
+            ..IntegrationParameters::default()
+        }
+    }
+
+    /// Mass properties of segment `k` alone, in its own frame.
+    fn segment_mass(v: &Vehicle, k: usize, prop: &[f64]) -> MassProperties {
+        let mut m = v.segments[k].dry;
+        for (i, t) in v.tanks.iter().enumerate() {
+            if t.segment == k {
+                m = m.combine(&t.mass_properties(prop[i].max(0.0)));
+            }
+        }
+        m
+    }
+
+    fn rapier_mass(m: &MassProperties) -> RMass {
+        let i = &m.inertia_kg_m2;
+        let mat = rapier3d_f64::math::Matrix::from_cols(
+            to_r(&i.column(0).into_owned()),
+            to_r(&i.column(1).into_owned()),
+            to_r(&i.column(2).into_owned()),
+        );
+        RMass::with_inertia_matrix(to_r(&m.cg_m), m.mass_kg, mat)
+    }
+
+    /// Puts segment `k`'s current mass properties into its body and makes them take effect now.
+    fn update_mass(&mut self, v: &Vehicle, k: usize) {
+        let mp = Self::segment_mass(v, k, &self.propellant);
+        let colliders = &self.world.colliders;
+        if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
+            b.set_additional_mass_properties(Self::rapier_mass(&mp), true);
+            b.recompute_mass_properties_from_colliders(colliders);
+        }
+    }
+
+    fn pose(&self, k: usize) -> (Vector3<f64>, UnitQuaternion<f64>) {
+        let b = &self.world.bodies[self.handles[k]];
+        let p = b.position();
+        (from_r(p.translation), rot_from_r(p.rotation))
+    }
+
+    /// Mass, centre of mass and momentum of a set of segments (L frame).
+    fn set_state(&self, set: &[usize]) -> (f64, Vector3<f64>, Vector3<f64>) {
+        let (mut m, mut c, mut p) = (0.0, Vector3::zeros(), Vector3::zeros());
+        for &k in set {
+            let b = &self.world.bodies[self.handles[k]];
+            let mk = b.mass();
+            m += mk;
+            c += from_r(b.center_of_mass()) * mk;
+            p += from_r(b.linvel()) * mk;
+        }
+        if m > 0.0 { (m, c / m, p) } else { (0.0, c, p) }
+    }
+
+    /// The segment of `set` that carries the others (whose parent is outside the set).
+    fn root(v: &Vehicle, set: &[usize]) -> usize {
+        set.iter()
+            .copied()
+            .find(|&k| v.segments[k].parent.is_none_or(|p| !set.contains(&p)))
+            .unwrap_or(set[0])
+    }
+
+    /// Position and velocity (L) of the vehicle proper's reference point.
+    fn reference(&self, v: &Vehicle, cfg: &Config) -> (Vector3<f64>, Vector3<f64>) {
+        let root = Self::root(v, &cfg.bodies[0]);
+        let (o, q) = self.pose(root);
+        let local = self.reference_m - v.segments[root].origin_in_stack_m;
+        let p = o + q * local;
+        let b = &self.world.bodies[self.handles[root]];
+        (p, from_r(b.velocity_at_point(to_r(&p))))
+    }
+
+    /// Forces at time `t` on every flying body, applied for the coming step; returns the
+    /// propellant flows.
+    fn apply_forces(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Vec<f64> {
+        let env = &v.environment;
+        let mut flows = vec![0.0; v.tanks.len()];
+        let mut nongrav_body0 = Vector3::zeros();
+        for k in 0..self.handles.len() {
+            if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+        }
+        for (bi, set) in cfg.bodies.iter().enumerate() {
+            if set.iter().all(|&k| self.landed[k]) {
+                continue;
+            }
+            let (m_set, cg, p_set) = self.set_state(set);
+            if m_set <= 0.0 {
+                continue;
+            }
+            let v_cg = p_set / m_set;
+            let alt = env.altitude(&cg, t);
+            let air = env.air(alt);
+            let root = Self::root(v, set);
+            let (_, q_root) = self.pose(root);
+            // Attitude advanced to mid-step for body-fixed forces (rapier holds world forces
+            // over its substeps).
+            let w_root = from_r(self.world.bodies[self.handles[root]].angvel());
+            let q_mid = match Unit::try_new(w_root, 0.0) {
+                Some(axis) => {
+                    UnitQuaternion::from_axis_angle(&axis, w_root.norm() * h / 2.0) * q_root
+                }
+                None => q_root,
+            };
+            let mut add = |this: &mut Self, k: usize, f: Vector3<f64>, at: Option<Vector3<f64>>| {
+                if let Some(b) = this.world.bodies.get_mut(this.handles[k]) {
+                    match at {
+                        Some(p) => b.add_force_at_point(to_r(&f), to_r(&p), true),
+                        None => b.add_force(to_r(&f), true),
+                    }
+                }
+                if bi == 0 {
+                    nongrav_body0 += f;
+                }
+            };
+            // Engines.
+            for (i, e) in v.engines.iter().enumerate() {
+                if !set.contains(&e.segment) {
+                    continue;
+                }
+                let Some(tb) = cfg.burn_time(i, t) else {
+                    continue;
+                };
+                let out = e.output(tb, t, air.pressure_pa);
+                flows[e.tank] -= out.mass_flow_kg_s;
+                let [dy, dz] = cfg.gimbal_rad[i];
+                let d = thrust_direction(dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]);
+                let (o, _) = self.pose(e.segment);
+                let at = o + q_mid * e.gimbal_point_m;
+                add(self, e.segment, q_mid * d * out.thrust_n, Some(at));
+            }
+            // Aerodynamics of this configuration.
+            let v_rel = env.air_velocity(&cg, &v_cg, t, alt);
+            let speed = v_rel.norm();
+            let qbar = 0.5 * air.density_kg_m3 * speed * speed;
+            if qbar > 0.0
+                && let Some(a) = v.aero.iter().find(|a| a.describes(set))
+            {
+                let mach = if air.speed_of_sound_m_s > 0.0 {
+                    speed / air.speed_of_sound_m_s
+                } else {
+                    0.0
+                };
+                let c = a.coefficients(mach);
+                let qs = qbar * a.reference_area_m2;
+                match a.kind {
+                    AeroKind::Tumbling => {
+                        add(self, root, -v_rel * (qs * c.ca / speed), Some(cg));
+                    }
+                    AeroKind::Axisymmetric => {
+                        let on = a.acts_on.unwrap_or(root);
+                        let (o, q_on) = self.pose(on);
+                        let vb = q_on.inverse() * v_rel;
+                        let alpha = (-vb.y).atan2(vb.x);
+                        let beta = (vb.z / speed).clamp(-1.0, 1.0).asin();
+                        let f_b = Vector3::new(
+                            -qs * c.ca,
+                            qs * c.cn_alpha * alpha,
+                            -qs * c.cn_alpha * beta,
+                        );
+                        let cp = o + q_on * Vector3::new(c.x_cp_m, 0.0, 0.0);
+                        add(self, on, q_on * f_b, Some(cp));
+                        let l = a.reference_length_m;
+                        if c.cmq != 0.0 && l > 0.0 {
+                            let w_b = q_on.inverse()
+                                * from_r(self.world.bodies[self.handles[on]].angvel());
+                            let s = qs * l * c.cmq * l / (2.0 * speed);
+                            let tq = q_on * Vector3::new(0.0, s * w_b.y, s * w_b.z);
+                            if let Some(b) = self.world.bodies.get_mut(self.handles[on]) {
+                                b.add_torque(to_r(&tq), true);
+                            }
+                        }
+                    }
+                }
+            }
+            // Reaction control on the vehicle proper.
+            if bi == 0 && cfg.rcs_torque_n_m != Vector3::zeros() {
+                let tq = q_mid * cfg.rcs_torque_n_m;
+                if let Some(b) = self.world.bodies.get_mut(self.handles[root]) {
+                    b.add_torque(to_r(&tq), true);
+                }
+            }
+            // Gravity on every segment at its own centre of mass.
+            for &k in set {
+                if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
+                    let com = from_r(b.center_of_mass());
+                    let g = env.gravity_at(&com) * b.mass();
+                    b.add_force(to_r(&g), true);
+                }
+            }
+        }
+        self.sensed.force_l = nongrav_body0;
+        flows
+    }
+
+    /// Advances every body by `h` under the forces already applied, without the joint solver
+    /// (semi-implicit Euler; for sub-steps far shorter than the physics step).
+    fn drift_bodies(&mut self, v: &Vehicle, h: f64) {
+        for (k, &hd) in self.handles.iter().enumerate() {
+            if self.landed[k] {
+                continue;
+            }
+            let mp = Self::segment_mass(v, k, &self.propellant);
+            let Some(b) = self.world.bodies.get_mut(hd) else {
+                continue;
+            };
+            let m = b.mass();
+            if m <= 0.0 {
+                continue;
+            }
+            let (o, q) = (
+                from_r(b.position().translation),
+                rot_from_r(b.position().rotation),
+            );
+            let r = q.to_rotation_matrix().into_inner();
+            let i_w = r * mp.inertia_kg_m2 * r.transpose();
+            let w = from_r(b.angvel());
+            let tq = from_r(b.user_torque());
+            let w_dot = i_w
+                .try_inverse()
+                .map_or(Vector3::zeros(), |inv| inv * (tq - w.cross(&(i_w * w))));
+            let vel = from_r(b.linvel()) + from_r(b.user_force()) * (h / m);
+            let w_new = w + w_dot * h;
+            let com = from_r(b.center_of_mass()) + vel * h;
+            let q_new = match Unit::try_new(w_new, 0.0) {
+                Some(axis) => UnitQuaternion::from_axis_angle(&axis, w_new.norm() * h) * q,
+                None => q,
+            };
+            let origin = com - q_new * mp.cg_m;
+            let _ = o;
+            b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q_new)), true);
+            b.set_linvel(to_r(&vel), true);
+            b.set_angvel(to_r(&w_new), true);
+        }
+    }
+
+    /// Propellant flows at time `t`, kg/s (negative: draining).
+    fn flows(&self, v: &Vehicle, cfg: &Config, t: f64) -> Vec<f64> {
+        let env = &v.environment;
+        let mut flows = vec![0.0; v.tanks.len()];
+        for set in &cfg.bodies {
+            let (m, cg, _) = self.set_state(set);
+            if m <= 0.0 {
+                continue;
+            }
+            let air = env.air(env.altitude(&cg, t));
+            for (i, e) in v.engines.iter().enumerate() {
+                if set.contains(&e.segment)
+                    && let Some(tb) = cfg.burn_time(i, t)
+                {
+                    flows[e.tank] -= e.output(tb, t, air.pressure_pa).mass_flow_kg_s;
+                }
+            }
+        }
+        flows
+    }
+
+    /// Pins the stack to the pad (held down): every segment turns with the Earth.
+    fn pin(&mut self, v: &Vehicle, t: f64) {
+        let env = &v.environment;
+        let (r_ref, v_ref) = env.pad_state(t);
+        let we = env.earth_rate();
+        let q = earth_turn(&we, t) * self.pad_q;
+        for (k, seg) in v.segments.iter().enumerate() {
+            let origin = r_ref + q * (seg.origin_in_stack_m - self.reference_m);
+            let h = self.handles[k];
+            if let Some(b) = self.world.bodies.get_mut(h) {
+                b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q)), true);
+                let com = from_r(b.center_of_mass());
+                b.set_linvel(to_r(&(v_ref + we.cross(&(com - r_ref)))), true);
+                b.set_angvel(to_r(&we), true);
+            }
+        }
+    }
+
+    /// Bodies whose centre of mass fell below the ground: record the impact, stop them.
+    fn land(&mut self, v: &Vehicle, cfg: &Config, t: f64) {
+        for (bi, set) in cfg.bodies.iter().enumerate().skip(1) {
+            if set.iter().all(|&k| self.landed[k]) {
+                continue;
+            }
+            let (m, cg, p) = self.set_state(set);
+            if m <= 0.0 || v.environment.altitude(&cg, t) > 0.0 {
+                continue;
+            }
+            let g = v.environment.geodetic(&cg, t);
+            let vel = p / m;
+            let ground = v.environment.air_velocity(&cg, &vel, t, 0.0);
+            self.impacts.push(Impact {
+                body: cfg.body_names[bi].clone(),
+                time_s: t,
+                lat_deg: g.lat_rad.to_degrees(),
+                lon_deg: g.lon_rad.to_degrees(),
+                speed_m_s: ground.norm(),
+            });
+            for &k in set {
+                self.landed[k] = true;
+                if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
+                    b.set_enabled(false);
+                }
+            }
+        }
+    }
+
+    fn joint_drift(&self) -> f64 {
+        let mut worst: f64 = 0.0;
+        for h in self.joints.iter().flatten() {
+            if let Some(j) = self.world.impulse_joints.get(*h) {
+                let b1 = &self.world.bodies[j.body1()];
+                let b2 = &self.world.bodies[j.body2()];
+                let p1 = b1.position() * j.data.local_anchor1();
+                let p2 = b2.position() * j.data.local_anchor2();
+                worst = worst.max((p1 - p2).length());
+            }
+        }
+        worst
+    }
+
+    /// Whether every separated body is on the ground.
+    pub fn all_landed(&self, cfg: &Config) -> bool {
+        cfg.bodies
+            .iter()
+            .skip(1)
+            .all(|set| set.iter().all(|&k| self.landed[k]))
+    }
+}
+
+impl Dynamics for Multibody {
+    fn fidelity(&self) -> Fidelity {
+        Fidelity::Multibody
+    }
+
+    fn checkpoint(&mut self) {
+        self.saved = Some(Saved {
+            bodies: self.world.bodies.clone(),
+            joints: self.world.impulse_joints.clone(),
+            islands: self.world.islands.clone(),
+            propellant: self.propellant.clone(),
+            landed: self.landed.clone(),
+            impacts: self.impacts.clone(),
+            sensed: self.sensed,
+            drift: self.drift,
+            last_reference: self.last_reference,
+        });
+    }
+
+    fn rollback(&mut self) {
+        if let Some(s) = self.saved.clone() {
+            self.world.bodies = s.bodies;
+            self.world.impulse_joints = s.joints;
+            self.world.islands = s.islands;
+            self.propellant = s.propellant;
+            self.landed = s.landed;
+            self.impacts = s.impacts;
+            self.sensed = s.sensed;
+            self.drift = s.drift;
+            self.last_reference = s.last_reference;
+        }
+    }
+
+    fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
+        if h <= 0.0 {
+            return Ok(());
+        }
+        let root = Self::root(v, &cfg.bodies[0]);
+        let w0 = from_r(self.world.bodies[self.handles[root]].angvel());
+        // Mass properties at mid-step (the propellant half-way through the step's burn), then
+        // the forces at mid-step on them: F/m and the lever arms are second-order accurate.
+        let p0 = self.propellant.clone();
+        let flows = self.flows(v, cfg, t + h / 2.0);
+        for ((p, p0), f) in self.propellant.iter_mut().zip(&p0).zip(&flows) {
+            *p = p0 + f * h / 2.0;
+        }
+        for k in 0..self.handles.len() {
+            self.update_mass(v, k);
+        }
+        let flows = self.apply_forces(v, cfg, t + h / 2.0, h);
+        for ((p, p0), f) in self.propellant.iter_mut().zip(&p0).zip(&flows) {
+            *p = p0 + f * h;
+        }
+        if cfg.held_down {
+            self.pin(v, t + h);
+        } else if h < 0.25 * v.sim.dt_s {
+            // A sliver of a step (an event located inside it): rapier's joint stabilisation
+            // divides the joints' residual error by the step and would kick the bodies apart
+            // (measured: 12 rad/s of roll from a 1e-9 s step). Over such a sliver the joints
+            // cannot move apart measurably, so each body drifts under its own forces.
+            self.drift_bodies(v, h);
+        } else {
+            let v0: Vec<Vector3<f64>> = self
+                .handles
+                .iter()
+                .map(|&hd| from_r(self.world.bodies[hd].linvel()))
+                .collect();
+            self.world.integration_parameters.dt = h;
+            self.world.step();
+            // Symplectic Euler over n substeps of s = h/n puts the position ½·Δv·s ahead of
+            // the exact one for a constant force (x = x0 + v0 h + ½ a h² + ½ a h s); take it
+            // back, or it accumulates to ½·a·t·s (several metres over a burn, DESIGN.md §6).
+            let s = h / self
+                .world
+                .integration_parameters
+                .num_solver_iterations
+                .max(1) as f64;
+            for (k, &hd) in self.handles.iter().enumerate() {
+                if self.landed[k] {
+                    continue;
+                }
+                if let Some(b) = self.world.bodies.get_mut(hd) {
+                    let dv = from_r(b.linvel()) - v0[k];
+                    let mut pose = *b.position();
+                    pose.translation -= to_r(&(dv * (0.5 * s)));
+                    b.set_position(pose, false);
+                }
+            }
+        }
+        for k in 0..self.handles.len() {
+            self.update_mass(v, k);
+        }
+        for (k, seg) in v.segments.iter().enumerate() {
+            let b = &self.world.bodies[self.handles[k]];
+            let p = b.position();
+            let finite = [
+                p.translation.x,
+                p.translation.y,
+                p.translation.z,
+                p.rotation.w,
+                b.linvel().x,
+                b.linvel().y,
+                b.linvel().z,
+                b.angvel().x,
+                b.angvel().y,
+                b.angvel().z,
+            ]
+            .iter()
+            .all(|x| x.is_finite());
+            if !finite {
+                return Err(format!(
+                    "body `{}`: non-finite position, attitude or velocity at t = {:.6} s",
+                    seg.name,
+                    t + h
+                ));
+            }
+        }
+        let (_, q) = self.pose(root);
+        let w1 = from_r(self.world.bodies[self.handles[root]].angvel());
+        self.sensed.w_dot = q.inverse() * ((w1 - w0) / h);
+        self.drift = self.drift.max(self.joint_drift());
+        self.land(v, cfg, t + h);
+        self.last_reference = self.reference(v, cfg);
+        Ok(())
+    }
+
+    fn observe(&self, v: &Vehicle, cfg: &Config, t: f64) -> Observation {
+        let (m, cg, p) = self.set_state(&cfg.bodies[0]);
+        let vel = if m > 0.0 { p / m } else { Vector3::zeros() };
+        let env = &v.environment;
+        let alt = env.altitude(&cg, t);
+        let air = env.air(alt);
+        let v_rel = env.air_velocity(&cg, &vel, t, alt);
+        let speed = v_rel.norm();
+        Observation {
+            altitude_m: alt,
+            speed_m_s: vel.norm(),
+            airspeed_m_s: speed,
+            mach: if air.speed_of_sound_m_s > 0.0 {
+                speed / air.speed_of_sound_m_s
+            } else {
+                0.0
+            },
+            dynamic_pressure_pa: 0.5 * air.density_kg_m3 * speed * speed,
+        }
+    }
+
+    fn propellant(&self) -> &[f64] {
+        &self.propellant
+    }
+
+    fn restructure(&mut self, v: &Vehicle, cfg: &Config, _t: f64) {
+        // Remove the joints the separation let go; nothing else changes at that instant.
+        for (j, active) in cfg.joint_active.iter().enumerate() {
+            if !active && let Some(h) = self.joints[j].take() {
+                self.world.impulse_joints.remove(h, true);
+            }
+        }
+        self.last_reference = self.reference(v, cfg);
+    }
+
+    fn samples(&self, v: &Vehicle, cfg: &Config, t: f64, out: &mut Vec<Sample>) {
+        let env = &v.environment;
+        for (bi, set) in cfg.bodies.iter().enumerate() {
+            if bi > 0 && set.iter().all(|&k| self.landed[k]) {
+                continue;
+            }
+            let (m, cg, p) = self.set_state(set);
+            let root = Self::root(v, set);
+            let (_, q) = self.pose(root);
+            let (pos, vel) = if bi == 0 {
+                self.reference(v, cfg)
+            } else {
+                (cg, if m > 0.0 { p / m } else { Vector3::zeros() })
+            };
+            let c = q.to_rotation_matrix().into_inner().transpose();
+            let att = euler_from_c_bl(&c);
+            let geo = env.geodetic(&pos, t);
+            let alt = env.altitude(&cg, t);
+            let air = env.air(alt);
+            let v_cg = if m > 0.0 { p / m } else { Vector3::zeros() };
+            let v_rel = env.air_velocity(&cg, &v_cg, t, alt);
+            let speed = v_rel.norm();
+            let vb = q.inverse() * v_rel;
+            let (alpha, beta) = if speed > 0.0 {
+                ((-vb.y).atan2(vb.x), (vb.z / speed).clamp(-1.0, 1.0).asin())
+            } else {
+                (0.0, 0.0)
+            };
+            let thrust: f64 = v
+                .engines
+                .iter()
+                .enumerate()
+                .filter(|(i, e)| set.contains(&e.segment) && cfg.burn_time(*i, t).is_some())
+                .map(|(i, e)| {
+                    e.output(cfg.burn_time(i, t).unwrap_or(0.0), t, air.pressure_pa)
+                        .thrust_n
+                })
+                .sum();
+            let w_b = q.inverse() * from_r(self.world.bodies[self.handles[root]].angvel());
+            let axial = if bi == 0 && m > 0.0 {
+                (q.inverse() * self.sensed.force_l).x / m / G0_M_S2
+            } else {
+                0.0
+            };
+            out.push(Sample {
+                time_s: t,
+                body: bi,
+                position_m: pos,
+                velocity_m_s: vel,
+                mass_kg: m,
+                lat_rad: geo.lat_rad,
+                lon_rad: geo.lon_rad,
+                alt_m: geo.alt_m,
+                attitude_rad: att,
+                program_rad: v.guidance.as_ref().map_or(att, |g| g.program(t)),
+                attitude_ned_rad: ned_euler(&c, &env.ned_at(&pos, t)),
+                quaternion_l_to_b: [q.w, q.i, q.j, q.k],
+                body_rates_rad_s: w_b,
+                dynamic_pressure_pa: 0.5 * air.density_kg_m3 * speed * speed,
+                mach: if air.speed_of_sound_m_s > 0.0 {
+                    speed / air.speed_of_sound_m_s
+                } else {
+                    0.0
+                },
+                alpha_rad: alpha,
+                beta_rad: beta,
+                axial_load_factor: axial,
+                thrust_n: thrust,
+                gnc: GncSample::default(),
+            });
+        }
+    }
+
+    fn sensed(&self, v: &Vehicle, cfg: &Config, t: f64) -> Option<Sensed> {
+        let set = &cfg.bodies[0];
+        let root = Self::root(v, set);
+        let (_, q) = self.pose(root);
+        let (m, cg_l, _) = self.set_state(set);
+        let (r, vel) = self.reference(v, cfg);
+        let w_b = q.inverse() * from_r(self.world.bodies[self.handles[root]].angvel());
+        // The centre of mass in the stack frame, through the root's pose.
+        let (o, _) = self.pose(root);
+        let cg_m = v.segments[root].origin_in_stack_m + q.inverse() * (cg_l - o);
+        let specific = if cfg.held_down {
+            let env = &v.environment;
+            let we = env.earth_rate();
+            let centripetal = we.cross(&we.cross(&(env.r0() + r)));
+            q.inverse() * (centripetal - env.gravity_at(&r))
+        } else if m > 0.0 {
+            q.inverse() * self.sensed.force_l / m
+        } else {
+            Vector3::zeros()
+        };
+        let _ = t;
+        Some(Sensed {
+            t_s: t,
+            r,
+            v: vel,
+            q,
+            rate_b: w_b,
+            rate_dot_b: if cfg.held_down {
+                Vector3::zeros()
+            } else {
+                self.sensed.w_dot
+            },
+            specific_force_b: specific,
+            cg_m,
+            reference_m: self.reference_m,
+        })
+    }
+
+    fn position_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.last_reference
+    }
+
+    fn spent_bodies_flying(&self, cfg: &Config) -> bool {
+        !self.all_landed(cfg)
+    }
+
+    fn impacts(&self) -> &[Impact] {
+        &self.impacts
+    }
+
+    fn diagnostics(&self) -> Vec<(String, f64)> {
+        vec![("max_joint_drift_m".to_string(), self.drift)]
+    }
+}
