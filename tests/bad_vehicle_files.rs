@@ -406,3 +406,53 @@ fn every_error_is_reported_at_once() {
     let (_s, e) = refuse(&t, THRUST_CSV);
     assert!(e.len() >= 2, "{e:?}");
 }
+
+#[test]
+fn an_engine_ignited_twice() {
+    let t = format!("{BASE}\n[[sequence]]\nname = \"relight\"\nat_s = 50.0\nignite = [\"main\"]\n");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    // The line of the second `ignite` (the first is the base's).
+    let line = t
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with("ignite"))
+        .nth(1)
+        .unwrap()
+        .0
+        + 1;
+    has(
+        &e,
+        "vehicle.toml",
+        line,
+        "sequence[2].ignite",
+        "ignites once",
+    );
+}
+
+#[test]
+fn an_endless_run() {
+    let t = broken("end_s = 100.0", "end_s = inf");
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "end_s"),
+        "simulation.end_s",
+        "must come after",
+    );
+}
+
+#[test]
+fn a_condition_on_nan() {
+    let t = format!(
+        "{BASE}\n[[sequence]]\nname = \"never\"\nwhen = {{ quantity = \"altitude_m\", above = nan }}\n"
+    );
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "above = nan"),
+        "sequence[2].when",
+        "finite",
+    );
+}

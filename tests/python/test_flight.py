@@ -93,18 +93,27 @@ def test_the_default_is_the_closed_loop_rigid_body(rigid_flight):
     assert cut == pytest.approx(120.043, abs=0.02)
 
 
-def test_same_seed_same_flight_and_the_gil_is_released():
-    results = []
+def test_same_seed_same_flight():
+    a = rocketsim.simulate(until=20.0, seed=3).position
+    b = rocketsim.simulate(until=20.0, seed=3).position
+    np.testing.assert_array_equal(a, b)
+
+
+def test_the_gil_is_released_while_a_flight_runs():
+    # If the flight held the GIL, this thread could not count while it runs.
+    done = threading.Event()
+    count = 0
 
     def fly():
-        results.append(rocketsim.simulate(until=20.0, seed=3).position)
+        rocketsim.simulate(fidelity="multibody", until=60.0)
+        done.set()
 
-    threads = [threading.Thread(target=fly) for _ in range(2)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    np.testing.assert_array_equal(results[0], results[1])
+    t = threading.Thread(target=fly)
+    t.start()
+    while not done.is_set():
+        count += 1
+    t.join()
+    assert count > 1000, count
 
 
 def test_unknown_or_unbuilt_fidelity_is_refused():

@@ -34,13 +34,13 @@ enum Command {
         #[arg(long, default_value = "point-mass")]
         fidelity: String,
         /// Physics step, s (default: the vehicle's).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         dt: Option<f64>,
         /// Stop at this time, s.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         until: Option<f64>,
         /// Characterized points, s (default: the vehicle's, for the paper 30,60,90,120).
-        #[arg(long, value_delimiter = ',')]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         at: Option<Vec<f64>>,
         /// Master seed of the random streams.
         #[arg(long, default_value_t = 0)]
@@ -165,6 +165,22 @@ fn run(
         seed,
         sample_at_s: at.clone(),
     };
+    // The output directory is checked before the flight, so that a finished flight is not
+    // lost to a path that cannot take it.
+    if let Some(dir) = &out {
+        if dir.exists() && !dir.is_dir() {
+            return Err(rocketsim_core::InputError::new(
+                "<option>",
+                format!("{} exists and is not a directory", dir.display()),
+            )
+            .with_key("--out")
+            .into());
+        }
+        std::fs::create_dir_all(dir).map_err(|e| Error::Io {
+            path: dir.display().to_string(),
+            source: e,
+        })?;
+    }
     let flight = rocketsim_core::simulate(&v, &opts)?;
     if let Some(dir) = &out {
         flight.write_csv(dir)?;
@@ -177,11 +193,14 @@ fn run(
     } else {
         print_report(&v, &flight, &at);
         if let Some(dir) = &out {
-            println!(
-                "\nwrote {} and {}",
-                dir.join("trajectory.csv").display(),
-                dir.join("events.csv").display()
-            );
+            let mut files = vec![
+                rocketsim_core::record::TRAJECTORY_CSV,
+                rocketsim_core::record::EVENTS_CSV,
+            ];
+            if !flight.gimbals.is_empty() {
+                files.push(rocketsim_core::record::GIMBALS_CSV);
+            }
+            println!("\nwrote {} in {}", files.join(", "), dir.display());
         }
     }
     Ok(match flight.outcome {

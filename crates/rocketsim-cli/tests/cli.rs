@@ -116,9 +116,72 @@ fn an_unknown_or_unbuilt_fidelity_is_an_error_not_a_fallback() {
         "{}",
         stderr(&o)
     );
-    let o = rocketsim(&["run", "--fidelity", "multibody"]);
-    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
-    assert!(stderr(&o).contains("multibody"), "{}", stderr(&o));
+}
+
+#[test]
+fn out_must_be_a_directory_and_is_checked_before_the_flight() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let o = rocketsim(&["run", "--out", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("--out") && err.contains("not a directory"),
+        "{err}"
+    );
+    assert!(stdout(&o).is_empty(), "no flight was flown: {}", stdout(&o));
+}
+
+#[test]
+fn negative_times_and_a_stop_off_the_step_grid() {
+    // The paper's run starts at −1 s: a characterized point before lift-off is legitimate.
+    let o = rocketsim(&["run", "--json", "--at", "-0.5,10.005", "--until", "10.005"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 2);
+    assert_eq!(pts[0]["time_s"], -0.5);
+    // The run stops at 10.005 s exactly; the last point is that state, not a later one.
+    assert_eq!(pts[1]["time_s"], 10.005);
+    let o2 = rocketsim(&["run", "--json", "--at", "10.005"]);
+    let full: serde_json::Value = serde_json::from_str(&stdout(&o2)).unwrap();
+    let (a, b) = (&pts[1]["position_m"], &full["points"][0]["position_m"]);
+    for k in 0..3 {
+        let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
+        assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+    }
+}
+
+#[test]
+fn guidance_design_writes_the_gains_and_the_nominal_cross_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper");
+    for e in std::fs::read_dir(src).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name();
+        if name != "cutoff_gains.csv" && name != "lateral_nominal.csv" {
+            std::fs::copy(e.path(), dir.path().join(name)).unwrap();
+        }
+    }
+    let vehicle = dir.path().join("vehicle.toml");
+    // Without its gains the vehicle is refused, and says how to make them.
+    let o = rocketsim(&["validate", vehicle.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cutoff_gains.csv"), "{}", stderr(&o));
+    let o = rocketsim(&["guidance", "design", vehicle.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gains = std::fs::read_to_string(dir.path().join("cutoff_gains.csv")).unwrap();
+    let lateral = std::fs::read_to_string(dir.path().join("lateral_nominal.csv")).unwrap();
+    assert!(gains.contains("k_x,k_y,k_z,k_vx_s,k_vy_s,k_vz_s,j_nominal_m,t_nominal_s,h_x"));
+    assert!(lateral.contains("time_s,crossrange_m"));
+    // The designed vehicle flies, and its guided cut-off on the nominal point-mass trajectory
+    // is the nominal cut-off time the gains were designed at (J reaches J* there).
+    let o = rocketsim(&["run", vehicle.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let cut = v["cutoff"]["time_s"].as_f64().unwrap();
+    assert!((cut - 120.043).abs() < 1e-6, "{cut}");
 }
 
 #[test]

@@ -17,13 +17,13 @@ use rocketsim_core::record::{Outcome, Sample};
 use rocketsim_core::{Error, Fidelity, InputErrors, Override, RunOptions};
 
 create_exception!(
-    _rocketsim,
+    rocketsim,
     InputError,
     PyValueError,
     "A vehicle file, table, override or argument was refused; the message names the file, line and key."
 );
 create_exception!(
-    _rocketsim,
+    rocketsim,
     SimulationError,
     PyException,
     "A run could not be carried out (for example an output directory that cannot be written)."

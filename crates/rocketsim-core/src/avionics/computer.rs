@@ -52,6 +52,8 @@ pub struct FlightComputer {
     start: Option<Sensed>,
     /// Predicted cross-range error at the previous cycle, m (for its rate).
     crossrange_prev: Option<f64>,
+    /// Body rates measured at the last cycle that had increments, rad/s.
+    last_rate: Vector3<f64>,
 }
 
 impl FlightComputer {
@@ -100,6 +102,7 @@ impl FlightComputer {
             status: ComputerStatus::default(),
             start: None,
             crossrange_prev: None,
+            last_rate: Vector3::zeros(),
         };
         if let Some(k) = fc.active {
             let (r, vel) = Self::imu_point(v, k, truth);
@@ -238,11 +241,13 @@ impl FlightComputer {
             wrap(att[2] - program[2]),
         ];
         // Rates measured by the gyros over the cycle, less the program's own rate.
+        // (A cycle right after an IMU switch has no increments yet: keep the last rates.)
         let w_meas = if inc.dt_s > 0.0 {
             inc.dtheta_rad / inc.dt_s
         } else {
-            Vector3::zeros()
+            self.last_rate
         };
+        self.last_rate = w_meas;
         let eps = 1e-3;
         let mut next = cfg
             .attitude_override

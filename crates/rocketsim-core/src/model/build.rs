@@ -288,7 +288,7 @@ pub(super) fn build(
     let s = &f.simulation;
     cx.positive("simulation.dt_s", s.dt_s);
     cx.finite("simulation.start_s", &[s.start_s]);
-    if !(s.end_s > s.start_s) {
+    if !(s.end_s > s.start_s && s.end_s.is_finite()) {
         cx.err(
             "simulation.end_s",
             format!("must come after start_s = {} (got {})", s.start_s, s.end_s),
@@ -794,7 +794,19 @@ pub(super) fn build(
     // --- sequence
     let event_names: Vec<String> = f.sequence.iter().map(|e| e.name.clone()).collect();
     let mut sequence = Vec::new();
+    let mut ignited_by: std::collections::HashMap<String, String> =
+        std::collections::HashMap::new();
     for (i, ev) in f.sequence.iter().enumerate() {
+        for e in &ev.ignite {
+            if let Some(first) = ignited_by.insert(e.clone(), ev.name.clone()) {
+                cx.err(
+                    &format!("sequence[{i}].ignite"),
+                    format!(
+                        "engine `{e}` is already ignited by event `{first}`: an engine ignites once (restarts are not modelled)"
+                    ),
+                );
+            }
+        }
         let key = format!("sequence[{i}]");
         if event_names[..i].contains(&ev.name) {
             cx.err(
@@ -1042,6 +1054,9 @@ fn condition(
             );
             return Condition::GuidanceCutoff;
         };
+        if w.above.iter().chain(w.below.iter()).any(|x| !x.is_finite()) {
+            cx.err(key, "`above` and `below` take a finite number");
+        }
         return match (w.above, w.below) {
             (Some(a), None) => Condition::Above(quantity, a),
             (None, Some(b)) => Condition::Below(quantity, b),

@@ -235,6 +235,8 @@ pub struct EventRecord {
     pub name: String,
     /// Why it fired.
     pub cause: String,
+    /// It cut engines off.
+    pub cuts_off: bool,
 }
 
 /// Where a body reached the ground.
@@ -341,11 +343,7 @@ impl Flight {
 
     /// The vehicle proper at the last cut-off of its engines (the end of the powered phase).
     pub fn cutoff(&self) -> Option<Sample> {
-        let ev = self
-            .events
-            .iter()
-            .rev()
-            .find(|e| e.name.contains("cutoff"))?;
+        let ev = self.events.iter().rev().find(|e| e.cuts_off)?;
         self.at(0, ev.time_s)
     }
 }

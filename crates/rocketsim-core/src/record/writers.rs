@@ -119,8 +119,18 @@ impl Flight {
     /// computer flew.
     pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
         write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
-        if let Some(g) = self.gimbals_csv() {
-            write_atomic(&dir.join(GIMBALS_CSV), g.as_bytes())?;
+        match self.gimbals_csv() {
+            Some(g) => write_atomic(&dir.join(GIMBALS_CSV), g.as_bytes())?,
+            // A gimbal log left by an earlier run in this directory would not be this flight's.
+            None => {
+                let stale = dir.join(GIMBALS_CSV);
+                if stale.exists() {
+                    std::fs::remove_file(&stale).map_err(|e| Error::Io {
+                        path: stale.display().to_string(),
+                        source: e,
+                    })?;
+                }
+            }
         }
         write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
     }

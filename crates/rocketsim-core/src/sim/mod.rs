@@ -307,9 +307,20 @@ impl Simulation {
                 time_s: t,
                 name: "error".into(),
                 cause: msg.clone(),
+                cuts_off: false,
             });
             self.flight.outcome = Outcome::Stopped(msg);
             self.finished = true;
+            return false;
+        }
+        if t1 < self.tick_time(self.tick + 1) {
+            // The run ends inside this step (`until` off the step grid): the state is at t1.
+            if !self.finished {
+                self.record(t1);
+            }
+            self.finished = true;
+            self.flight.impacts = self.dynamics.impacts().to_vec();
+            self.flight.diagnostics = self.dynamics.diagnostics();
             return false;
         }
         self.tick += 1;
@@ -546,6 +557,7 @@ impl Simulation {
             time_s: t,
             name: ev.name.clone(),
             cause: ev.cause.clone(),
+            cuts_off: !ev.cutoff.is_empty(),
         });
         self.record(t);
         if ev.end {
