@@ -151,7 +151,10 @@ impl FlightComputer {
                 let at = Self::mount(v, k);
                 let f = |s: &Sensed| s.specific_force_at(&at);
                 let f_mid = (f(&start) + f(end)) * 0.5;
-                let w_mid = (start.rate_b + end.rate_b) * 0.5;
+                let w_mid = match end.step_rotation_b {
+                    Some(dtheta) => dtheta / h,
+                    None => (start.rate_b + end.rate_b) * 0.5,
+                };
                 imu.sample(h, &f_mid, &w_mid);
             }
         }

@@ -245,6 +245,10 @@ pub struct Sensed {
     pub cg_m: crate::na::Vector3<f64>,
     /// Where the point `r`, `v` describe sits in the stack frame, m.
     pub reference_m: crate::na::Vector3<f64>,
+    /// The rotation of the body over the step that just ended (body axes, rad), where the
+    /// granularity knows it exactly (multibody: the body's rate varies inside the step with
+    /// its joints, so sampling it at the step's ends would not integrate to the rotation).
+    pub step_rotation_b: Option<crate::na::Vector3<f64>>,
 }
 
 impl Sensed {

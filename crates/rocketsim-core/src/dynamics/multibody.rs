@@ -21,6 +21,7 @@ use rapier3d_f64::math::{Pose, Rotation, Vector as RVec};
 use rapier3d_f64::prelude::{
     FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, IslandManager,
     MassProperties as RMass, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
+    SpringCoefficients,
 };
 
 use super::attitude::{euler_from_c_bl, ned_euler};
@@ -49,6 +50,11 @@ fn rot_from_r(q: Rotation) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(Quaternion::new(q.w, q.x, q.y, q.z))
 }
 
+/// Natural frequency of the fixed joints' constraint regularisation, rad/s (rapier's default
+/// is 1e6): bolted interfaces are stiff. (The solver iterations, not this, set the drift
+/// measured under load; see `parameters`.)
+const JOINT_NATURAL_FREQUENCY_RAD_S: f64 = 1.0e8;
+
 /// The part of the state rapier does not hold, saved with its sets for a trial step.
 #[derive(Clone)]
 struct Saved {
@@ -70,6 +76,8 @@ struct SensedForces {
     force_l: Vector3<f64>,
     /// Angular acceleration of its root segment, body axes, rad/s².
     w_dot: Vector3<f64>,
+    /// Rotation of the root segment over the last step, body axes, rad.
+    rotation: Vector3<f64>,
 }
 
 /// Every segment a rapier body.
@@ -149,6 +157,7 @@ impl Multibody {
             let joint = FixedJointBuilder::new()
                 .local_anchor1(to_r(&a1))
                 .local_anchor2(to_r(&a2))
+                .softness(SpringCoefficients::new(JOINT_NATURAL_FREQUENCY_RAD_S, 1.0))
                 .build();
             joints.push(Some(world.impulse_joints.insert(
                 handles[j.parent],
@@ -190,6 +199,10 @@ impl Multibody {
             // the paper's seven-segment stack diverged in roll within a second of free flight
             // (measured): the stabilization pass is what holds the fixed joints together.
             num_solver_iterations: 4,
+            // Four PGS iterations per substep: with rapier's one, the joints lagged 7.5 mm
+            // behind the 5 g load at the end of stage 1 (measured); with four, 0.8 mm, at the
+            // same cost per flight.
+            num_internal_pgs_iterations: 4,
             ..IntegrationParameters::default()
         }
     }
@@ -371,6 +384,35 @@ impl Multibody {
             if bi == 0 && cfg.rcs_torque_n_m != Vector3::zeros() {
                 let tq = q_mid * cfg.rcs_torque_n_m;
                 if let Some(b) = self.world.bodies.get_mut(self.handles[root]) {
+                    b.add_torque(to_r(&tq), true);
+                }
+            }
+            // The rate of each segment's inertia as its tanks drain, −İ·ω, the term the rigid
+            // body carries too (rapier keeps ω when the inertia changes, i.e. it drops it).
+            let eps = 1e-3;
+            for &k in set {
+                if !v
+                    .tanks
+                    .iter()
+                    .enumerate()
+                    .any(|(i, t)| t.segment == k && flows[i] != 0.0)
+                {
+                    continue;
+                }
+                let shifted = |sign: f64| {
+                    let p: Vec<f64> = self
+                        .propellant
+                        .iter()
+                        .zip(&flows)
+                        .map(|(p, f)| p + sign * f * eps)
+                        .collect();
+                    Self::segment_mass(v, k, &p).inertia_kg_m2
+                };
+                let i_dot = (shifted(1.0) - shifted(-1.0)) / (2.0 * eps);
+                let (_, qk) = self.pose(k);
+                if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
+                    let w_b = qk.inverse() * from_r(b.angvel());
+                    let tq = qk * (-(i_dot * w_b));
                     b.add_torque(to_r(&tq), true);
                 }
             }
@@ -558,6 +600,7 @@ impl Dynamics for Multibody {
         }
         let root = Self::root(v, &cfg.bodies[0]);
         let w0 = from_r(self.world.bodies[self.handles[root]].angvel());
+        let (_, q_start) = self.pose(root);
         // Mass properties at mid-step (the propellant half-way through the step's burn), then
         // the forces at mid-step on them: F/m and the lever arms are second-order accurate.
         let p0 = self.propellant.clone();
@@ -586,6 +629,11 @@ impl Dynamics for Multibody {
                 .iter()
                 .map(|&hd| from_r(self.world.bodies[hd].linvel()))
                 .collect();
+            let w0: Vec<Vector3<f64>> = self
+                .handles
+                .iter()
+                .map(|&hd| from_r(self.world.bodies[hd].angvel()))
+                .collect();
             self.world.integration_parameters.dt = h;
             self.world.step();
             // Symplectic Euler over n substeps of s = h/n puts the position ½·Δv·s ahead of
@@ -601,10 +649,16 @@ impl Dynamics for Multibody {
                     continue;
                 }
                 if let Some(b) = self.world.bodies.get_mut(hd) {
+                    // The same for the attitude, advanced with each substep's final rate: turn
+                    // it back by ½·Δω·s about the centre of mass, so that it is the integral
+                    // of the rate the gyros see.
                     let dv = from_r(b.linvel()) - v0[k];
-                    let mut pose = *b.position();
-                    pose.translation -= to_r(&(dv * (0.5 * s)));
-                    b.set_position(pose, false);
+                    let dw = from_r(b.angvel()) - w0[k];
+                    let com = from_r(b.center_of_mass()) - dv * (0.5 * s);
+                    let q = rot_from_r(b.position().rotation);
+                    let q_new = UnitQuaternion::from_scaled_axis(-dw * (0.5 * s)) * q;
+                    let origin = com - q_new * from_r(b.local_center_of_mass());
+                    b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q_new)), false);
                 }
             }
         }
@@ -637,6 +691,7 @@ impl Dynamics for Multibody {
             }
         }
         let (_, q) = self.pose(root);
+        self.sensed.rotation = (q_start.inverse() * q).scaled_axis();
         let w1 = from_r(self.world.bodies[self.handles[root]].angvel());
         self.sensed.w_dot = q.inverse() * ((w1 - w0) / h);
         self.drift = self.drift.max(self.joint_drift());
@@ -788,6 +843,7 @@ impl Dynamics for Multibody {
             specific_force_b: specific,
             cg_m,
             reference_m: self.reference_m,
+            step_rotation_b: Some(self.sensed.rotation),
         })
     }
 

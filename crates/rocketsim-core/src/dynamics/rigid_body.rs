@@ -432,6 +432,7 @@ impl Dynamics for RigidBody {
         };
         Some(super::Sensed {
             reference_m: s.reference_m,
+            step_rotation_b: None,
             t_s: t,
             r: s.r,
             v: s.v,
