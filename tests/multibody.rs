@@ -79,6 +79,40 @@ fn the_multibody_flight_of_the_paper_vehicle() {
     let last = mb.impacts.iter().map(|i| i.time_s).fold(0.0, f64::max);
     assert!((mb.samples.last().unwrap().time_s - last).abs() < 0.011);
 
+    // Joint loads: in stage 1 the upper stack (stage 2 full, the payload) rides on the core
+    // with no force of its own but gravity, which every segment feels alike; so the
+    // core/stage-2 interface carries its mass times the stack's non-gravitational
+    // acceleration, in compression, and the stage-2/payload interface the payload's share.
+    let j = |name: &str| mb.joints.iter().position(|n| n == name).unwrap();
+    let mass = |seg: &str| {
+        let k = v.segments.iter().position(|s| s.name == seg).unwrap();
+        v.segments[k].dry.mass_kg
+            + v.tanks
+                .iter()
+                .filter(|t| t.segment == k)
+                .map(|t| t.initial_propellant_kg)
+                .sum::<f64>()
+    };
+    for t in [10.0, 30.0, 60.0] {
+        let a_x = mb.at(0, t).unwrap().axial_load_factor * 9.80665;
+        let (_, loads) = mb.loads.iter().find(|(tl, _)| *tl == t).unwrap();
+        let upper = loads[j("core_stage2")].unwrap()[0];
+        let payload = loads[j("stage2_payload")].unwrap()[0];
+        let want_upper = -(mass("stage2") + mass("payload")) * a_x;
+        let want_payload = -mass("payload") * a_x;
+        println!(
+            "t {t}: core/stage-2 axial {upper:.0} N (m·a {want_upper:.0}), stage-2/payload {payload:.0} N ({want_payload:.0})"
+        );
+        assert!(
+            (upper - want_upper).abs() < 5e-3 * want_upper.abs(),
+            "{upper} vs {want_upper}"
+        );
+        assert!((payload - want_payload).abs() < 5e-3 * want_payload.abs());
+    }
+    // After the separation the let-go interfaces carry nothing.
+    let (_, after) = mb.loads.iter().find(|(tl, _)| *tl == 70.0).unwrap();
+    assert!(after[j("core_stage2")].is_none() && after[j("core_booster_1")].is_none());
+
     // The fixed joints hold: the largest anchor separation over the flight. Issue [D] asks
     // < 1 mm; measured ~7 mm in this build (the note says where), bounded here at 1 cm.
     let drift = mb

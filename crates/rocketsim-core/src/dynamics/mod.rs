@@ -307,6 +307,10 @@ pub trait Dynamics: Send {
     fn impacts(&self) -> &[crate::record::Impact] {
         &[]
     }
+    /// Per joint while it holds: (axial force N, shear force N, bending moment N·m) it carries.
+    fn joint_loads(&self) -> Vec<Option<[f64; 3]>> {
+        Vec::new()
+    }
     /// Named numbers the granularity measured about itself (e.g. joint drift), for the record.
     fn diagnostics(&self) -> Vec<(String, f64)> {
         Vec::new()

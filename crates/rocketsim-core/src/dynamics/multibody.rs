@@ -538,6 +538,26 @@ impl Multibody {
         }
     }
 
+    /// Force and moment each holding joint carries, from its constraint impulses of the last
+    /// substep over that substep's length: (axial force along the parent's x, N; shear force,
+    /// N; bending moment, N·m), in the parent segment's frame, at the joint point.
+    fn loads(&self) -> Vec<Option<[f64; 3]>> {
+        let s = self.world.integration_parameters.dt
+            / self
+                .world
+                .integration_parameters
+                .num_solver_iterations
+                .max(1) as f64;
+        self.joints
+            .iter()
+            .map(|h| {
+                let j = self.world.impulse_joints.get((*h)?)?;
+                let i = j.impulses;
+                Some([i[0] / s, i[1].hypot(i[2]) / s, i[4].hypot(i[5]) / s])
+            })
+            .collect()
+    }
+
     fn joint_drift(&self) -> f64 {
         let mut worst: f64 = 0.0;
         for h in self.joints.iter().flatten() {
@@ -857,6 +877,10 @@ impl Dynamics for Multibody {
 
     fn impacts(&self) -> &[Impact] {
         &self.impacts
+    }
+
+    fn joint_loads(&self) -> Vec<Option<[f64; 3]>> {
+        self.loads()
     }
 
     fn diagnostics(&self) -> Vec<(String, f64)> {

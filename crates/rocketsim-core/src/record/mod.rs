@@ -3,7 +3,7 @@
 
 mod writers;
 
-pub use writers::{EVENTS_CSV, GIMBALS_CSV, TRAJECTORY_CSV, write_atomic};
+pub use writers::{EVENTS_CSV, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV, write_atomic};
 
 use crate::dynamics::Fidelity;
 use crate::na::Vector3;
@@ -291,6 +291,11 @@ pub struct Flight {
     pub gimbals: Vec<GimbalSample>,
     /// Named numbers the granularity measured about itself (multibody: `max_joint_drift_m`).
     pub diagnostics: Vec<(String, f64)>,
+    /// Joint names (the columns of [`Flight::loads`]).
+    pub joints: Vec<String>,
+    /// Per sample time, per joint while it holds: (axial force N, shear force N, bending
+    /// moment N·m) — multibody only.
+    pub loads: Vec<(f64, Vec<Option<[f64; 3]>>)>,
 }
 
 /// The actuators at one sample time.

@@ -13,6 +13,8 @@ use crate::error::Error;
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// File name of the event log in an output directory.
 pub const EVENTS_CSV: &str = "events.csv";
+/// File name of the joint-load log.
+pub const LOADS_CSV: &str = "loads.csv";
 /// File name of the actuator log.
 pub const GIMBALS_CSV: &str = "gimbals.csv";
 
@@ -115,8 +117,37 @@ impl Flight {
         Some(out)
     }
 
-    /// Writes `trajectory.csv` and `events.csv` into `dir`, and `gimbals.csv` when a flight
-    /// computer flew.
+    /// The joint loads as CSV: per joint its axial force, shear force and bending moment
+    /// (empty cells once it has let go); `None` when no granularity measured them.
+    pub fn loads_csv(&self) -> Option<String> {
+        if self.loads.is_empty() {
+            return None;
+        }
+        let mut out = String::from("time_s");
+        for j in &self.joints {
+            out.push_str(&format!(",{j}_axial_n,{j}_shear_n,{j}_bending_n_m"));
+        }
+        out.push('\n');
+        for (t, loads) in &self.loads {
+            out.push_str(&num(*t));
+            for l in loads {
+                match l {
+                    Some(v) => {
+                        for x in v {
+                            out.push(',');
+                            out.push_str(&num(*x));
+                        }
+                    }
+                    None => out.push_str(",,,"),
+                }
+            }
+            out.push('\n');
+        }
+        Some(out)
+    }
+
+    /// Writes `trajectory.csv` and `events.csv` into `dir`, `gimbals.csv` when a flight
+    /// computer flew and `loads.csv` when the joints' loads were measured (multibody).
     pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
         write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
         match self.gimbals_csv() {
@@ -124,6 +155,18 @@ impl Flight {
             // A gimbal log left by an earlier run in this directory would not be this flight's.
             None => {
                 let stale = dir.join(GIMBALS_CSV);
+                if stale.exists() {
+                    std::fs::remove_file(&stale).map_err(|e| Error::Io {
+                        path: stale.display().to_string(),
+                        source: e,
+                    })?;
+                }
+            }
+        }
+        match self.loads_csv() {
+            Some(l) => write_atomic(&dir.join(LOADS_CSV), l.as_bytes())?,
+            None => {
+                let stale = dir.join(LOADS_CSV);
                 if stale.exists() {
                     std::fs::remove_file(&stale).map_err(|e| Error::Io {
                         path: stale.display().to_string(),

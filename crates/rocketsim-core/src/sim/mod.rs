@@ -203,6 +203,8 @@ impl Simulation {
             engines: v.engines.iter().map(|e| e.name.clone()).collect(),
             gimbals: Vec::new(),
             diagnostics: Vec::new(),
+            joints: v.joints.iter().map(|j| j.name.clone()).collect(),
+            loads: Vec::new(),
         };
         let mut sim = Simulation {
             record_every: rec_ns / dt_ns,
@@ -579,6 +581,13 @@ impl Simulation {
         self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
         if let Some(s) = out.first_mut() {
             s.gnc = self.gnc_sample();
+        }
+        let loads = self.dynamics.joint_loads();
+        if !loads.is_empty() {
+            while self.flight.loads.last().is_some_and(|l| l.0 == t) {
+                self.flight.loads.pop();
+            }
+            self.flight.loads.push((t, loads));
         }
         if let Some(c) = &self.computer {
             while self.flight.gimbals.last().is_some_and(|g| g.time_s == t) {
