@@ -20,8 +20,8 @@
 use rapier3d_f64::math::{Pose, Rotation, Vector as RVec};
 use rapier3d_f64::prelude::{
     FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, IntegrationParameters, IslandManager,
-    MassProperties as RMass, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
-    SpringCoefficients,
+    MassProperties as RMass, PhysicsWorld, PrismaticJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle, RigidBodySet, SpringCoefficients,
 };
 
 use super::attitude::{euler_from_c_bl, ned_euler};
@@ -67,6 +67,9 @@ struct Saved {
     sensed: SensedForces,
     drift: f64,
     last_reference: (Vector3<f64>, Vector3<f64>),
+    rails: Vec<Option<ImpulseJointHandle>>,
+    off_rail_at: Vec<Option<f64>>,
+    separated_at: Vec<Option<f64>>,
 }
 
 /// Forces on the vehicle proper from the last step, for its sensors.
@@ -87,6 +90,13 @@ pub struct Multibody {
     handles: Vec<RigidBodyHandle>,
     /// Per joint, while it holds.
     joints: Vec<Option<ImpulseJointHandle>>,
+    /// Per joint: when its separation was commanded, s.
+    separated_at: Vec<Option<f64>>,
+    /// Per joint: the guide rail's prismatic joint while the child is on it.
+    rails: Vec<Option<ImpulseJointHandle>>,
+    /// Per joint: when the child left its rail, s.
+    off_rail_at: Vec<Option<f64>>,
+    joint_names: Vec<String>,
     propellant: Vec<f64>,
     /// Per segment: on the ground.
     landed: Vec<bool>,
@@ -167,10 +177,15 @@ impl Multibody {
             )));
         }
         let n = v.segments.len();
+        let nj = v.joints.len();
         let mut mb = Multibody {
             world,
             handles,
             joints,
+            separated_at: vec![None; nj],
+            rails: vec![None; nj],
+            off_rail_at: vec![None; nj],
+            joint_names: v.joints.iter().map(|j| j.name.clone()).collect(),
             propellant,
             landed: vec![false; n],
             impacts: Vec::new(),
@@ -380,6 +395,25 @@ impl Multibody {
                     }
                 }
             }
+            // Separation rockets on the departing segments of the joints let go.
+            for (j, jd) in v.joints.iter().enumerate() {
+                let Some(ts) = self.separated_at[j] else {
+                    continue;
+                };
+                if !set.contains(&jd.child) {
+                    continue;
+                }
+                let (lo, hi) = (t - ts, t - ts);
+                for r in &jd.rockets {
+                    let (t0, t1) = r.thrust.range();
+                    if lo < t0 || hi > t1 {
+                        continue;
+                    }
+                    let f = r.thrust.eval_clamped(t - ts);
+                    let (o, qc) = self.pose(jd.child);
+                    add(self, jd.child, qc * r.direction * f, Some(o + qc * r.at_m));
+                }
+            }
             // Reaction control on the vehicle proper.
             if bi == 0 && cfg.rcs_torque_n_m != Vector3::zeros() {
                 let tq = q_mid * cfg.rcs_torque_n_m;
@@ -509,6 +543,32 @@ impl Multibody {
         }
     }
 
+    /// How far the child of joint `j` has travelled along its rail, m.
+    pub fn rail_travel(&self, v: &Vehicle, j: usize) -> f64 {
+        let jd = &v.joints[j];
+        let Some((axis, _)) = jd.rail else { return 0.0 };
+        let p = &v.segments[jd.parent];
+        let c = &v.segments[jd.child];
+        let (o1, q1) = self.pose(jd.parent);
+        let (o2, q2) = self.pose(jd.child);
+        let a1 = o1 + q1 * jd.at_m;
+        let a2 = o2 + q2 * (jd.at_m - (c.origin_in_stack_m - p.origin_in_stack_m));
+        (q1.inverse() * (a2 - a1)).dot(&axis)
+    }
+
+    /// Children that reached the end of their rail are set free.
+    fn leave_rails(&mut self, v: &Vehicle, t: f64) {
+        for j in 0..self.rails.len() {
+            if let (Some(h), Some((_, length))) = (self.rails[j], v.joints[j].rail)
+                && self.rail_travel(v, j) >= length * (1.0 - 1e-6)
+            {
+                self.world.impulse_joints.remove(h, true);
+                self.rails[j] = None;
+                self.off_rail_at[j] = Some(t);
+            }
+        }
+    }
+
     /// Bodies whose centre of mass fell below the ground: record the impact, stop them.
     fn land(&mut self, v: &Vehicle, cfg: &Config, t: f64) {
         for (bi, set) in cfg.bodies.iter().enumerate().skip(1) {
@@ -597,6 +657,9 @@ impl Dynamics for Multibody {
             sensed: self.sensed,
             drift: self.drift,
             last_reference: self.last_reference,
+            rails: self.rails.clone(),
+            off_rail_at: self.off_rail_at.clone(),
+            separated_at: self.separated_at.clone(),
         });
     }
 
@@ -611,6 +674,9 @@ impl Dynamics for Multibody {
             self.sensed = s.sensed;
             self.drift = s.drift;
             self.last_reference = s.last_reference;
+            self.rails = s.rails;
+            self.off_rail_at = s.off_rail_at;
+            self.separated_at = s.separated_at;
         }
     }
 
@@ -715,6 +781,7 @@ impl Dynamics for Multibody {
         let w1 = from_r(self.world.bodies[self.handles[root]].angvel());
         self.sensed.w_dot = q.inverse() * ((w1 - w0) / h);
         self.drift = self.drift.max(self.joint_drift());
+        self.leave_rails(v, t + h);
         self.land(v, cfg, t + h);
         self.last_reference = self.reference(v, cfg);
         Ok(())
@@ -745,11 +812,32 @@ impl Dynamics for Multibody {
         &self.propellant
     }
 
-    fn restructure(&mut self, v: &Vehicle, cfg: &Config, _t: f64) {
-        // Remove the joints the separation let go; nothing else changes at that instant.
+    fn restructure(&mut self, v: &Vehicle, cfg: &Config, t: f64) {
+        // Remove the joints the separation let go; a guide rail takes over from its joint as a
+        // prismatic joint along the rail (from the child's present place to the rail's end).
         for (j, active) in cfg.joint_active.iter().enumerate() {
             if !active && let Some(h) = self.joints[j].take() {
                 self.world.impulse_joints.remove(h, true);
+                self.separated_at[j] = Some(t);
+                let jd = &v.joints[j];
+                if let Some((axis, length)) = jd.rail {
+                    let p = &v.segments[jd.parent];
+                    let c = &v.segments[jd.child];
+                    let a1 = jd.at_m;
+                    let a2 = jd.at_m - (c.origin_in_stack_m - p.origin_in_stack_m);
+                    let rail = PrismaticJointBuilder::new(to_r(&axis))
+                        .local_anchor1(to_r(&a1))
+                        .local_anchor2(to_r(&a2))
+                        .limits([0.0, length])
+                        .softness(SpringCoefficients::new(JOINT_NATURAL_FREQUENCY_RAD_S, 1.0))
+                        .build();
+                    self.rails[j] = Some(self.world.impulse_joints.insert(
+                        self.handles[jd.parent],
+                        self.handles[jd.child],
+                        rail,
+                        true,
+                    ));
+                }
             }
         }
         self.last_reference = self.reference(v, cfg);
@@ -884,6 +972,12 @@ impl Dynamics for Multibody {
     }
 
     fn diagnostics(&self) -> Vec<(String, f64)> {
-        vec![("max_joint_drift_m".to_string(), self.drift)]
+        let mut d = vec![("max_joint_drift_m".to_string(), self.drift)];
+        for (j, t) in self.off_rail_at.iter().enumerate() {
+            if let Some(t) = t {
+                d.push((format!("{}_off_rail_s", self.joint_names[j]), *t));
+            }
+        }
+        d
     }
 }

@@ -699,6 +699,7 @@ pub(super) fn build(
                 ),
             );
         }
+        let mut rockets = Vec::new();
         match jp.device {
             DeviceKind::GuideRail => {
                 if jp.rail_axis.is_none() || jp.rail_length_m.is_none() {
@@ -722,15 +723,44 @@ pub(super) fn build(
                 }
                 for (i, r) in jp.rockets.iter().enumerate() {
                     let rk = format!("{key}.rockets[{i}].thrust_table");
+                    let d = v3(r.direction);
+                    if !(d.norm() > 0.0) || !d.iter().all(|x| x.is_finite()) {
+                        cx.err(
+                            &format!("{key}.rockets[{i}].direction"),
+                            "must be a non-zero direction",
+                        );
+                    }
+                    if !(r.cant_deg.is_finite() && r.cant_deg.abs() < 90.0) {
+                        cx.err(
+                            &format!("{key}.rockets[{i}].cant_deg"),
+                            "must be within (−90, 90) degrees",
+                        );
+                    }
+                    // Zero outside the table: a motor that has burnt out pushes no more.
                     if let Some(t) = cx.table1(
                         &rk,
                         &r.thrust_table.clone(),
                         "burn_time_s",
                         "thrust_N",
                         Outside::Clamp,
-                    ) && t.values().iter().any(|v| *v < 0.0)
-                    {
-                        cx.err(&rk, "thrust must not be negative");
+                    ) {
+                        if t.values().iter().any(|v| *v < 0.0) {
+                            cx.err(&rk, "thrust must not be negative");
+                        }
+                        let unit = d.try_normalize(0.0).unwrap_or(Vector3::x());
+                        let axis = unit.cross(&Vector3::x());
+                        let dir = match crate::na::Unit::try_new(axis, 1e-12) {
+                            Some(a) => {
+                                crate::na::Rotation3::from_axis_angle(&a, r.cant_deg.to_radians())
+                                    * unit
+                            }
+                            None => unit,
+                        };
+                        rockets.push(SeparationRocket {
+                            at_m: v3(r.at_m),
+                            direction: dir,
+                            thrust: t,
+                        });
                     }
                 }
             }
@@ -742,6 +772,13 @@ pub(super) fn build(
             child: c,
             device: jp.device,
             at_m: jp.at_m.map(v3).unwrap_or(segments[c].origin_m),
+            rail: match (jp.device, jp.rail_axis, jp.rail_length_m) {
+                (DeviceKind::GuideRail, Some(a), Some(l)) => {
+                    v3(a).try_normalize(0.0).map(|u| (u, l))
+                }
+                _ => None,
+            },
+            rockets,
         });
     }
     for (i, s) in segments.iter().enumerate() {

@@ -41,6 +41,23 @@ pub struct Joint {
     pub device: DeviceKind,
     /// Joint point in the parent's frame, m.
     pub at_m: Vector3<f64>,
+    /// Guide rail (unit axis in the parent's frame, length m): after the command the child
+    /// slides along it for its length before it is free.
+    pub rail: Option<(Vector3<f64>, f64)>,
+    /// Separation rockets on the child, fired at the command.
+    pub rockets: Vec<SeparationRocket>,
+}
+
+/// A small motor on the departing segment of a joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeparationRocket {
+    /// Where it pushes, in the child's frame, m.
+    pub at_m: Vector3<f64>,
+    /// Unit thrust direction in the child's frame (the declared direction tilted by the cant
+    /// angle toward the child's +x axis).
+    pub direction: Vector3<f64>,
+    /// Thrust against time since the command, N.
+    pub thrust: Table1,
 }
 
 /// A quantity a condition can watch.

@@ -1,0 +1,170 @@
+//! Separation devices of the multibody granularity on a two-body craft in free space:
+//! separation rockets and a guide rail, against their analytic answers.
+
+mod common;
+
+use common::{Scratch, fly_as};
+use rocketsim::{Fidelity, Vehicle};
+
+/// A 1000 kg bus carrying a 100 kg probe 2 m ahead, joined by `device` (extra joint keys
+/// and the probe's engine, if any, in `joint_extra` / `probe_extra`), separated at 1 s.
+fn craft(joint_extra: &str, probe_extra: &str, sequence_extra: &str) -> String {
+    format!(
+        r#"
+[vehicle]
+name = "craft"
+payload_segment = "bus"
+[environment]
+earth = "flat"
+rotation = false
+gravity = "none"
+atmosphere = "none"
+[initial]
+kind = "free"
+latitude_deg = 0.0
+longitude_deg = 0.0
+# Well above the (flat) ground, where a spent body would count as landed.
+altitude_m = 10000.0
+attitude_ned_deg = [0.0, 0.0, 0.0]
+[simulation]
+dt_s = 0.01
+end_s = 5.0
+record_interval_s = 0.01
+[segments.bus]
+dry_mass_kg = 1000.0
+dry_cg_m = [0.0, 0.0, 0.0]
+dry_inertia_kg_m2 = {{ xx = 200.0, yy = 400.0, zz = 400.0 }}
+[segments.probe]
+parent = "bus"
+origin_m = [2.0, 0.0, 0.0]
+dry_mass_kg = 100.0
+dry_cg_m = [0.5, 0.0, 0.0]
+dry_inertia_kg_m2 = {{ xx = 5.0, yy = 10.0, zz = 10.0 }}
+{probe_extra}
+[joints.link]
+between = ["bus", "probe"]
+{joint_extra}
+[[sequence]]
+name = "separation"
+at_s = 1.0
+separate = ["link"]
+{sequence_extra}
+"#
+    )
+}
+
+fn load_with(text: &str, files: &[(&str, &str)]) -> (Scratch, Vehicle) {
+    let s = Scratch::new();
+    for (n, t) in files {
+        s.write(n, t);
+    }
+    let p = s.write("vehicle.toml", text);
+    let v = Vehicle::load(&p).unwrap_or_else(|e| panic!("{e}"));
+    (s, v)
+}
+
+#[test]
+fn separation_rockets_push_the_bodies_apart_as_their_impulse_predicts() {
+    let joint = r#"device = "separation-rockets"
+[[joints.link.rockets]]
+at_m = [0.0, 0.0, 0.0]
+direction = [1.0, 0.0, 0.0]
+thrust_table = "sep.csv""#;
+    let sep = "burn_time_s,thrust_N\n0,1000\n0.5,1000\n";
+    let (_s, v) = load_with(&craft(joint, "", ""), &[("sep.csv", sep)]);
+    let f = fly_as(&v, Fidelity::Multibody, None, &[]);
+    let (mb, mp) = (1000.0, 100.0);
+    // The motors push the probe against their own exhaust, not against the bus: the relative
+    // acceleration is F/m_probe for 0.5 s, then the two coast apart.
+    let a_rel = 1000.0 / mp;
+    let rel = |t: f64| {
+        let tau = (t - 1.0).clamp(0.0, 0.5);
+        0.5 * a_rel * tau * tau + a_rel * 0.5 * (t - 1.5).max(0.0)
+    };
+    let probe = f.bodies.iter().position(|b| b == "probe").unwrap();
+    let d0 = {
+        let (a, b) = (f.at(0, 1.0).unwrap(), f.at(probe, 1.0).unwrap());
+        b.position_m.x - a.position_m.x
+    };
+    for t in [1.2, 1.5, 3.0, 5.0] {
+        let (a, b) = (f.at(0, t).unwrap(), f.at(probe, t).unwrap());
+        let opened = b.position_m.x - a.position_m.x - d0;
+        println!(
+            "t {t}: clearance opened {opened:.5} m (impulse predicts {:.5} m)",
+            rel(t)
+        );
+        assert!(
+            (opened - rel(t)).abs() < 1e-3 * rel(t).max(1.0),
+            "{opened} vs {}",
+            rel(t)
+        );
+        // Straight along the axis: nothing sideways (L's z is the body's y here; y is up).
+        assert!((b.position_m.z - a.position_m.z).abs() < 1e-9 && a.velocity_m_s.z.abs() < 1e-9);
+    }
+    // The rockets' impulse is the only change of the total momentum (500 N·s along x).
+    let (a, b) = (f.at(0, 5.0).unwrap(), f.at(probe, 5.0).unwrap());
+    let p = a.velocity_m_s * mb + b.velocity_m_s * mp;
+    assert!((p.x - 500.0).abs() < 1e-6 * 500.0, "{p:?}");
+}
+
+#[test]
+fn a_guide_rail_holds_the_probe_for_exactly_its_length() {
+    // The probe's own motor pushes it forward and 10° sideways; on the rail the side force
+    // goes into the bus, off the rail the probe drifts sideways.
+    let joint = "device = \"guide-rail\"\nrail_axis = [1.0, 0.0, 0.0]\nrail_length_m = 0.5";
+    let probe = r#"
+[tanks.gas]
+segment = "probe"
+propellant_kg = 0.001
+density_kg_m3 = 1000.0
+radius_m = 0.1
+height_m = 0.1
+bottom_m = [0.0, 0.0, 0.0]
+[engine_types.pusher]
+thrust_vac_n = 1000.0
+isp_vac_s = 1.0e9
+[engines.pusher]
+type = "pusher"
+segment = "probe"
+tank = "gas"
+gimbal_point_m = [0.5, 0.0, 0.0]
+misalignment_deg = [10.0, 0.0]"#;
+    let seq = "ignite = [\"pusher\"]";
+    let (_s, v) = load_with(&craft(joint, probe, seq), &[]);
+    let f = fly_as(&v, Fidelity::Multibody, None, &[]);
+    let mp = 100.0 + 0.001;
+    // Along the rail only the probe moves (the rail takes no axial force).
+    let a_axial = 1000.0 * 10f64.to_radians().cos() / mp;
+    let t_off = 1.0 + (2.0 * 0.5 / a_axial).sqrt();
+    let got = f
+        .diagnostics
+        .iter()
+        .find(|(n, _)| n == "link_off_rail_s")
+        .expect("left the rail")
+        .1;
+    println!("off the rail at {got:.4} s (analytic {t_off:.4} s)");
+    assert!((got - t_off).abs() <= 0.0101, "{got} vs {t_off}");
+    let probe_i = f.bodies.iter().position(|b| b == "probe").unwrap();
+    // Sideways from the rail: the probe's offset from the bus's reference point in the bus's
+    // own axes, off the rail axis (x). The side force also turns the pair, so L axes would not
+    // do.
+    let lateral = |t: f64| {
+        let (a, b) = (f.at(0, t).unwrap(), f.at(probe_i, t).unwrap());
+        let [w, x, y, z] = a.quaternion_l_to_b;
+        let q = rocketsim::na::UnitQuaternion::new_normalize(rocketsim::na::Quaternion::new(
+            w, x, y, z,
+        ));
+        let d = q.inverse() * (b.position_m - a.position_m);
+        d.y.hypot(d.z)
+    };
+    let y0 = lateral(1.0);
+    // On the rail: no sideways motion relative to the bus.
+    for t in [1.1, 1.2, 1.3] {
+        assert!((lateral(t) - y0).abs() < 1e-3, "t {t}: {}", lateral(t) - y0);
+    }
+    // Off it, the side force moves the probe off the rail line (the pair also turns, so the
+    // offset in the bus's axes is not a simple parabola: only its size is checked).
+    let drift = (lateral(2.0) - y0).abs();
+    println!("sideways off the rail line 0.68 s after leaving it: {drift:.4} m");
+    assert!(drift > 0.05, "{drift}");
+}
