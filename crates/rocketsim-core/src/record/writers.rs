@@ -46,6 +46,19 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
     result.map_err(io)
 }
 
+/// Writes `contents` to `path`, or, when this flight has none, removes a file an earlier run
+/// left there (it would not be this flight's).
+fn write_or_clear(path: &Path, contents: Option<String>) -> Result<(), Error> {
+    match contents {
+        Some(c) => write_atomic(path, c.as_bytes()),
+        None if path.exists() => std::fs::remove_file(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        }),
+        None => Ok(()),
+    }
+}
+
 fn num(v: f64) -> String {
     // Shortest representation that reads back to the same f64: CSV files round-trip exactly.
     let s = format!("{v}");
@@ -150,31 +163,8 @@ impl Flight {
     /// computer flew and `loads.csv` when the joints' loads were measured (multibody).
     pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
         write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
-        match self.gimbals_csv() {
-            Some(g) => write_atomic(&dir.join(GIMBALS_CSV), g.as_bytes())?,
-            // A gimbal log left by an earlier run in this directory would not be this flight's.
-            None => {
-                let stale = dir.join(GIMBALS_CSV);
-                if stale.exists() {
-                    std::fs::remove_file(&stale).map_err(|e| Error::Io {
-                        path: stale.display().to_string(),
-                        source: e,
-                    })?;
-                }
-            }
-        }
-        match self.loads_csv() {
-            Some(l) => write_atomic(&dir.join(LOADS_CSV), l.as_bytes())?,
-            None => {
-                let stale = dir.join(LOADS_CSV);
-                if stale.exists() {
-                    std::fs::remove_file(&stale).map_err(|e| Error::Io {
-                        path: stale.display().to_string(),
-                        source: e,
-                    })?;
-                }
-            }
-        }
+        write_or_clear(&dir.join(GIMBALS_CSV), self.gimbals_csv())?;
+        write_or_clear(&dir.join(LOADS_CSV), self.loads_csv())?;
         write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
     }
 
