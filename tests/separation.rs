@@ -168,3 +168,40 @@ misalignment_deg = [10.0, 0.0]"#;
     println!("sideways off the rail line 0.68 s after leaving it: {drift:.4} m");
     assert!(drift > 0.05, "{drift}");
 }
+
+#[test]
+fn explosive_bolts_let_go_without_a_momentum_kick() {
+    // A spinning, moving craft in free space: no external force, so the total momentum of
+    // its bodies must not change through the separation and after it.
+    use rocketsim::dynamics::{Config, Dynamics, Multibody};
+    let text = craft("device = \"explosive-bolts\"", "", "").replace(
+        "attitude_ned_deg = [0.0, 0.0, 0.0]",
+        "attitude_ned_deg = [0.0, 0.0, 0.0]\nvelocity_ned_m_s = [100.0, 20.0, 0.0]\nbody_rates_rad_s = [0.3, 0.1, 0.2]",
+    );
+    let (_s, v) = load_with(&text, &[]);
+    let mut cfg = Config::initial(&v);
+    let mut mb = Multibody::new(&v, &cfg, 0.0);
+    let dt = 0.01;
+    let mut t = 0.0;
+    let p0 = mb.momentum();
+    for _ in 0..100 {
+        mb.step(&v, &cfg, t, dt).unwrap();
+        t += dt;
+    }
+    let before = mb.momentum();
+    cfg.joint_active[0] = false;
+    cfg.rebuild_bodies(&v);
+    mb.restructure(&v, &cfg, t);
+    let after = mb.momentum();
+    for _ in 0..100 {
+        mb.step(&v, &cfg, t, dt).unwrap();
+        t += dt;
+    }
+    let later = mb.momentum();
+    let scale = p0.norm();
+    println!("momentum {p0:?} → before {before:?}, after {after:?}, 1 s later {later:?}");
+    assert_eq!(cfg.bodies.len(), 2);
+    for p in [before, after, later] {
+        assert!((p - p0).norm() < 1e-9 * scale, "{p:?} vs {p0:?}");
+    }
+}

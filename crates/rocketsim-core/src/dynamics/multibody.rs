@@ -632,6 +632,19 @@ impl Multibody {
         worst
     }
 
+    /// Total linear momentum of the bodies still flying, L frame, kg·m/s.
+    pub fn momentum(&self) -> Vector3<f64> {
+        self.handles
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !self.landed[*k])
+            .map(|(_, &h)| {
+                let b = &self.world.bodies[h];
+                from_r(b.linvel()) * b.mass()
+            })
+            .fold(Vector3::zeros(), |a, b| a + b)
+    }
+
     /// Whether every separated body is on the ground.
     pub fn all_landed(&self, cfg: &Config) -> bool {
         cfg.bodies
@@ -979,5 +992,28 @@ impl Dynamics for Multibody {
             }
         }
         d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_body_that_goes_nan_stops_the_step_with_its_name() {
+        // rapier quarantines a NaN body silently; the granularity must say which one failed.
+        let v = Vehicle::paper().unwrap();
+        let mut cfg = Config::initial(&v);
+        cfg.held_down = false;
+        let mut mb = Multibody::new(&v, &cfg, 0.0);
+        mb.step(&v, &cfg, 0.0, 0.01).unwrap();
+        let k = v
+            .segments
+            .iter()
+            .position(|s| s.name == "booster_3")
+            .unwrap();
+        mb.world.bodies[mb.handles[k]].set_linvel(RVec::new(f64::NAN, 0.0, 0.0), true);
+        let e = mb.step(&v, &cfg, 0.01, 0.01).unwrap_err();
+        assert!(e.contains("booster_3") && e.contains("non-finite"), "{e}");
     }
 }
