@@ -456,3 +456,18 @@ fn a_condition_on_nan() {
         "finite",
     );
 }
+
+#[test]
+fn a_clearance_check_without_its_window() {
+    let t = format!(
+        "{BASE}\n[segments.lid]\nparent = \"body\"\norigin_m = [5.0, 0.0, 0.0]\ndry_mass_kg = 1.0\ndry_cg_m = [0.0, 0.0, 0.0]\ndry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}\n\n[joints.lid]\nbetween = [\"body\", \"lid\"]\nclearance_m = 0.5\n"
+    );
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "[joints.lid]"),
+        "joints.lid",
+        "clearance_window_s",
+    );
+}

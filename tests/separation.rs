@@ -205,3 +205,61 @@ fn explosive_bolts_let_go_without_a_momentum_kick() {
         assert!((p - p0).norm() < 1e-9 * scale, "{p:?} vs {p0:?}");
     }
 }
+
+#[test]
+fn a_re_contact_inside_the_clearance_window_is_an_event() {
+    // Rockets push the probe 1.25 m ahead in 0.5 s and away at 5 m/s; from 2 s the bus's own
+    // motor (5 kN, 5 m/s²) catches it up: the interfaces close back to the 1 m envelope at
+    // t = 2 + (5 + √(25 + 4·2.5·2.75)) / 5 ≈ 4.449 s.
+    let joint = r#"device = "separation-rockets"
+clearance_m = 1.0
+clearance_window_s = 4.0
+[[joints.link.rockets]]
+at_m = [0.0, 0.0, 0.0]
+direction = [1.0, 0.0, 0.0]
+thrust_table = "sep.csv""#;
+    let bus_motor = r#"
+[tanks.fuel]
+segment = "bus"
+propellant_kg = 0.001
+density_kg_m3 = 1000.0
+radius_m = 0.1
+height_m = 0.1
+bottom_m = [-1.0, 0.0, 0.0]
+[engine_types.kicker]
+thrust_vac_n = 5000.0
+isp_vac_s = 1.0e9
+[engines.kicker]
+type = "kicker"
+segment = "bus"
+tank = "fuel"
+gimbal_point_m = [-1.0, 0.0, 0.0]"#;
+    let seq = "\n[[sequence]]\nname = \"chase\"\nat_s = 2.0\nignite = [\"kicker\"]";
+    let sep = "burn_time_s,thrust_N\n0,1000\n0.5,1000\n";
+    let (_s, v) = load_with(&craft(joint, bus_motor, seq), &[("sep.csv", sep)]);
+    let f = fly_as(&v, Fidelity::Multibody, None, &[]);
+    let e = f.event("link_recontact").expect("a re-contact event");
+    let want = 2.0 + (5.0 + (25.0f64 + 4.0 * 2.5 * 2.75).sqrt()) / 5.0;
+    println!(
+        "re-contact at {:.3} s (analytic {want:.3} s): {}",
+        e.time_s, e.cause
+    );
+    assert!(
+        e.time_s >= want - 1e-9 && e.time_s - want <= 0.011,
+        "{} vs {want}",
+        e.time_s
+    );
+    // Without the chase the probe stays clear: no event, and the smallest clearance after
+    // opening is the envelope's first crossing, never below it.
+    let calm = craft(joint, bus_motor, "");
+    let (_s2, v2) = load_with(&calm, &[("sep.csv", sep)]);
+    let f2 = fly_as(&v2, Fidelity::Multibody, None, &[]);
+    assert!(f2.event("link_recontact").is_none());
+    let min = f2
+        .diagnostics
+        .iter()
+        .find(|(n, _)| n == "link_min_clearance_m")
+        .unwrap()
+        .1;
+    assert!(min >= 1.0, "{min}");
+}

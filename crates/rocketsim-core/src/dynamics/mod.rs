@@ -307,6 +307,11 @@ pub trait Dynamics: Send {
     fn impacts(&self) -> &[crate::record::Impact] {
         &[]
     }
+    /// Things the granularity noticed during its last steps, for the event log: (time s, name,
+    /// cause) — a body leaving its rail, a re-contact. Taken once.
+    fn take_notices(&mut self) -> Vec<(f64, String, String)> {
+        Vec::new()
+    }
     /// Per joint while it holds: (axial force N, shear force N, bending moment N·m) it carries.
     fn joint_loads(&self) -> Vec<Option<[f64; 3]>> {
         Vec::new()

@@ -70,6 +70,9 @@ struct Saved {
     rails: Vec<Option<ImpulseJointHandle>>,
     off_rail_at: Vec<Option<f64>>,
     separated_at: Vec<Option<f64>>,
+    opened: Vec<bool>,
+    min_clearance: Vec<Option<f64>>,
+    notices: Vec<(f64, String, String)>,
 }
 
 /// Forces on the vehicle proper from the last step, for its sensors.
@@ -97,6 +100,11 @@ pub struct Multibody {
     /// Per joint: when the child left its rail, s.
     off_rail_at: Vec<Option<f64>>,
     joint_names: Vec<String>,
+    /// Per joint: the interfaces have opened beyond the clearance envelope.
+    opened: Vec<bool>,
+    /// Per joint: smallest interface distance after opening, within the window, m.
+    min_clearance: Vec<Option<f64>>,
+    notices: Vec<(f64, String, String)>,
     propellant: Vec<f64>,
     /// Per segment: on the ground.
     landed: Vec<bool>,
@@ -186,6 +194,9 @@ impl Multibody {
             rails: vec![None; nj],
             off_rail_at: vec![None; nj],
             joint_names: v.joints.iter().map(|j| j.name.clone()).collect(),
+            opened: vec![false; nj],
+            min_clearance: vec![None; nj],
+            notices: Vec::new(),
             propellant,
             landed: vec![false; n],
             impacts: Vec::new(),
@@ -556,6 +567,47 @@ impl Multibody {
         (q1.inverse() * (a2 - a1)).dot(&axis)
     }
 
+    /// Distance between the two interface points of joint `j` (the same point while it held), m.
+    fn interface_distance(&self, v: &Vehicle, j: usize) -> f64 {
+        let jd = &v.joints[j];
+        let p = &v.segments[jd.parent];
+        let c = &v.segments[jd.child];
+        let (o1, q1) = self.pose(jd.parent);
+        let (o2, q2) = self.pose(jd.child);
+        let a1 = o1 + q1 * jd.at_m;
+        let a2 = o2 + q2 * (jd.at_m - (c.origin_in_stack_m - p.origin_in_stack_m));
+        (a2 - a1).norm()
+    }
+
+    /// Within each separated joint's window: once the interfaces have opened beyond the
+    /// envelope, the smallest distance, and a re-contact notice when they come back inside it.
+    fn check_clearance(&mut self, v: &Vehicle, t: f64) {
+        for j in 0..v.joints.len() {
+            let (Some(ts), Some((envelope, window))) =
+                (self.separated_at[j], v.joints[j].clearance)
+            else {
+                continue;
+            };
+            if t > ts + window || self.joints[j].is_some() || self.rails[j].is_some() {
+                continue;
+            }
+            let d = self.interface_distance(v, j);
+            if !self.opened[j] {
+                self.opened[j] = d >= envelope;
+                continue;
+            }
+            let was = self.min_clearance[j].unwrap_or(f64::INFINITY);
+            self.min_clearance[j] = Some(was.min(d));
+            if d < envelope && was >= envelope {
+                self.notices.push((
+                    t,
+                    format!("{}_recontact", self.joint_names[j]),
+                    format!("the separated interfaces came back within {envelope} m ({d:.3} m)"),
+                ));
+            }
+        }
+    }
+
     /// Children that reached the end of their rail are set free.
     fn leave_rails(&mut self, v: &Vehicle, t: f64) {
         for j in 0..self.rails.len() {
@@ -565,6 +617,11 @@ impl Multibody {
                 self.world.impulse_joints.remove(h, true);
                 self.rails[j] = None;
                 self.off_rail_at[j] = Some(t);
+                self.notices.push((
+                    t,
+                    format!("{}_off_rail", self.joint_names[j]),
+                    "the departing segment reached the end of its guide rail".into(),
+                ));
             }
         }
     }
@@ -673,6 +730,9 @@ impl Dynamics for Multibody {
             rails: self.rails.clone(),
             off_rail_at: self.off_rail_at.clone(),
             separated_at: self.separated_at.clone(),
+            opened: self.opened.clone(),
+            min_clearance: self.min_clearance.clone(),
+            notices: self.notices.clone(),
         });
     }
 
@@ -690,6 +750,9 @@ impl Dynamics for Multibody {
             self.rails = s.rails;
             self.off_rail_at = s.off_rail_at;
             self.separated_at = s.separated_at;
+            self.opened = s.opened;
+            self.min_clearance = s.min_clearance;
+            self.notices = s.notices;
         }
     }
 
@@ -795,6 +858,7 @@ impl Dynamics for Multibody {
         self.sensed.w_dot = q.inverse() * ((w1 - w0) / h);
         self.drift = self.drift.max(self.joint_drift());
         self.leave_rails(v, t + h);
+        self.check_clearance(v, t + h);
         self.land(v, cfg, t + h);
         self.last_reference = self.reference(v, cfg);
         Ok(())
@@ -991,7 +1055,16 @@ impl Dynamics for Multibody {
                 d.push((format!("{}_off_rail_s", self.joint_names[j]), *t));
             }
         }
+        for (j, c) in self.min_clearance.iter().enumerate() {
+            if let Some(c) = c {
+                d.push((format!("{}_min_clearance_m", self.joint_names[j]), *c));
+            }
+        }
         d
+    }
+
+    fn take_notices(&mut self) -> Vec<(f64, String, String)> {
+        std::mem::take(&mut self.notices)
     }
 }
 

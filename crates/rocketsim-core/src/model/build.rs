@@ -779,6 +779,21 @@ pub(super) fn build(
                 _ => None,
             },
             rockets,
+            clearance: match (jp.clearance_m, jp.clearance_window_s) {
+                (Some(c), Some(w)) => {
+                    cx.positive(&format!("{key}.clearance_m"), c);
+                    cx.positive(&format!("{key}.clearance_window_s"), w);
+                    Some((c, w))
+                }
+                (None, None) => None,
+                _ => {
+                    cx.err(
+                        &key,
+                        "a clearance check needs both `clearance_m` and `clearance_window_s`",
+                    );
+                    None
+                }
+            },
         });
     }
     for (i, s) in segments.iter().enumerate() {

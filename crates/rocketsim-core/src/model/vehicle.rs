@@ -46,6 +46,9 @@ pub struct Joint {
     pub rail: Option<(Vector3<f64>, f64)>,
     /// Separation rockets on the child, fired at the command.
     pub rockets: Vec<SeparationRocket>,
+    /// Clearance check after the separation: (envelope m, window s). Once the interfaces
+    /// have moved the envelope apart, coming back inside it is a re-contact.
+    pub clearance: Option<(f64, f64)>,
 }
 
 /// A small motor on the departing segment of a joint.

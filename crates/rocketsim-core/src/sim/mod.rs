@@ -333,6 +333,14 @@ impl Simulation {
         if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
+        for (tn, name, cause) in self.dynamics.take_notices() {
+            self.flight.events.push(EventRecord {
+                time_s: tn,
+                name,
+                cause,
+                cuts_off: false,
+            });
+        }
         if self.flight.impacts.len() != self.dynamics.impacts().len() {
             self.flight.impacts = self.dynamics.impacts().to_vec();
         }
