@@ -29,6 +29,9 @@ def test_unknown_override_key_names_the_key():
         v.with_overrides({"engines.core_9.thrust_scale": 1.0})
     with pytest.raises(rocketsim.InputError, match="thrust table ends"):
         v.with_overrides({"engines.core_1.thrust_scale": 0.98})
+    # A bad value from an override is said to come from it, not only from the file's line.
+    with pytest.raises(rocketsim.InputError, match="override `engines.core_1.thrust_scale`"):
+        v.with_overrides({"engines.core_1.thrust_scale": float("nan")})
     with pytest.raises(TypeError, match="thrust_scale"):
         v.with_overrides({"engines.core_1.thrust_scale": object()})
 

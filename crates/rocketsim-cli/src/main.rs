@@ -449,10 +449,12 @@ fn env(lat: f64, lon: f64, alt: f64, as_json: bool) -> Result<ExitCode, Error> {
             format!("longitude must be a finite number of degrees (got {lon})"),
         ));
     }
-    if !(alt.is_finite() && alt > -6.0e6) {
+    if !(alt.is_finite() && alt >= -5000.0) {
         return Err(bad(
             "--alt",
-            format!("altitude must be a finite height above the ellipsoid (got {alt})"),
+            format!(
+                "altitude must be a finite height above the ellipsoid, at least −5000 m where US76 begins (got {alt})"
+            ),
         ));
     }
     let air = Atmosphere::Us76.at(alt);

@@ -242,4 +242,12 @@ fn env_json_gives_us76_and_j2_gravity() {
     let o = rocketsim(&["env", "--lat", "91", "--lon", "0", "--alt", "0"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--lat"));
+    // Below US76's −5 km: refused rather than answered with clamped air.
+    let o = rocketsim(&["env", "--lat", "0", "--lon", "0", "--alt", "-6000"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--alt") && stderr(&o).contains("5000"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -23,10 +23,21 @@ struct Ctx<'a> {
     source: &'a Source,
     errors: Vec<InputError>,
     tables: HashMap<String, Option<CsvTable>>,
+    /// Keys whose values came from overrides, not from the file.
+    overridden: Vec<String>,
 }
 
 impl Ctx<'_> {
     fn err(&mut self, key: &str, msg: impl Into<String>) {
+        let mut msg = msg.into();
+        // The line is the key's in the file, but the value at fault may be an override's.
+        if let Some(o) = self
+            .overridden
+            .iter()
+            .find(|o| key == o.as_str() || key.starts_with(&format!("{o}.")))
+        {
+            msg.push_str(&format!(" (the value comes from the override `{o}`)"));
+        }
         let e = self.parsed.error_at(key, msg);
         self.errors.push(e);
     }
@@ -119,6 +130,7 @@ pub(super) fn build(
         source,
         errors: Vec::new(),
         tables: HashMap::new(),
+        overridden: overrides.iter().map(|o| o.key.clone()).collect(),
     };
     let f = &parsed.file;
 
