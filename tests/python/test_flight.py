@@ -134,3 +134,24 @@ def test_bad_arguments_are_refused():
         rocketsim.simulate(vehicle="paper")
     with pytest.raises(rocketsim.InputError, match="dt"):
         rocketsim.simulate(dt=-0.01)
+
+
+def test_gimbals_loads_and_impacts_of_the_multibody():
+    f = rocketsim.simulate(fidelity="multibody")
+    g = f.gimbals
+    n = len(g["time"])
+    assert g["booster_1"].shape == (n, 4)
+    # The servos keep every booster engine within its 5° gimbal limit.
+    assert np.nanmax(np.abs(g["booster_1"][:, 1::2])) <= 5.0 + 1e-9
+    loads = f.loads
+    t = loads["time"]
+    upper = loads["core_stage2"]
+    # Compression on the interface in stage 1, nothing once it has let go.
+    assert np.all(upper[(t > 1.0) & (t < 62.0), 0] < 0.0)
+    assert np.all(np.isnan(upper[t > 64.2, 0]))
+    assert f.diagnostics["max_joint_drift_m"] < 1e-3
+    assert sorted(i["body"] for i in f.impacts) == ["booster_1", "booster_2", "booster_3", "booster_4", "core"]
+    assert set(f.bodies) == {"vehicle", "booster_1", "booster_2", "booster_3", "booster_4", "core"}
+    core = f.bodies["core"]
+    # The spent core's record ends where it landed.
+    assert core.geodetic[-1, 2] < 50.0

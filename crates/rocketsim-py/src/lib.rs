@@ -293,6 +293,76 @@ impl Flight {
             .collect()
     }
 
+    /// The actuators at each sample of the vehicle proper (rigid body and multibody): a dict
+    /// with "time" (s) and, per engine name, an N×4 array of commanded δy, actual δy,
+    /// commanded δz, actual δz in degrees. Empty without a flight computer.
+    #[getter]
+    fn gimbals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let g = &self.inner.gimbals;
+        if g.is_empty() {
+            return Ok(d);
+        }
+        d.set_item(
+            "time",
+            PyArray1::from_vec(py, g.iter().map(|s| s.time_s).collect()),
+        )?;
+        for (i, name) in self.inner.engines.iter().enumerate() {
+            let rows: Vec<Vec<f64>> = g
+                .iter()
+                .map(|s| {
+                    let (c, a) = (s.commanded_rad[i], s.actual_rad[i]);
+                    [c[0], a[0], c[1], a[1]]
+                        .iter()
+                        .map(|x| x.to_degrees())
+                        .collect()
+                })
+                .collect();
+            let arr =
+                PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            d.set_item(name, arr)?;
+        }
+        Ok(d)
+    }
+
+    /// Joint loads at each sample (multibody): a dict with "time" (s) and, per joint name, an
+    /// N×3 array of axial force (N), shear force (N), bending moment (N·m); NaN once the joint
+    /// has let go. Empty for the other granularities.
+    #[getter]
+    fn loads<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let l = &self.inner.loads;
+        if l.is_empty() {
+            return Ok(d);
+        }
+        d.set_item(
+            "time",
+            PyArray1::from_vec(py, l.iter().map(|(t, _)| *t).collect()),
+        )?;
+        for (j, name) in self.inner.joints.iter().enumerate() {
+            let rows: Vec<Vec<f64>> = l
+                .iter()
+                .map(|(_, v)| {
+                    v.get(j)
+                        .copied()
+                        .flatten()
+                        .map_or(vec![f64::NAN; 3], |x| x.to_vec())
+                })
+                .collect();
+            let arr =
+                PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            d.set_item(name, arr)?;
+        }
+        Ok(d)
+    }
+
+    /// Numbers the granularity measured about itself (multibody: "max_joint_drift_m", rail
+    /// exit times, smallest clearances), by name.
+    #[getter]
+    fn diagnostics(&self) -> std::collections::HashMap<String, f64> {
+        self.inner.diagnostics.iter().cloned().collect()
+    }
+
     /// Per-body flights by name (the vehicle proper first, then separated bodies).
     #[getter]
     fn bodies(&self, py: Python<'_>) -> PyResult<Py<PyDict>> {
