@@ -432,32 +432,30 @@ impl Multibody {
                     b.add_torque(to_r(&tq), true);
                 }
             }
-            // The rate of each segment's inertia as its tanks drain, −İ·ω, the term the rigid
-            // body carries too (rapier keeps ω when the inertia changes, i.e. it drops it).
+            // The rate of the body's inertia as its tanks drain, −İ·ω about its centre of mass,
+            // the term the rigid body carries too (rapier keeps ω when an inertia changes,
+            // i.e. it drops it). Taken for the whole jointed body, as the rigid body does, so
+            // that the parallel-axis part of İ is in it.
             let eps = 1e-3;
-            for &k in set {
-                if !v
-                    .tanks
+            if set.iter().any(|&k| {
+                v.tanks
                     .iter()
                     .enumerate()
                     .any(|(i, t)| t.segment == k && flows[i] != 0.0)
-                {
-                    continue;
-                }
+            }) {
                 let shifted = |sign: f64| {
                     let p: Vec<f64> = self
                         .propellant
                         .iter()
                         .zip(&flows)
-                        .map(|(p, f)| p + sign * f * eps)
+                        .map(|(p, f)| (p + sign * f * eps).max(0.0))
                         .collect();
-                    Self::segment_mass(v, k, &p).inertia_kg_m2
+                    v.stack_mass_properties(set, &p).inertia_kg_m2
                 };
                 let i_dot = (shifted(1.0) - shifted(-1.0)) / (2.0 * eps);
-                let (_, qk) = self.pose(k);
-                if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
-                    let w_b = qk.inverse() * from_r(b.angvel());
-                    let tq = qk * (-(i_dot * w_b));
+                let w_b = q_root.inverse() * w_root;
+                let tq = q_root * (-(i_dot * w_b));
+                if let Some(b) = self.world.bodies.get_mut(self.handles[root]) {
                     b.add_torque(to_r(&tq), true);
                 }
             }
