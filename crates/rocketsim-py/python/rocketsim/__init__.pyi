@@ -1,0 +1,138 @@
+"""rocketsim: flight simulation of multi-stage launch vehicles whose structure changes in flight.
+
+SI units (m, s, kg, N, Pa, K); angles in degrees in results unless a name says ``_rad``.
+Positions and velocities are in the launch-inertial frame L (x downrange along the azimuth,
+y up along the site's ellipsoid normal, z completing the right-handed set).
+"""
+
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
+
+class InputError(ValueError):
+    """A vehicle file, table, override or argument was refused; the message names the file,
+    line and key."""
+
+class SimulationError(Exception):
+    """A run could not be carried out (e.g. an output directory that cannot be written)."""
+
+class Vehicle:
+    """A declared vehicle, validated and ready to fly."""
+
+    @staticmethod
+    def default() -> "Vehicle":
+        """The embedded paper vehicle (two stages, four boosters, seven segments)."""
+    @staticmethod
+    def load(path: str) -> "Vehicle":
+        """Loads and validates a vehicle file (TOML and the CSV tables it names)."""
+    def with_overrides(self, overrides: Mapping[str, object]) -> "Vehicle":
+        """A copy with declared values replaced by dotted key, e.g.
+        ``{"engines.core_1.thrust_scale": 1.02}``."""
+    @property
+    def name(self) -> str:
+        """The vehicle's declared name."""
+    @property
+    def segments(self) -> List[str]:
+        """Segment names."""
+    def summary(self) -> str:
+        """The summary ``rocketsim validate`` prints."""
+
+class Flight:
+    """The record of one run; arrays are those of one body (the vehicle proper by default)."""
+
+    @property
+    def time(self) -> npt.NDArray[np.float64]:
+        """Sample times, s from lift-off (N)."""
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """Position in L, m (N×3)."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Inertial velocity in L, m/s (N×3)."""
+    @property
+    def mass(self) -> npt.NDArray[np.float64]:
+        """Mass, kg (N)."""
+    @property
+    def attitude(self) -> npt.NDArray[np.float64]:
+        """Pitch, yaw, roll in L, degrees (N×3)."""
+    @property
+    def rates(self) -> npt.NDArray[np.float64]:
+        """Body rates relative to inertial space, body axes, rad/s (N×3)."""
+    @property
+    def geodetic(self) -> npt.NDArray[np.float64]:
+        """Latitude (deg), longitude (deg), altitude (m) (N×3)."""
+    @property
+    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every recorded column by name (the header of trajectory.csv)."""
+    @property
+    def events(self) -> List[Tuple[float, str, str]]:
+        """Events in the order they fired: (time_s, name, cause)."""
+    @property
+    def impacts(self) -> List[Dict[str, object]]:
+        """Ground impacts: body, time_s, lat_deg, lon_deg, speed_m_s."""
+    @property
+    def bodies(self) -> Dict[str, "Flight"]:
+        """Per-body flights by name: the vehicle proper first, then separated bodies."""
+    @property
+    def gimbals(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """"time" and, per engine, N×4 commanded δy, δy, commanded δz, δz (degrees)."""
+    @property
+    def loads(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """"time" and, per joint, N×3 axial force N, shear N, bending N·m (NaN once let go)."""
+    @property
+    def diagnostics(self) -> Dict[str, float]:
+        """Numbers the granularity measured about itself (e.g. ``max_joint_drift_m``)."""
+    @property
+    def body(self) -> str:
+        """Name of the body these arrays belong to."""
+    @property
+    def vehicle(self) -> str:
+        """Vehicle name."""
+    @property
+    def fidelity(self) -> str:
+        """Granularity flown."""
+    @property
+    def dt(self) -> float:
+        """Physics step, s."""
+    @property
+    def seed(self) -> int:
+        """Master seed."""
+    @property
+    def outcome(self) -> str:
+        """"completed", or the message of the guard or failure that stopped the run."""
+    def at(self, t: float) -> Dict[str, float]:
+        """The state at time t (s), interpolated between samples, as a dict of columns."""
+    def cutoff(self) -> Optional[Dict[str, float]]:
+        """The vehicle proper at its last engine cut-off, or None."""
+    def to_json(self, at: Optional[Sequence[float]] = None) -> str:
+        """The ``rocketsim run --json`` document (points at the times ``at``, s)."""
+    def write_csv(self, directory: str) -> None:
+        """Writes trajectory.csv, events.csv (and gimbals.csv, loads.csv) into directory."""
+    def __len__(self) -> int: ...
+
+def simulate(
+    vehicle: Optional[Vehicle] = None,
+    fidelity: str = "rigid-body",
+    dt: Optional[float] = None,
+    until: Optional[float] = None,
+    seed: int = 0,
+    at: Optional[Sequence[float]] = None,
+) -> Flight:
+    """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
+    "multibody") and return its record. The GIL is released while it runs."""
+
+def atmosphere(alt_m: ArrayLike) -> Dict[str, Union[float, npt.NDArray[np.float64]]]:
+    """US Standard Atmosphere 1976 at geometric altitude (m): temperature_k, pressure_pa,
+    density_kg_m3, speed_of_sound_m_s, shaped like the input."""
+
+def gravity(lat_deg: ArrayLike, lon_deg: ArrayLike, alt_m: ArrayLike) -> npt.NDArray[np.float64]:
+    """WGS84 J2 gravitation in north-east-down, m/s²; the broadcast shape plus an axis of 3."""
+
+def fidelities() -> List[Tuple[str, bool]]:
+    """Granularity names and whether each can be flown in this build."""
+
+def column_names() -> List[str]:
+    """Column names of a flight record, in order."""
