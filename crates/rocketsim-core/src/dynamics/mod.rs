@@ -209,6 +209,42 @@ pub fn initial_c_bl(v: &Vehicle, t0: f64) -> crate::na::Matrix3<f64> {
     }
 }
 
+/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors (how a
+/// vehicle held on the pad turns).
+pub fn earth_turn(we: &crate::na::Vector3<f64>, t: f64) -> crate::na::UnitQuaternion<f64> {
+    match crate::na::Unit::try_new(*we, 0.0) {
+        Some(axis) => crate::na::UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
+        None => crate::na::UnitQuaternion::identity(),
+    }
+}
+
+/// Specific force (body axes) on a vehicle held on the pad at `r` (L) with attitude `q`: the
+/// pad's reaction to gravity and the centripetal acceleration of the turning Earth, which the
+/// free-flight forces do not contain.
+pub fn pad_specific_force(
+    env: &crate::env::Environment,
+    r: &crate::na::Vector3<f64>,
+    q: &crate::na::UnitQuaternion<f64>,
+) -> crate::na::Vector3<f64> {
+    let we = env.earth_rate();
+    let centripetal = we.cross(&we.cross(&(env.r0() + r)));
+    q.inverse() * (centripetal - env.gravity_at(r))
+}
+
+/// Angle of attack and sideslip (rad) of an air-relative velocity given in body axes
+/// (zero at rest).
+pub fn aero_angles(v_rel_b: &crate::na::Vector3<f64>) -> (f64, f64) {
+    let speed = v_rel_b.norm();
+    if speed > 0.0 {
+        (
+            (-v_rel_b.y).atan2(v_rel_b.x),
+            (v_rel_b.z / speed).clamp(-1.0, 1.0).asin(),
+        )
+    } else {
+        (0.0, 0.0)
+    }
+}
+
 /// What the event engine watches on the vehicle proper.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Observation {

@@ -121,14 +121,6 @@ pub struct Multibody {
     saved: Option<Saved>,
 }
 
-/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors.
-fn earth_turn(we: &Vector3<f64>, t: f64) -> UnitQuaternion<f64> {
-    match Unit::try_new(*we, 0.0) {
-        Some(axis) => UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
-        None => UnitQuaternion::identity(),
-    }
-}
-
 impl Multibody {
     /// The stack at the start of a run, every joint holding.
     pub fn new(v: &Vehicle, cfg: &Config, t0: f64) -> Multibody {
@@ -142,7 +134,7 @@ impl Multibody {
         let (r_ref, v_ref, q, w_l) = match v.initial.kind {
             InitialKind::LaunchSite => {
                 let (r, vel) = env.pad_state(t0);
-                let q = earth_turn(&env.earth_rate(), t0) * standing;
+                let q = super::earth_turn(&env.earth_rate(), t0) * standing;
                 (r, vel, q, env.earth_rate())
             }
             InitialKind::Free => {
@@ -383,9 +375,7 @@ impl Multibody {
                     AeroKind::Axisymmetric => {
                         let on = a.acts_on.unwrap_or(root);
                         let (o, q_on) = self.pose(on);
-                        let vb = q_on.inverse() * v_rel;
-                        let alpha = (-vb.y).atan2(vb.x);
-                        let beta = (vb.z / speed).clamp(-1.0, 1.0).asin();
+                        let (alpha, beta) = super::aero_angles(&(q_on.inverse() * v_rel));
                         let f_b = Vector3::new(
                             -qs * c.ca,
                             qs * c.cn_alpha * alpha,
@@ -539,7 +529,7 @@ impl Multibody {
         let env = &v.environment;
         let (r_ref, v_ref) = env.pad_state(t);
         let we = env.earth_rate();
-        let q = earth_turn(&we, t) * self.pad_q;
+        let q = super::earth_turn(&we, t) * self.pad_q;
         for (k, seg) in v.segments.iter().enumerate() {
             let origin = r_ref + q * (seg.origin_in_stack_m - self.reference_m);
             let h = self.handles[k];
@@ -940,12 +930,7 @@ impl Dynamics for Multibody {
             let v_cg = if m > 0.0 { p / m } else { Vector3::zeros() };
             let v_rel = env.air_velocity(&cg, &v_cg, t, alt);
             let speed = v_rel.norm();
-            let vb = q.inverse() * v_rel;
-            let (alpha, beta) = if speed > 0.0 {
-                ((-vb.y).atan2(vb.x), (vb.z / speed).clamp(-1.0, 1.0).asin())
-            } else {
-                (0.0, 0.0)
-            };
+            let (alpha, beta) = super::aero_angles(&(q.inverse() * v_rel));
             let thrust: f64 = v
                 .engines
                 .iter()
@@ -1002,10 +987,7 @@ impl Dynamics for Multibody {
         let (o, _) = self.pose(root);
         let cg_m = v.segments[root].origin_in_stack_m + q.inverse() * (cg_l - o);
         let specific = if cfg.held_down {
-            let env = &v.environment;
-            let we = env.earth_rate();
-            let centripetal = we.cross(&we.cross(&(env.r0() + r)));
-            q.inverse() * (centripetal - env.gravity_at(&r))
+            super::pad_specific_force(&v.environment, &r, &q)
         } else if m > 0.0 {
             q.inverse() * self.sensed.force_l / m
         } else {

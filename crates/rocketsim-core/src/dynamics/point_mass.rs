@@ -153,12 +153,7 @@ impl PointMass {
             Vector3::zeros()
         };
         let specific = (e_b * thrust + drag_vec) / m;
-        let (alpha, beta) = if speed > 0.0 {
-            let vb = c_bl(pitch, yaw, roll) * v_rel;
-            ((-vb.y).atan2(vb.x), (vb.z / speed).clamp(-1.0, 1.0).asin())
-        } else {
-            (0.0, 0.0)
-        };
+        let (alpha, beta) = super::aero_angles(&(c_bl(pitch, yaw, roll) * v_rel));
         Eval {
             accel: env.gravity_at(r) + specific,
             thrust_n: thrust,

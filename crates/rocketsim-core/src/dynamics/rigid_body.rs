@@ -25,7 +25,7 @@ use super::{Config, Dynamics, Fidelity, Observation};
 use crate::env::constants::G0_M_S2;
 use crate::model::Vehicle;
 use crate::model::schema::InitialKind;
-use crate::na::{Matrix3, Quaternion, Unit, UnitQuaternion, Vector3};
+use crate::na::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use crate::parts::MassProperties;
 use crate::record::Sample;
 
@@ -95,14 +95,6 @@ pub fn thrust_direction(delta_y: f64, delta_z: f64) -> Vector3<f64> {
     Vector3::new(cz * cy, sz * cy, -sy)
 }
 
-/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors.
-fn earth_turn(we: &Vector3<f64>, t: f64) -> UnitQuaternion<f64> {
-    match Unit::try_new(*we, 0.0) {
-        Some(axis) => UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
-        None => UnitQuaternion::identity(),
-    }
-}
-
 /// Quaternion derivative q̇ = ½ q ⊗ (0, ω) with ω in body axes.
 fn q_dot(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
     q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5
@@ -121,7 +113,7 @@ impl RigidBody {
         let (r, vel, w) = match v.initial.kind {
             InitialKind::LaunchSite => {
                 let (r, vel) = env.pad_state(t0);
-                q = earth_turn(&env.earth_rate(), t0) * standing;
+                q = super::earth_turn(&env.earth_rate(), t0) * standing;
                 (r, vel, q.inverse() * env.earth_rate())
             }
             InitialKind::Free => {
@@ -198,12 +190,7 @@ impl RigidBody {
         let c_lb = s.q.to_rotation_matrix().into_inner();
         let v_rel = env.air_velocity(&s.r, &s.v, t, alt);
         let speed = v_rel.norm();
-        let vb = c_lb.transpose() * v_rel;
-        let (alpha, beta) = if speed > 0.0 {
-            ((-vb.y).atan2(vb.x), (vb.z / speed).clamp(-1.0, 1.0).asin())
-        } else {
-            (0.0, 0.0)
-        };
+        let (alpha, beta) = super::aero_angles(&(c_lb.transpose() * v_rel));
         let qbar = 0.5 * air.density_kg_m3 * speed * speed;
         let mach = if air.speed_of_sound_m_s > 0.0 {
             speed / air.speed_of_sound_m_s
@@ -288,7 +275,7 @@ impl RigidBody {
         let env = &v.environment;
         let (r, vel) = env.pad_state(t);
         let we = env.earth_rate();
-        let q = earth_turn(&we, t) * self.pad_q;
+        let q = super::earth_turn(&we, t) * self.pad_q;
         (r, vel, q, q.inverse() * we)
     }
 }
@@ -418,13 +405,9 @@ impl Dynamics for RigidBody {
         let mut flows = vec![0.0; self.state.propellant.len()];
         let e = Self::eval(v, cfg, t, &self.state, &mut flows);
         let s = &self.state;
-        // Held down, the pad carries the vehicle: it senses the Earth's rotation and the pad's
-        // reaction, which the free-flight forces do not contain.
         let (specific, w_dot) = if cfg.held_down {
-            let we = v.environment.earth_rate();
-            let centripetal = we.cross(&we.cross(&(v.environment.r0() + s.r)));
             (
-                s.q.inverse() * (centripetal - v.environment.gravity_at(&s.r)),
+                super::pad_specific_force(&v.environment, &s.r, &s.q),
                 Vector3::zeros(),
             )
         } else {
