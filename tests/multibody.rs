@@ -16,10 +16,8 @@ fn the_multibody_flight_of_the_paper_vehicle() {
     let mb = fly_as(&v, Fidelity::Multibody, None, &at);
     assert_eq!(mb.outcome, rocketsim::record::Outcome::Completed);
 
-    // Against the rigid body. Issue [D] asks 10 m and 0.2 m/s; this build reaches 10.4 m and
-    // 0.195 m/s at 120 s: the two closed loops settle up to 0.008° apart (in the pitch-over
-    // kick and under stage-2 TVC; not navigation, not noise), so the position bound here is
-    // the one met, 12 m, not the goal.
+    // Against the rigid body: issue [D] asks 10 m and 0.2 m/s (the paper's own Modelica
+    // model was within 27 m and 0.67 m/s of its standard trajectory).
     let cut_rb = rb.event("stage2_cutoff").unwrap().time_s;
     let cut_mb = mb.event("stage2_cutoff").unwrap().time_s;
     println!("guidance cut-off: rigid body {cut_rb:.4} s, multibody {cut_mb:.4} s");
@@ -29,7 +27,7 @@ fn the_multibody_flight_of_the_paper_vehicle() {
         let dr = (a.position_m - b.position_m).norm();
         let dv = (a.velocity_m_s - b.velocity_m_s).norm();
         println!("multibody − rigid body at {t:5.1} s: |Δr| {dr:6.2} m, |Δv| {dv:.3} m/s");
-        assert!(dr < 12.0 && dv < 0.2, "t {t}: {dr} m, {dv} m/s");
+        assert!(dr < 10.0 && dv < 0.2, "t {t}: {dr} m, {dv} m/s");
     }
 
     // Separation creates and loses no mass: the six bodies just after it weigh what the stack

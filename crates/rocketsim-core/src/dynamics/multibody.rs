@@ -321,11 +321,36 @@ impl Multibody {
             // Attitude advanced to mid-step for body-fixed forces (rapier holds world forces
             // over its substeps).
             let w_root = from_r(self.world.bodies[self.handles[root]].angvel());
-            let q_mid = match Unit::try_new(w_root, 0.0) {
-                Some(axis) => {
-                    UnitQuaternion::from_axis_angle(&axis, w_root.norm() * h / 2.0) * q_root
-                }
-                None => q_root,
+            // Body-fixed forces held in L over the step act on average at the mid-step
+            // attitude: their direction and their lever arm about the centre of mass both
+            // turn with the body. Rapier takes the moment about the centre of mass at the start
+            // of the step, so the point of application is placed from that centre of mass
+            // with the mid-step attitude (the segment origin at the start with the mid-step
+            // attitude put the lever arm ½·ω·h×(origin → CoM) off, a moment of the order of
+            // thrust × metres × ω·h that held the stage-2 pitch-over 0.008° away from the
+            // rigid body at 10 ms).
+            let turn = match Unit::try_new(w_root, 0.0) {
+                Some(axis) => UnitQuaternion::from_axis_angle(&axis, w_root.norm() * h / 2.0),
+                None => UnitQuaternion::identity(),
+            };
+            // The segments of a jointed set are one structure: they all take the root's
+            // attitude (the joints' own compliance is a numerical regularisation, and turning
+            // each engine with its segment's micro-radian deflection put a roll torque of a few
+            // N·m on the four-booster stack, measured).
+            let q_mid = turn * q_root;
+            let mid_pose =
+                |this: &Self, k: usize| -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>) {
+                    let b = &this.world.bodies[this.handles[k]];
+                    (
+                        from_r(b.center_of_mass()),
+                        q_mid,
+                        from_r(b.local_center_of_mass()),
+                    )
+                };
+            // The point of segment `k` at `p` (its own frame) at mid-step, in L.
+            let mid_point = |this: &Self, k: usize, p: &Vector3<f64>| -> Vector3<f64> {
+                let (com, q, local_com) = mid_pose(this, k);
+                com + q * (p - local_com)
             };
             let mut add = |this: &mut Self, k: usize, f: Vector3<f64>, at: Option<Vector3<f64>>| {
                 if let Some(b) = this.world.bodies.get_mut(this.handles[k]) {
@@ -350,9 +375,9 @@ impl Multibody {
                 flows[e.tank] -= out.mass_flow_kg_s;
                 let [dy, dz] = cfg.gimbal_rad[i];
                 let d = thrust_direction(dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]);
-                let (o, _) = self.pose(e.segment);
-                let at = o + q_mid * e.gimbal_point_m;
-                add(self, e.segment, q_mid * d * out.thrust_n, Some(at));
+                let (_, q_seg, _) = mid_pose(self, e.segment);
+                let at = mid_point(self, e.segment, &e.gimbal_point_m);
+                add(self, e.segment, q_seg * d * out.thrust_n, Some(at));
             }
             // Aerodynamics of this configuration.
             let v_rel = env.air_velocity(&cg, &v_cg, t, alt);
@@ -374,14 +399,14 @@ impl Multibody {
                     }
                     AeroKind::Axisymmetric => {
                         let on = a.acts_on.unwrap_or(root);
-                        let (o, q_on) = self.pose(on);
+                        let (_, q_on, _) = mid_pose(self, on);
                         let (alpha, beta) = super::aero_angles(&(q_on.inverse() * v_rel));
                         let f_b = Vector3::new(
                             -qs * c.ca,
                             qs * c.cn_alpha * alpha,
                             -qs * c.cn_alpha * beta,
                         );
-                        let cp = o + q_on * Vector3::new(c.x_cp_m, 0.0, 0.0);
+                        let cp = mid_point(self, on, &Vector3::new(c.x_cp_m, 0.0, 0.0));
                         add(self, on, q_on * f_b, Some(cp));
                         let l = a.reference_length_m;
                         if c.cmq != 0.0 && l > 0.0 {
@@ -411,8 +436,9 @@ impl Multibody {
                         continue;
                     }
                     let f = r.thrust.eval_clamped(t - ts);
-                    let (o, qc) = self.pose(jd.child);
-                    add(self, jd.child, qc * r.direction * f, Some(o + qc * r.at_m));
+                    let (_, qc, _) = mid_pose(self, jd.child);
+                    let at = mid_point(self, jd.child, &r.at_m);
+                    add(self, jd.child, qc * r.direction * f, Some(at));
                 }
             }
             // Reaction control on the vehicle proper.
