@@ -471,3 +471,18 @@ fn a_clearance_check_without_its_window() {
         "clearance_window_s",
     );
 }
+
+#[test]
+fn separation_rockets_on_a_segment_outside_the_joint() {
+    let t = format!(
+        "{BASE}\n[segments.lid]\nparent = \"body\"\norigin_m = [5.0, 0.0, 0.0]\ndry_mass_kg = 1.0\ndry_cg_m = [0.0, 0.0, 0.0]\ndry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}\n\n[joints.lid]\nbetween = [\"body\", \"lid\"]\ndevice = \"separation-rockets\"\nrockets_on = \"hatch\"\n[[joints.lid.rockets]]\nat_m = [0.0, 0.0, 0.0]\ndirection = [1.0, 0.0, 0.0]\nthrust_table = \"thrust.csv\"\n"
+    );
+    let (_s, e) = refuse(&t, THRUST_CSV);
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "rockets_on"),
+        "joints.lid.rockets_on",
+        "`body` (the parent) or `lid` (the child)",
+    );
+}

@@ -263,3 +263,61 @@ gimbal_point_m = [-1.0, 0.0, 0.0]"#;
         .1;
     assert!(min >= 1.0, "{min}");
 }
+
+#[test]
+fn the_joint_carries_the_force_and_bending_moment_rigid_body_mechanics_predict() {
+    // A 10 kN engine at the bus's centre of mass, canted 10°, pushes the joined pair: the
+    // probe is carried only by the joint, so the joint's shear and bending moment are what
+    // the probe needs to follow the stack's linear and angular acceleration.
+    let bus_motor = r#"
+[tanks.gas]
+segment = "bus"
+propellant_kg = 0.001
+density_kg_m3 = 1000.0
+radius_m = 0.1
+height_m = 0.1
+bottom_m = [-0.05, 0.0, 0.0]
+[engine_types.side]
+thrust_vac_n = 10000.0
+isp_vac_s = 1.0e9
+[engines.side]
+type = "side"
+segment = "bus"
+tank = "gas"
+gimbal_point_m = [0.0, 0.0, 0.0]
+misalignment_deg = [10.0, 0.0]"#;
+    let seq = "\n[[sequence]]\nname = \"burn\"\nat_s = 0.0\nignite = [\"side\"]";
+    let (_s, v) = load_with(&craft("", bus_motor, seq), &[]);
+    let f = fly_as(&v, Fidelity::Multibody, None, &[]);
+    // The pair: bus 1000 kg at x = 0, probe 100 kg at x = 2.5 m.
+    let (mb, mp, xp, xj) = (1000.0, 100.0, 2.5, 2.0);
+    let (ib, ip) = (400.0, 10.0);
+    let m = mb + mp;
+    let xs = mp * xp / m;
+    let inertia = ib + mb * xs * xs + ip + mp * (xp - xs) * (xp - xs);
+    let (fa, fl) = (
+        10000.0 * 10f64.to_radians().cos(),
+        10000.0 * 10f64.to_radians().sin(),
+    );
+    let alpha = xs * fl / inertia;
+    // Lateral acceleration of the probe's centre of mass (the angular term opposes the
+    // translation: the push is behind the stack's centre of mass).
+    let a_lat = fl / m - alpha * (xp - xs);
+    let want_axial = mp * fa / m;
+    let want_shear = mp * a_lat;
+    let want_bending = ip * alpha - (xp - xj) * mp * a_lat;
+    let joint = f.joints.iter().position(|j| j == "link").unwrap();
+    for (t, loads) in f.loads.iter().filter(|(t, _)| *t > 0.02 && *t < 0.2) {
+        let [axial, shear, bending] = loads[joint].expect("the joint holds");
+        println!(
+            "t {t:.2}: axial {axial:.2} N ({want_axial:.2}), shear {shear:.3} N ({:.3}), bending {bending:.3} N·m ({:.3})",
+            want_shear.abs(),
+            want_bending.abs()
+        );
+        // 1 %: the pair turns by up to 0.008 rad over the window, which tilts the push
+        // against the probe by as much.
+        assert!((axial.abs() - want_axial).abs() < 1e-2 * want_axial);
+        assert!((shear - want_shear.abs()).abs() < 1e-2 * want_shear.abs());
+        assert!((bending - want_bending.abs()).abs() < 1e-2 * want_bending.abs());
+    }
+}

@@ -185,18 +185,54 @@ w("stacks = [" + ", ".join(f'["booster_{k}"]' for k in range(1, 5)) + "]")
 w(f"reference_area_m2 = {f(seg['booster_1']['tumbling_aero_after_separation']['reference_area_m2'])}")
 w('table = "aero_tumbling.csv"')
 w("")
+# Separation devices. The paper names only "separation devices" whose joints are switched
+# off; the hardware below is this file's choice, modelled on strap-on practice: bolts cut at the
+# command, then small solid motors push the spent part clear. Neither the rockets nor the
+# clearance checks touch the vehicle proper (they all sit on the departing part), so the
+# trajectory of Table 2 is unchanged.
+# Boosters: two motors per booster, at the nose and the tail, pushing radially outward and
+# canted 15° forward (their plumes clear the core), 2 x 10 kN for 0.5 s: about 4 m/s apart.
+outward = {1: [0.0, 1.0, 0.0], 2: [0.0, 0.0, 1.0], 3: [0.0, -1.0, 0.0], 4: [0.0, 0.0, -1.0]}
 for k in range(1, 5):
     w(f"[joints.core_booster_{k}]")
     w(f'between = ["core", "booster_{k}"]')
-    w('device = "explosive-bolts"')
+    w('device = "separation-rockets"')
+    w("clearance_m = 0.5")
+    w("clearance_window_s = 3.0")
+    for x in (8.5, 0.5):
+        w(f"[[joints.core_booster_{k}.rockets]]")
+        w(f"at_m = [{x}, 0.0, 0.0]")
+        w(f"direction = {outward[k]}")
+        w("cant_deg = 15.0")
+        w('thrust_table = "booster_separation_motor.csv"')
     w("")
+# Stage 1 / stage 2: four retro-rockets on the top of the spent core back it away from
+# stage 2 before stage 2 ignites (0.9 s later): 4 x 8 kN for 1 s, about 6 m/s.
 w("[joints.core_stage2]")
 w('between = ["core", "stage2"]')
-w('device = "explosive-bolts"')
+w('device = "separation-rockets"')
+w('rockets_on = "core"')
+w("clearance_m = 1.0")
+w("clearance_window_s = 5.0")
+for y, z in ((1.5, 0.0), (0.0, 1.5), (-1.5, 0.0), (0.0, -1.5)):
+    w("[[joints.core_stage2.rockets]]")
+    w(f"at_m = [10.0, {y}, {z}]")
+    w("direction = [-1.0, 0.0, 0.0]")
+    w('thrust_table = "retro_motor.csv"')
 w("")
+# Payload: the stage-2 retro-rockets back the spent stage away from the payload (the paper's
+# flight ends at stage-2 cut-off, before this separation; it is declared for later use).
 w("[joints.stage2_payload]")
 w('between = ["stage2", "payload"]')
-w('device = "explosive-bolts"')
+w('device = "separation-rockets"')
+w('rockets_on = "stage2"')
+w("clearance_m = 1.0")
+w("clearance_window_s = 10.0")
+for y in (1.5, -1.5):
+    w("[[joints.stage2_payload.rockets]]")
+    w(f"at_m = [9.5, {y}, 0.0]")
+    w("direction = [-1.0, 0.0, 0.0]")
+    w('thrust_table = "payload_retro_motor.csv"')
 w("")
 # --- Avionics (none of it is in the paper's published data; every value below is a design
 # choice of this file, explained where it is made).
@@ -341,6 +377,14 @@ with open(out / "thrust_stage1.csv", "w") as fo:
     fo.write("burn_time_s,thrust_vac_N,mass_flow_kg_s\n")
     for r in thr:
         fo.write(f"{r['burn_time_s']},{r['thrust_vac_N']},{r['mass_flow_kg_s']}\n")
+# Separation motors (design choices of this file, see the joints): thrust against time since
+# the separation command, with 50 ms ignition and tail-off ramps.
+for name, thrust, burn in (("booster_separation_motor", 10000.0, 0.5), ("retro_motor", 8000.0, 1.0), ("payload_retro_motor", 2000.0, 1.0)):
+    with open(out / f"{name}.csv", "w") as fo:
+        fo.write(f"# Separation motor: {thrust:g} N for {burn:g} s (a design choice of convert_reference.py).\n")
+        fo.write("burn_time_s,thrust_N\n")
+        for t, th in ((0.0, 0.0), (0.05, thrust), (burn - 0.05, thrust), (burn, 0.0)):
+            fo.write(f"{t:g},{th:g}\n")
 with open(out / "throttle_stage2.csv", "w") as fo:
     fo.write("# Stage-2 throttle: fraction of rated vacuum thrust against flight time (reference throttle2.csv).\n")
     fo.write("time_s,throttle\n")

@@ -72,6 +72,7 @@ struct Saved {
     separated_at: Vec<Option<f64>>,
     opened: Vec<bool>,
     min_clearance: Vec<Option<f64>>,
+    window_end: Vec<Option<(f64, f64)>>,
     notices: Vec<(f64, String, String)>,
 }
 
@@ -104,6 +105,11 @@ pub struct Multibody {
     opened: Vec<bool>,
     /// Per joint: smallest interface distance after opening, within the window, m.
     min_clearance: Vec<Option<f64>>,
+    /// Per joint: interface distance (m) and opening speed (m/s) at the end of its window.
+    window_end: Vec<Option<(f64, f64)>>,
+    /// Per joint, while it holds: the bending moment it carried over the last step, N·m
+    /// (from the Newton–Euler balance of the segments beyond it).
+    bending: Vec<Option<f64>>,
     notices: Vec<(f64, String, String)>,
     propellant: Vec<f64>,
     /// Per segment: on the ground.
@@ -188,6 +194,8 @@ impl Multibody {
             joint_names: v.joints.iter().map(|j| j.name.clone()).collect(),
             opened: vec![false; nj],
             min_clearance: vec![None; nj],
+            window_end: vec![None; nj],
+            bending: vec![None; nj],
             notices: Vec::new(),
             propellant,
             landed: vec![false; n],
@@ -421,12 +429,13 @@ impl Multibody {
                     }
                 }
             }
-            // Separation rockets on the departing segments of the joints let go.
+            // Separation rockets of the joints let go.
             for (j, jd) in v.joints.iter().enumerate() {
                 let Some(ts) = self.separated_at[j] else {
                     continue;
                 };
-                if !set.contains(&jd.child) {
+                let on = jd.rockets_on;
+                if !set.contains(&on) {
                     continue;
                 }
                 let (lo, hi) = (t - ts, t - ts);
@@ -436,9 +445,9 @@ impl Multibody {
                         continue;
                     }
                     let f = r.thrust.eval_clamped(t - ts);
-                    let (_, qc, _) = mid_pose(self, jd.child);
-                    let at = mid_point(self, jd.child, &r.at_m);
-                    add(self, jd.child, qc * r.direction * f, Some(at));
+                    let (_, qc, _) = mid_pose(self, on);
+                    let at = mid_point(self, on, &r.at_m);
+                    add(self, on, qc * r.direction * f, Some(at));
                 }
             }
             // Reaction control on the vehicle proper.
@@ -583,6 +592,12 @@ impl Multibody {
 
     /// Distance between the two interface points of joint `j` (the same point while it held), m.
     fn interface_distance(&self, v: &Vehicle, j: usize) -> f64 {
+        self.interface_motion(v, j).0
+    }
+
+    /// Distance between the two interface points of joint `j`, m, and the rate at which it
+    /// opens, m/s.
+    fn interface_motion(&self, v: &Vehicle, j: usize) -> (f64, f64) {
         let jd = &v.joints[j];
         let p = &v.segments[jd.parent];
         let c = &v.segments[jd.child];
@@ -590,7 +605,14 @@ impl Multibody {
         let (o2, q2) = self.pose(jd.child);
         let a1 = o1 + q1 * jd.at_m;
         let a2 = o2 + q2 * (jd.at_m - (c.origin_in_stack_m - p.origin_in_stack_m));
-        (a2 - a1).norm()
+        let point_velocity = |k: usize, a: &Vector3<f64>| {
+            let b = &self.world.bodies[self.handles[k]];
+            from_r(b.linvel()) + from_r(b.angvel()).cross(&(a - from_r(b.center_of_mass())))
+        };
+        let d = a2 - a1;
+        let dv = point_velocity(jd.child, &a2) - point_velocity(jd.parent, &a1);
+        let n = d.norm();
+        (n, if n > 0.0 { d.dot(&dv) / n } else { dv.norm() })
     }
 
     /// Within each separated joint's window: once the interfaces have opened beyond the
@@ -602,7 +624,13 @@ impl Multibody {
             else {
                 continue;
             };
-            if t > ts + window || self.joints[j].is_some() || self.rails[j].is_some() {
+            if t > ts + window {
+                if self.window_end[j].is_none() {
+                    self.window_end[j] = Some(self.interface_motion(v, j));
+                }
+                continue;
+            }
+            if self.joints[j].is_some() || self.rails[j].is_some() {
                 continue;
             }
             let d = self.interface_distance(v, j);
@@ -684,9 +712,85 @@ impl Multibody {
             .map(|h| {
                 let j = self.world.impulse_joints.get((*h)?)?;
                 let i = j.impulses;
-                Some([i[0] / s, i[1].hypot(i[2]) / s, i[4].hypot(i[5]) / s])
+                Some([i[0] / s, i[1].hypot(i[2]) / s, 0.0])
+            })
+            .zip(&self.bending)
+            .map(|(l, m)| {
+                let mut l = l?;
+                l[2] = m.unwrap_or(0.0);
+                Some(l)
             })
             .collect()
+    }
+
+    /// The bending moment each holding joint carries about its interface point, N·m: of the
+    /// moment about the interface (L frame), what
+    /// the segments beyond it need to turn and translate as they do, less their own external
+    /// moments, Σ (I·ω̇ + ω×I·ω + (c − A)×(m·a − F) − τ), from the step just taken. (Rapier's
+    /// fixed-joint angular impulses are not usable for this: measured 1e-8 N·s for a joint
+    /// carrying 29 N·m.)
+    fn joint_moments(
+        &mut self,
+        v: &Vehicle,
+        h: f64,
+        prop_mid: &[f64],
+        v0: &[Vector3<f64>],
+        w0: &[Vector3<f64>],
+    ) {
+        for (j, jd) in v.joints.iter().enumerate() {
+            if self.joints[j].is_none() {
+                self.bending[j] = None;
+                continue;
+            }
+            let (o1, q1) = self.pose(jd.parent);
+            let a = o1 + q1 * jd.at_m;
+            let mut m = Vector3::zeros();
+            for k in 0..v.segments.len() {
+                if !self.beyond(v, j, k) {
+                    continue;
+                }
+                let b = &self.world.bodies[self.handles[k]];
+                let mp = Self::segment_mass(v, k, prop_mid);
+                let r = rot_from_r(b.position().rotation);
+                let inertia =
+                    r.to_rotation_matrix() * mp.inertia_kg_m2 * r.inverse().to_rotation_matrix();
+                let (w1, v1) = (from_r(b.angvel()), from_r(b.linvel()));
+                let w_mid = (w1 + w0[k]) / 2.0;
+                let accel = (v1 - v0[k]) / h;
+                let c = from_r(b.center_of_mass());
+                m += inertia * ((w1 - w0[k]) / h)
+                    + w_mid.cross(&(inertia * w_mid))
+                    + (c - a).cross(&(accel * b.mass() - from_r(b.user_force())))
+                    - from_r(b.user_torque());
+            }
+            // Bending: about the interface's lateral axes (the parent's x is the stack axis;
+            // the rest of the moment is torsion).
+            let axis = q1 * Vector3::x();
+            self.bending[j] = Some((m - axis * m.dot(&axis)).norm());
+        }
+    }
+
+    /// Segment `k` is on the child side of joint `j`, held to it through joints that hold.
+    fn beyond(&self, v: &Vehicle, j: usize, k: usize) -> bool {
+        let child = v.joints[j].child;
+        let mut at = k;
+        loop {
+            if at == child {
+                return true;
+            }
+            let Some(p) = v.segments[at].parent else {
+                return false;
+            };
+            let holds = v
+                .joints
+                .iter()
+                .enumerate()
+                .any(|(i, jd)| jd.child == at && jd.parent == p && self.joints[i].is_some());
+            if !holds {
+                return false;
+            }
+            at = p;
+        }
     }
 
     fn joint_drift(&self) -> f64 {
@@ -746,6 +850,7 @@ impl Dynamics for Multibody {
             separated_at: self.separated_at.clone(),
             opened: self.opened.clone(),
             min_clearance: self.min_clearance.clone(),
+            window_end: self.window_end.clone(),
             notices: self.notices.clone(),
         });
     }
@@ -766,6 +871,7 @@ impl Dynamics for Multibody {
             self.separated_at = s.separated_at;
             self.opened = s.opened;
             self.min_clearance = s.min_clearance;
+            self.window_end = s.window_end;
             self.notices = s.notices;
         }
     }
@@ -787,6 +893,7 @@ impl Dynamics for Multibody {
         for k in 0..self.handles.len() {
             self.update_mass(v, k);
         }
+        let prop_mid = self.propellant.clone();
         let flows = self.apply_forces(v, cfg, t + h / 2.0, h);
         for ((p, p0), f) in self.propellant.iter_mut().zip(&p0).zip(&flows) {
             *p = p0 + f * h;
@@ -837,6 +944,7 @@ impl Dynamics for Multibody {
                     b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q_new)), false);
                 }
             }
+            self.joint_moments(v, h, &prop_mid, &v0, &w0);
         }
         for k in 0..self.handles.len() {
             self.update_mass(v, k);
@@ -1064,6 +1172,13 @@ impl Dynamics for Multibody {
         for (j, c) in self.min_clearance.iter().enumerate() {
             if let Some(c) = c {
                 d.push((format!("{}_min_clearance_m", self.joint_names[j]), *c));
+            }
+        }
+        for (j, w) in self.window_end.iter().enumerate() {
+            if let Some((dist, speed)) = w {
+                let n = &self.joint_names[j];
+                d.push((format!("{n}_clearance_at_window_end_m"), *dist));
+                d.push((format!("{n}_opening_speed_at_window_end_m_s"), *speed));
             }
         }
         d

@@ -778,6 +778,27 @@ pub(super) fn build(
             }
             DeviceKind::ExplosiveBolts => {}
         }
+        let rockets_on = match jp.rockets_on.as_deref() {
+            None => c,
+            Some(n) if n == jp.between[1] => c,
+            Some(n) if n == jp.between[0] => p,
+            Some(n) => {
+                cx.err(
+                    &format!("{key}.rockets_on"),
+                    format!(
+                        "`{n}` is not one of the joint's segments: `{}` (the parent) or `{}` (the child)",
+                        jp.between[0], jp.between[1]
+                    ),
+                );
+                c
+            }
+        };
+        if jp.rockets_on.is_some() && jp.device != DeviceKind::SeparationRockets {
+            cx.err(
+                &format!("{key}.rockets_on"),
+                "only a `separation-rockets` joint has rockets",
+            );
+        }
         joints.push(Joint {
             name: name.clone(),
             parent: p,
@@ -791,6 +812,7 @@ pub(super) fn build(
                 _ => None,
             },
             rockets,
+            rockets_on,
             clearance: match (jp.clearance_m, jp.clearance_window_s) {
                 (Some(c), Some(w)) => {
                     cx.positive(&format!("{key}.clearance_m"), c);

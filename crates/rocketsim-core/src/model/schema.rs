@@ -430,6 +430,11 @@ pub struct JointSpec {
     /// Separation rockets on the departing segment.
     #[serde(default)]
     pub rockets: Vec<SeparationRocketSpec>,
+    /// Which of `between` carries the separation rockets: the child (the default, e.g. a
+    /// booster pushed away by its nose motors) or the parent (e.g. retro-rockets on a spent
+    /// lower stage that back it away from the upper stage above it).
+    #[serde(default)]
+    pub rockets_on: Option<String>,
     /// Minimum clearance after separation before a re-contact is reported, m.
     #[serde(default)]
     pub clearance_m: Option<f64>,

@@ -50,6 +50,18 @@ const PAPER_FILES: &[(&str, &str)] = &[
         "lateral_nominal.csv",
         include_str!("../../../../data/paper/lateral_nominal.csv"),
     ),
+    (
+        "booster_separation_motor.csv",
+        include_str!("../../../../data/paper/booster_separation_motor.csv"),
+    ),
+    (
+        "retro_motor.csv",
+        include_str!("../../../../data/paper/retro_motor.csv"),
+    ),
+    (
+        "payload_retro_motor.csv",
+        include_str!("../../../../data/paper/payload_retro_motor.csv"),
+    ),
 ];
 
 /// A set of files a vehicle is read from; table paths are relative to the vehicle file.

@@ -44,8 +44,10 @@ pub struct Joint {
     /// Guide rail (unit axis in the parent's frame, length m): after the command the child
     /// slides along it for its length before it is free.
     pub rail: Option<(Vector3<f64>, f64)>,
-    /// Separation rockets on the child, fired at the command.
+    /// Separation rockets, fired at the command, on segment `rockets_on`.
     pub rockets: Vec<SeparationRocket>,
+    /// The segment that carries the rockets (the child or the parent).
+    pub rockets_on: usize,
     /// Clearance check after the separation: (envelope m, window s). Once the interfaces
     /// have moved the envelope apart, coming back inside it is a re-contact.
     pub clearance: Option<(f64, f64)>,
@@ -54,10 +56,10 @@ pub struct Joint {
 /// A small motor on the departing segment of a joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeparationRocket {
-    /// Where it pushes, in the child's frame, m.
+    /// Where it pushes, in the frame of the segment that carries it, m.
     pub at_m: Vector3<f64>,
-    /// Unit thrust direction in the child's frame (the declared direction tilted by the cant
-    /// angle toward the child's +x axis).
+    /// Unit thrust direction in the carrying segment's frame (the declared direction tilted
+    /// by the cant angle toward its +x axis).
     pub direction: Vector3<f64>,
     /// Thrust against time since the command, N.
     pub thrust: Table1,
