@@ -1,5 +1,6 @@
 //! The flight computer: navigation, guidance, attitude control and allocation, phase manager.
 
+pub mod bus;
 pub mod computer;
 pub mod control;
 pub mod guidance;

@@ -1,0 +1,24 @@
+//! Avionics buses (DESIGN.md §8): the words and frames that carry every message between the
+//! flight computer and the parts, and the time they take on the wire.
+//!
+//! - [`mil1553`]: MIL-STD-1553B (GJB 289A) words in Manchester II, command and status words,
+//!   mode codes, the ten transfer formats and their wire time in µs.
+//! - [`link458`]: the "458" serial link frame (sync, length, addresses, id, sequence,
+//!   payload, CRC-16/CCITT-FALSE), a streaming reader that resynchronises after a bad frame,
+//!   and the asynchronous framing that turns bytes into seconds.
+//! - [`scaling`]: fixed-point scaling of a physical quantity into a raw field, declared once
+//!   so that the encoder and the decoder cannot disagree.
+//!
+//! This module knows nothing of the simulation's clock or of which message goes where: it
+//! is the codec and timing layer that a bus controller and the recorder are built on.
+
+pub mod link458;
+pub mod mil1553;
+pub mod scaling;
+
+pub use link458::{Frame, FrameError, FrameReader, LinkFraming, Parity, crc16_ccitt_false};
+pub use mil1553::{
+    CommandWord, DataDirection, ModeCode, StatusWord, Timing, Transfer, TransferError,
+    TransferFormat, Word, WordError, WordKind,
+};
+pub use scaling::{Encoded, FixedPoint, ScalingError};
