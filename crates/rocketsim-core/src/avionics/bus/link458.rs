@@ -328,7 +328,8 @@ impl LinkFraming {
             + u32::from(self.stop_bits)
     }
 
-    /// Time to send `n_bytes` back to back, s: `n_bytes · bits_per_byte / baud`.
+    /// Time to send `n_bytes` back to back, s: `n_bytes · bits_per_byte / baud` (no idle time
+    /// between bytes). Meaningful only for a framing that passes [`LinkFraming::validate`].
     pub fn transmit_time_s(&self, n_bytes: usize) -> f64 {
         n_bytes as f64 * f64::from(self.bits_per_byte()) / self.baud
     }

@@ -15,11 +15,11 @@
 
 use std::fmt;
 
-/// Bits of the RT address field (bits 15–11 of command and status words).
+/// Shift of the RT address field (bits 15–11 of command and status words).
 const RT_SHIFT: u16 = 11;
 /// The T/R bit of a command word (1 = the RT transmits).
 const TR_BIT: u16 = 1 << 10;
-/// Bits of the subaddress / mode field of a command word (bits 9–5).
+/// Shift of the subaddress / mode field of a command word (bits 9–5).
 const SA_SHIFT: u16 = 5;
 /// A 5-bit field mask.
 const FIVE: u16 = 0x1F;
@@ -189,7 +189,7 @@ impl Word {
         let mut levels = self.kind.sync_half_bits();
         let nrz = (u32::from(self.bits) << 1) | u32::from(self.parity_bit());
         for i in (0..17).rev() {
-            let symbol = if nrz >> i & 1 == 1 { 0b10 } else { 0b01 };
+            let symbol = if (nrz >> i) & 1 == 1 { 0b10 } else { 0b01 };
             levels = (levels << 2) | symbol;
         }
         levels
@@ -202,7 +202,7 @@ impl Word {
         if levels >> Self::HALF_BITS != 0 {
             return Err(WordError::BeyondWord { raw: levels });
         }
-        let sync = (levels >> 34) as u8 & 0x3F;
+        let sync = ((levels >> 34) & 0x3F) as u8;
         let kind = if u64::from(sync) == WordKind::CommandStatus.sync_half_bits() {
             WordKind::CommandStatus
         } else if u64::from(sync) == WordKind::Data.sync_half_bits() {
@@ -450,9 +450,9 @@ impl CommandWord {
         }
         let b = word.bits;
         Ok(Self {
-            rt: (b >> RT_SHIFT & FIVE) as u8,
+            rt: ((b >> RT_SHIFT) & FIVE) as u8,
             transmit: b & TR_BIT != 0,
-            subaddress: (b >> SA_SHIFT & FIVE) as u8,
+            subaddress: ((b >> SA_SHIFT) & FIVE) as u8,
             count: (b & FIVE) as u8,
         })
     }
@@ -520,9 +520,9 @@ impl StatusWord {
         if b & STATUS_RESERVED != 0 {
             return Err(WordError::ReservedBitsSet { bits: b });
         }
-        let bit = |n: u16| b >> n & 1 == 1;
+        let bit = |n: u16| (b >> n) & 1 == 1;
         Ok(Self {
-            rt: (b >> RT_SHIFT & FIVE) as u8,
+            rt: ((b >> RT_SHIFT) & FIVE) as u8,
             message_error: bit(10),
             instrumentation: bit(9),
             service_request: bit(8),

@@ -120,7 +120,7 @@ impl FixedPoint {
         }
         let bits = u32::from(self.bits);
         let field = u32::from(raw & self.mask());
-        let count = if self.signed && field >> (bits - 1) & 1 == 1 {
+        let count = if self.signed && (field >> (bits - 1)) & 1 == 1 {
             field as i32 - (1 << bits)
         } else {
             field as i32
