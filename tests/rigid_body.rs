@@ -234,3 +234,48 @@ fn a_pure_thrust_burn_matches_the_point_mass_model() {
     assert!((ea.time_s - eb.time_s).abs() < 1e-6);
     let _ = G0;
 }
+
+#[test]
+fn a_gimbal_override_replaces_the_command_and_the_servo_follows_at_its_rate() {
+    use rocketsim::{RunOptions, Simulation, Vehicle};
+    let v = Vehicle::paper().unwrap();
+    let opts = RunOptions {
+        fidelity: Fidelity::RigidBody,
+        ..RunOptions::default()
+    };
+    let mut sim = Simulation::new(&v, &opts).unwrap();
+    sim.run_until(10.0);
+    let want = [2.0f64.to_radians(), -1.0f64.to_radians()];
+    sim.set_gimbal_override("core_1", Some(want)).unwrap();
+    sim.run_until(11.0);
+    let e = v.engines.iter().position(|e| e.name == "core_1").unwrap();
+    let g = sim
+        .flight()
+        .gimbals
+        .iter()
+        .filter(|g| g.time_s > 10.0)
+        .collect::<Vec<_>>();
+    // From the first cycle after the override, the command is the override exactly.
+    assert!(g.iter().skip(3).all(|g| g.commanded_rad[e] == want));
+    // The servo moves toward it no faster than its 20°/s rate limit, and gets there (ζ = 0.7,
+    // ωn = 31.4 rad/s: settled well inside a second).
+    for w in g.windows(2) {
+        let rate = (w[1].actual_rad[e][0] - w[0].actual_rad[e][0]) / (w[1].time_s - w[0].time_s);
+        assert!(rate.abs() <= 20f64.to_radians() * (1.0 + 1e-9), "{rate}");
+    }
+    let last = g.last().unwrap().actual_rad[e];
+    assert!(
+        (last[0] - want[0]).abs() < 1e-4 && (last[1] - want[1]).abs() < 1e-4,
+        "{last:?}"
+    );
+    // Errors: an unknown engine, and the point mass (no computer).
+    let err = sim.set_gimbal_override("core_9", Some(want)).unwrap_err();
+    assert!(err.contains("core_1"), "{err}");
+    let pm = RunOptions::default();
+    let mut sim = Simulation::new(&v, &pm).unwrap();
+    assert!(
+        sim.set_gimbal_override("core_1", None)
+            .unwrap_err()
+            .contains("no flight computer")
+    );
+}

@@ -45,6 +45,8 @@ pub struct FlightComputer {
     servos: Vec<Option<[Servo; 2]>>,
     /// Per engine, the commanded swing angles (δy, δz), rad.
     command: Vec<[f64; 2]>,
+    /// Per engine, a swing-angle command set from outside that replaces the allocation's.
+    command_override: Vec<Option<[f64; 2]>>,
     rcs_on: bool,
     cycle_s: f64,
     status: ComputerStatus,
@@ -97,6 +99,7 @@ impl FlightComputer {
             allocations,
             servos,
             command: vec![[0.0; 2]; v.engines.len()],
+            command_override: vec![None; v.engines.len()],
             rcs_on: false,
             cycle_s: decl.cycle_s,
             status: ComputerStatus::default(),
@@ -285,6 +288,11 @@ impl FlightComputer {
                 }
             }
         }
+        for (c, o) in self.command.iter_mut().zip(&self.command_override) {
+            if let Some(o) = o {
+                *c = *o;
+            }
+        }
         if let Some(rcs) = v.computer.as_ref().and_then(|c| c.rcs)
             && self.rcs_on
             && !held_down
@@ -298,6 +306,14 @@ impl FlightComputer {
             self.status.rcs_torque_n_m = tq;
         } else {
             self.status.rcs_torque_n_m = Vector3::zeros();
+        }
+    }
+
+    /// Replaces engine `e`'s swing-angle command (δy, δz, rad) from the next cycle on, until
+    /// cleared with `None`; the servos still move toward it at their own rate.
+    pub fn set_gimbal_override(&mut self, e: usize, command: Option<[f64; 2]>) {
+        if let Some(o) = self.command_override.get_mut(e) {
+            *o = command;
         }
     }
 

@@ -258,6 +258,41 @@ impl Simulation {
         self.cfg.attitude_override = attitude;
     }
 
+    /// Replaces the flight computer's swing-angle command (δy, δz, rad) of the engine named
+    /// `engine` until cleared with `None`. An error if the engine is unknown or this run has
+    /// no flight computer (the point mass, or a vehicle without `[computer]`).
+    pub fn set_gimbal_override(
+        &mut self,
+        engine: &str,
+        command: Option<[f64; 2]>,
+    ) -> Result<(), String> {
+        let names: Vec<&str> = self
+            .vehicle
+            .engines
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        let Some(e) = names.iter().position(|n| *n == engine) else {
+            return Err(format!(
+                "no engine `{engine}`: the vehicle's engines are {}",
+                names.join(", ")
+            ));
+        };
+        if command.is_some_and(|c| !c.iter().all(|x| x.is_finite())) {
+            return Err(format!("the swing angles of `{engine}` must be finite"));
+        }
+        match self.computer.as_mut() {
+            Some(c) => {
+                c.set_gimbal_override(e, command);
+                Ok(())
+            }
+            None => Err(
+                "this run has no flight computer (point mass, or no `[computer]`): its engines do not swing"
+                    .into(),
+            ),
+        }
+    }
+
     /// The latest sample of each body.
     pub fn current_samples(&self) -> Vec<Sample> {
         let mut out = Vec::new();
