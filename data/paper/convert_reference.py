@@ -155,6 +155,43 @@ for name, prefix, etype in [("core", "core", "stage1")] + [(f"booster_{k}", f"bo
 stage1_engines = [e for e, s in engines if s != "stage2"]
 stage2_engines = [e for e, s in engines if s == "stage2"]
 
+# --- Buses (the paper names a MIL-STD-1553B bus between the computer, the inertial groups, the
+# servos and the sequencer, and a "458" bus that gives the boosters their swing angles and the
+# height; addresses, rates and scalings are this file's choices). One minor frame is one
+# computer cycle (20 ms); every terminal is polled in every minor frame.
+w("[buses.main]")
+w('kind = "mil-std-1553b"')
+w("minor_frames = 1")
+w("response_us = 8.0")
+w("intermessage_gap_us = 4.0")
+for name, rt, what in (
+    ("imu1", 1, 'imu = "imu_stage1"'),
+    ("imu2", 2, 'imu = "imu_stage2"'),
+    ("servo2", 3, 'engines = ["stage2_1", "stage2_2", "stage2_3", "stage2_4"]'),
+    ("sequencer", 4, "sequencer = true"),
+):
+    w(f"[buses.main.terminals.{name}]")
+    w(f"rt = {rt}")
+    w(what)
+w("")
+w("[buses.link458]")
+w('kind = "serial-458"')
+w("baud = 115200.0")
+w("data_bits = 8")
+w('parity = "odd"')
+w("stop_bits = 1")
+w("source = 1")
+w("destination = 2")
+w('engines = ["booster_1", "booster_2", "booster_3", "booster_4"]')
+w("")
+w("# Fixed-point scaling on the buses: the IMU counts are their quanta; swing angles 1e-4 rad")
+w("# (0.0057°, a 16-bit word covers ±3.3 rad); height 4 m over 0..262 km.")
+w("[scaling]")
+w("delta_v = { lsb = 1.0e-4, signed = true, bits = 16 }")
+w("delta_theta = { lsb = 1.0e-7, signed = true, bits = 16 }")
+w("gimbal = { lsb = 1.0e-4, signed = true, bits = 16 }")
+w("height = { lsb = 4.0, signed = false, bits = 16 }")
+w("")
 a = p["aerodynamics"]
 all_segs = "[" + ", ".join(f'"{s}"' for s in order) + "]"
 w("# Equivalent aerodynamics of the two flying configurations (reference README §6).")

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use rocketsim_core::avionics::bus::network::parse_fault;
 use rocketsim_core::{
     Error, Fidelity, Flight, RunOptions, Source, Vehicle,
     env::{Atmosphere, Geodetic, GravityModel, environment::gravity_ned},
@@ -51,6 +52,11 @@ enum Command {
         /// Print one JSON object instead of tables.
         #[arg(long)]
         json: bool,
+        /// Inject an avionics fault, TERMINAL:KIND@TIME_S (repeatable), KIND one of
+        /// no-response, parity, message-error, lost, corrupt; e.g. imu1:no-response@40,
+        /// bus-a:lost@0.
+        #[arg(long = "fault", value_name = "TERMINAL:KIND@TIME_S")]
+        faults: Vec<String>,
     },
     /// Check a vehicle file: a summary and exit 0, or every error found and exit 1.
     Validate {
@@ -106,7 +112,8 @@ fn main() -> ExitCode {
             seed,
             out,
             json,
-        } => run(vehicle, &fidelity, dt, until, at, seed, out, json),
+            faults,
+        } => run(vehicle, &fidelity, dt, until, at, seed, out, json, &faults),
         Command::Validate { path } => validate(&path),
         Command::Guidance {
             command: GuidanceCommand::Design { vehicle, out },
@@ -145,6 +152,7 @@ fn run(
     seed: u64,
     out: Option<PathBuf>,
     as_json: bool,
+    faults: &[String],
 ) -> Result<ExitCode, Error> {
     let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
         rocketsim_core::InputError::new(
@@ -158,12 +166,20 @@ fn run(
     })?;
     let v = load(vehicle)?;
     let at = at.unwrap_or_else(|| v.sim.characterized_s.clone());
+    let faults = faults
+        .iter()
+        .map(|f| {
+            parse_fault(f)
+                .map_err(|e| rocketsim_core::InputError::new("<option>", e).with_key("--fault"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let opts = RunOptions {
         fidelity,
         dt_s: dt,
         until_s: until,
         seed,
         sample_at_s: at.clone(),
+        faults,
     };
     // The output directory is checked before the flight, so that a finished flight is not
     // lost to a path that cannot take it.
@@ -199,6 +215,12 @@ fn run(
             ];
             if !flight.gimbals.is_empty() {
                 files.push(rocketsim_core::record::GIMBALS_CSV);
+            }
+            if !flight.loads.is_empty() {
+                files.push(rocketsim_core::record::LOADS_CSV);
+            }
+            if !flight.bus.is_empty() {
+                files.push(rocketsim_core::record::BUS_CSV);
             }
             println!("\nwrote {} in {}", files.join(", "), dir.display());
         }
@@ -369,6 +391,23 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
     }
     for (name, value) in &f.diagnostics {
         println!("{name} = {value:.3e}");
+    }
+    if !f.bus_stats.is_empty() {
+        println!("\nbuses (load: share of each minor frame on the wire)");
+        for b in &f.bus_stats {
+            if b.transfers == 0 {
+                continue;
+            }
+            println!(
+                "  {:<8} {:>7} transfers  {:>4} errors  {:>4} retries  load mean {:5.1} %  peak {:5.1} %",
+                b.bus,
+                b.transfers,
+                b.errors,
+                b.retries,
+                100.0 * b.mean_load,
+                100.0 * b.peak_load
+            );
+        }
     }
     if let Outcome::Stopped(m) = &f.outcome {
         println!("\nstopped: {m}");

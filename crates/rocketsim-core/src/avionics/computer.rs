@@ -14,7 +14,7 @@ use crate::dynamics::attitude::{c_bl, rates_between};
 use crate::dynamics::{Config, Sensed};
 use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
-use crate::parts::imu::Imu;
+use crate::parts::imu::{Imu, ImuIncrements};
 use crate::parts::servo::Servo;
 
 /// What the computer reports for the recorder, at its last cycle.
@@ -47,6 +47,8 @@ pub struct FlightComputer {
     command: Vec<[f64; 2]>,
     /// Per engine, a swing-angle command set from outside that replaces the allocation's.
     command_override: Vec<Option<[f64; 2]>>,
+    /// Per engine, the command its servo controller last received over the buses, rad.
+    servo_input: Vec<[f64; 2]>,
     rcs_on: bool,
     cycle_s: f64,
     status: ComputerStatus,
@@ -100,6 +102,7 @@ impl FlightComputer {
             servos,
             command: vec![[0.0; 2]; v.engines.len()],
             command_override: vec![None; v.engines.len()],
+            servo_input: vec![[0.0; 2]; v.engines.len()],
             rcs_on: false,
             cycle_s: decl.cycle_s,
             status: ComputerStatus::default(),
@@ -132,7 +135,7 @@ impl FlightComputer {
         for (i, g) in cfg.gimbal_rad.iter_mut().enumerate() {
             *g = match &self.servos[i] {
                 Some([sy, sz]) => [sy.position_rad(), sz.position_rad()],
-                None => self.command[i],
+                None => self.servo_input[i],
             };
         }
         cfg.rcs_torque_n_m = self.status.rcs_torque_n_m;
@@ -163,8 +166,8 @@ impl FlightComputer {
         }
         for (i, s) in self.servos.iter_mut().enumerate() {
             if let Some([sy, sz]) = s {
-                sy.step(self.command[i][0], h);
-                sz.step(self.command[i][1], h);
+                sy.step(self.servo_input[i][0], h);
+                sz.step(self.servo_input[i][1], h);
             }
         }
     }
@@ -172,14 +175,22 @@ impl FlightComputer {
     /// The phase manager switches navigation to IMU `k`: the old IMU's increments since the
     /// last cycle are navigated first, then the solution carries over to the new mounting
     /// point (a transfer alignment), and the new IMU's pending increments are dropped.
-    pub fn switch_imu(&mut self, v: &Vehicle, k: usize, truth: &Sensed) {
+    ///
+    /// `last` is the old IMU's final increments as the bus delivered them (None when it
+    /// could not: a lost IMU).
+    pub fn switch_imu(
+        &mut self,
+        v: &Vehicle,
+        k: usize,
+        truth: &Sensed,
+        last: Option<ImuIncrements>,
+    ) {
         if self.active == Some(k) || k >= self.imus.len() {
             return;
         }
         let _ = self.imus[k].read();
         if let (Some(nav), Some(old)) = (self.nav.as_mut(), self.active) {
-            let inc = self.imus[old].read();
-            if inc.dt_s > 0.0 {
+            if let Some(inc) = last.filter(|i| i.dt_s > 0.0) {
                 let env = &v.environment;
                 nav.update(&inc, &|r: &Vector3<f64>| env.gravity_at(r));
             }
@@ -201,11 +212,25 @@ impl FlightComputer {
     }
 
     /// One computer cycle at time `t`: navigation, attitude errors, control, allocation.
-    pub fn cycle(&mut self, v: &Vehicle, cfg: &Config, t: f64, truth: &Sensed) {
+    ///
+    /// `delivered` is what the bus brought from the IMU in use this cycle (None: nothing
+    /// arrived; the navigation coasts on the last rates until it does).
+    pub fn cycle(
+        &mut self,
+        v: &Vehicle,
+        cfg: &Config,
+        t: f64,
+        truth: &Sensed,
+        delivered: Option<ImuIncrements>,
+    ) {
         let (Some(k), Some(nav)) = (self.active, self.nav.as_mut()) else {
             return;
         };
-        let inc = self.imus[k].read();
+        let inc = delivered.unwrap_or(ImuIncrements {
+            dv_m_s: Vector3::zeros(),
+            dtheta_rad: Vector3::zeros(),
+            dt_s: 0.0,
+        });
         if inc.dt_s > 0.0 {
             let env = &v.environment;
             nav.update(&inc, &|r: &Vector3<f64>| env.gravity_at(r));
@@ -315,6 +340,34 @@ impl FlightComputer {
         if let Some(o) = self.command_override.get_mut(e) {
             *o = command;
         }
+    }
+
+    /// IMU `k`'s increments since its last read: the IMU's side of its bus terminal.
+    pub fn read_imu(&mut self, k: usize) -> ImuIncrements {
+        self.imus[k].read()
+    }
+
+    /// The IMU navigation uses.
+    pub fn active_imu(&self) -> Option<usize> {
+        self.active
+    }
+
+    /// The commands the servo controllers received over the buses (rad, per engine).
+    pub fn set_servo_inputs(&mut self, inputs: &[[f64; 2]]) {
+        self.servo_input.copy_from_slice(inputs);
+    }
+
+    /// The swing angles the servos hold now (rad, per engine; the received command for an
+    /// engine without a servo).
+    pub fn measured(&self) -> Vec<[f64; 2]> {
+        self.servos
+            .iter()
+            .zip(&self.servo_input)
+            .map(|(s, c)| match s {
+                Some([sy, sz]) => [sy.position_rad(), sz.position_rad()],
+                None => *c,
+            })
+            .collect()
     }
 
     /// What the computer reports.

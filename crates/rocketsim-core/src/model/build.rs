@@ -17,6 +17,7 @@ use super::source::Source;
 use super::vehicle::*;
 
 mod avionics;
+mod network;
 
 struct Ctx<'a> {
     parsed: &'a ParsedFile,
@@ -876,6 +877,8 @@ pub(super) fn build(
     let imus = avionics::imus(&mut cx, f, &seg_names);
     let servos = avionics::servos(&mut cx, f);
     let computer = avionics::computer(&mut cx, f, &engines, &engine_names, &sensor_names);
+    let minor_frame_s = computer.as_ref().map_or(f.simulation.dt_s, |c| c.cycle_s);
+    let (network, faults) = network::network(&mut cx, f, &engines, &imus, minor_frame_s);
 
     // --- sequence
     let event_names: Vec<String> = f.sequence.iter().map(|e| e.name.clone()).collect();
@@ -1087,6 +1090,8 @@ pub(super) fn build(
         imus,
         servos,
         computer,
+        network,
+        faults,
         sequence,
         payload_segment,
         reference,

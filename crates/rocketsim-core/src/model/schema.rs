@@ -55,6 +55,12 @@ pub struct VehicleFile {
     /// Avionics buses.
     #[serde(default)]
     pub buses: Named<BusSpec>,
+    /// Fixed-point scaling of the quantities on the buses.
+    #[serde(default)]
+    pub scaling: Option<ScalingSpec>,
+    /// Faults injected into the avionics.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
     /// The event sequence.
     #[serde(default)]
     pub sequence: Vec<EventSpec>,
@@ -640,30 +646,46 @@ pub struct AllocationSpec {
     pub matrix: Vec<[f64; 3]>,
 }
 
-/// A bus.
+/// A bus: a dual-redundant MIL-STD-1553B bus with its terminals (polled once per computer
+/// cycle, a minor frame), or the "458" serial link to the boosters.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BusSpec {
     /// `mil-std-1553b` or `serial-458`.
     pub kind: BusKind,
-    /// Terminals by name and address.
+    /// 1553B: remote terminals by name (the names `--fault` uses).
     #[serde(default)]
-    pub terminals: Named<u8>,
-    /// 1553B: minor frame, s.
+    pub terminals: Named<TerminalSpec>,
+    /// 1553B: minor frames in a major frame (default 1).
     #[serde(default)]
-    pub minor_frame_s: Option<f64>,
-    /// 1553B: minor frames in a major frame.
+    pub minor_frames: Option<usize>,
+    /// 1553B: RT response time, µs (4..=12; default 8).
     #[serde(default)]
-    pub minor_frames: Option<u32>,
-    /// 1553B: the schedule's slots.
+    pub response_us: Option<f64>,
+    /// 1553B: intermessage gap, µs (default 4).
     #[serde(default)]
-    pub slots: Vec<SlotSpec>,
+    pub intermessage_gap_us: Option<f64>,
     /// 458: bit rate, bit/s.
     #[serde(default)]
     pub baud: Option<f64>,
-    /// 458: bits per byte on the wire (start + data + parity + stop).
+    /// 458: data bits per character (8).
     #[serde(default)]
-    pub bits_per_byte: Option<u32>,
+    pub data_bits: Option<u8>,
+    /// 458: `none`, `even` or `odd`.
+    #[serde(default)]
+    pub parity: Option<crate::avionics::bus::Parity>,
+    /// 458: stop bits, 1 or 2.
+    #[serde(default)]
+    pub stop_bits: Option<u8>,
+    /// 458: the computer's node address.
+    #[serde(default)]
+    pub source: Option<u8>,
+    /// 458: the boosters' servo controllers' node address.
+    #[serde(default)]
+    pub destination: Option<u8>,
+    /// 458: the engines whose swing angles it carries.
+    #[serde(default)]
+    pub engines: Vec<String>,
 }
 
 /// Bus kinds.
@@ -671,25 +693,64 @@ pub struct BusSpec {
 #[serde(rename_all = "kebab-case")]
 pub enum BusKind {
     /// MIL-STD-1553B, dual redundant.
+    #[serde(rename = "mil-std-1553b")]
     MilStd1553b,
     /// The "458" framed serial link.
+    #[serde(rename = "serial-458")]
     Serial458,
 }
 
-/// A timed slot of the 1553B schedule.
+/// A remote terminal of a 1553B bus: exactly one of `imu`, `engines`, `sequencer`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct SlotSpec {
-    /// Minor frame index.
-    pub minor: u32,
-    /// Start offset in the minor frame, s.
-    pub offset_s: f64,
-    /// Message carried.
-    pub message: String,
-    /// Terminal it talks to.
-    pub terminal: String,
-    /// Subaddress.
-    pub subaddress: u8,
+pub struct TerminalSpec {
+    /// RT address, 0..=30 (31 is broadcast).
+    pub rt: u8,
+    /// An IMU: its sensor name.
+    #[serde(default)]
+    pub imu: Option<String>,
+    /// A servo controller: the engines it drives.
+    #[serde(default)]
+    pub engines: Vec<String>,
+    /// The sequencer (ignition, cut-off, release, separation discretes).
+    #[serde(default)]
+    pub sequencer: bool,
+    /// Polled every this many minor frames (default 1).
+    #[serde(default)]
+    pub every: Option<usize>,
+    /// First minor frame it is polled in (default 0).
+    #[serde(default)]
+    pub offset: Option<usize>,
+}
+
+/// `[scaling]`: the fixed-point scaling of each quantity on the buses, declared once.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScalingSpec {
+    /// Velocity increments, LSB in m/s (default 1e-4, signed 16 bits).
+    #[serde(default)]
+    pub delta_v: Option<crate::avionics::bus::FixedPoint>,
+    /// Angle increments, LSB in rad (default 1e-7, signed 16 bits).
+    #[serde(default)]
+    pub delta_theta: Option<crate::avionics::bus::FixedPoint>,
+    /// Swing angles, LSB in rad (default 1e-4, signed 16 bits).
+    #[serde(default)]
+    pub gimbal: Option<crate::avionics::bus::FixedPoint>,
+    /// Height, LSB in m (default 4, unsigned 16 bits: 0..262 km).
+    #[serde(default)]
+    pub height: Option<crate::avionics::bus::FixedPoint>,
+}
+
+/// `[[faults]]`: a fault injected into the avionics from a time on.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// A terminal's name, `bus-a` / `bus-b`, or the 458 link's name.
+    pub target: String,
+    /// `no-response`, `parity`, `message-error`, `lost` or `corrupt`.
+    pub kind: String,
+    /// From when, s.
+    pub at_s: f64,
 }
 
 /// One event of the sequence. Exactly one trigger: `at_s`, `after`, or `when`.

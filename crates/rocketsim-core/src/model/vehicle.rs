@@ -361,6 +361,10 @@ pub struct Vehicle {
     pub servos: Vec<crate::parts::servo::ServoParams>,
     /// The flight computer.
     pub computer: Option<ComputerDecl>,
+    /// The avionics buses (None: ideal wiring, nothing on a wire).
+    pub network: Option<crate::avionics::bus::network::NetworkDecl>,
+    /// Faults injected into the avionics.
+    pub faults: Vec<crate::avionics::bus::network::FaultDecl>,
     /// Event sequence.
     pub sequence: Vec<Event>,
     /// Segment that marks the vehicle proper.

@@ -3,7 +3,7 @@
 
 mod writers;
 
-pub use writers::{EVENTS_CSV, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV, write_atomic};
+pub use writers::{BUS_CSV, EVENTS_CSV, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV, write_atomic};
 
 use crate::dynamics::Fidelity;
 use crate::na::Vector3;
@@ -296,6 +296,10 @@ pub struct Flight {
     /// Per sample time, per joint while it holds: (axial force N, shear force N, bending
     /// moment N·m) — multibody only.
     pub loads: Vec<(f64, Vec<Option<[f64; 3]>>)>,
+    /// Every bus transfer (empty without declared buses).
+    pub bus: Vec<crate::avionics::bus::network::BusRecord>,
+    /// Per bus: transfers, errors, retries, load (empty without declared buses).
+    pub bus_stats: Vec<crate::avionics::bus::network::BusStats>,
 }
 
 /// The actuators at one sample time.

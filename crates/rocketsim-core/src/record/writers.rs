@@ -17,6 +17,8 @@ pub const EVENTS_CSV: &str = "events.csv";
 pub const LOADS_CSV: &str = "loads.csv";
 /// File name of the actuator log.
 pub const GIMBALS_CSV: &str = "gimbals.csv";
+/// File name of the bus transfer log.
+pub const BUS_CSV: &str = "bus.csv";
 
 /// Writes `contents` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
@@ -159,10 +161,47 @@ impl Flight {
         Some(out)
     }
 
+    /// Every bus transfer as CSV (`time_s,bus,command_word,status_word,data_words,outcome`,
+    /// words as `0xNNNN`, data words space-separated; a 458 row has the frame's bytes as
+    /// `0xNN` and source << 8 | destination as its command word); `None` without buses.
+    pub fn bus_csv(&self) -> Option<String> {
+        if self.bus.is_empty() {
+            return None;
+        }
+        let mut out = String::from("time_s,bus,command_word,status_word,data_words,outcome\n");
+        for r in &self.bus {
+            let is_458 = r.bus != "A" && r.bus != "B";
+            let data: Vec<String> = r
+                .data_words
+                .iter()
+                .map(|w| {
+                    if is_458 {
+                        format!("0x{w:02X}")
+                    } else {
+                        format!("0x{w:04X}")
+                    }
+                })
+                .collect();
+            out.push_str(&format!(
+                "{},{},0x{:04X},{},{},{}\n",
+                num(r.time_s),
+                r.bus,
+                r.command_word,
+                r.status_word
+                    .map_or(String::new(), |s| format!("0x{s:04X}")),
+                data.join(" "),
+                r.outcome
+            ));
+        }
+        Some(out)
+    }
+
     /// Writes `trajectory.csv` and `events.csv` into `dir`, `gimbals.csv` when a flight
-    /// computer flew and `loads.csv` when the joints' loads were measured (multibody).
+    /// computer flew, `loads.csv` when the joints' loads were measured (multibody) and
+    /// `bus.csv` when the vehicle has buses.
     pub fn write_csv(&self, dir: &Path) -> Result<(), Error> {
         write_atomic(&dir.join(TRAJECTORY_CSV), self.trajectory_csv().as_bytes())?;
+        write_or_clear(&dir.join(BUS_CSV), self.bus_csv())?;
         write_or_clear(&dir.join(GIMBALS_CSV), self.gimbals_csv())?;
         write_or_clear(&dir.join(LOADS_CSV), self.loads_csv())?;
         write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
@@ -206,6 +245,10 @@ impl Flight {
             "cutoff": self.cutoff().map(|s| self.point_json(&s)),
             "impacts": self.impacts.iter().map(|i| json!({
                 "body": i.body, "time_s": i.time_s, "lat_deg": i.lat_deg, "lon_deg": i.lon_deg, "speed_m_s": i.speed_m_s
+            })).collect::<Vec<_>>(),
+            "buses": self.bus_stats.iter().map(|b| json!({
+                "bus": b.bus, "transfers": b.transfers, "errors": b.errors, "retries": b.retries,
+                "mean_load": b.mean_load, "peak_load": b.peak_load
             })).collect::<Vec<_>>(),
             "outcome": match &self.outcome {
                 super::Outcome::Completed => json!("completed"),

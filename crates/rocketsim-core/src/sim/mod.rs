@@ -4,6 +4,7 @@
 
 mod events;
 
+use crate::avionics::bus::network::{FaultDecl, Network, check_fault};
 use crate::avionics::computer::FlightComputer;
 use crate::dynamics::{Config, Dynamics, Fidelity, Multibody, PointMass, RigidBody};
 use crate::error::{Error, InputError};
@@ -25,6 +26,8 @@ pub struct RunOptions {
     pub seed: u64,
     /// Times at which a sample must exist exactly (the characterized points), s.
     pub sample_at_s: Vec<f64>,
+    /// Faults injected into the avionics, on top of the vehicle's own `[[faults]]`.
+    pub faults: Vec<FaultDecl>,
 }
 
 impl Default for RunOptions {
@@ -35,6 +38,7 @@ impl Default for RunOptions {
             until_s: None,
             seed: 0,
             sample_at_s: Vec::new(),
+            faults: Vec::new(),
         }
     }
 }
@@ -74,6 +78,8 @@ pub struct Simulation {
     /// An `end` event fired while separated bodies were still flying: the run goes on until
     /// they have landed (multibody).
     ending: bool,
+    /// The buses every avionics signal crosses.
+    network: Network,
 }
 
 impl Simulation {
@@ -190,6 +196,13 @@ impl Simulation {
             .into());
         }
         let cycle_ticks = (cycle_ns / dt_ns).max(1);
+        for f in &opts.faults {
+            if let Err(e) = check_fault(v.network.as_ref(), f) {
+                return Err(InputError::new("<option>", e).with_key("fault").into());
+            }
+        }
+        let faults: Vec<FaultDecl> = v.faults.iter().chain(&opts.faults).cloned().collect();
+        let network = Network::new(v.network.as_ref(), &faults, v.imus.len(), v.engines.len());
         let flight = Flight {
             vehicle: v.name.clone(),
             fidelity: opts.fidelity,
@@ -205,6 +218,8 @@ impl Simulation {
             diagnostics: Vec::new(),
             joints: v.joints.iter().map(|j| j.name.clone()).collect(),
             loads: Vec::new(),
+            bus: Vec::new(),
+            bus_stats: Vec::new(),
         };
         let mut sim = Simulation {
             record_every: rec_ns / dt_ns,
@@ -222,6 +237,7 @@ impl Simulation {
             stops,
             finished: false,
             ending: false,
+            network,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -348,6 +364,7 @@ impl Simulation {
             });
             self.flight.outcome = Outcome::Stopped(msg);
             self.finished = true;
+            self.close();
             return false;
         }
         if t1 < self.tick_time(self.tick + 1) {
@@ -356,8 +373,7 @@ impl Simulation {
                 self.record(t1);
             }
             self.finished = true;
-            self.flight.impacts = self.dynamics.impacts().to_vec();
-            self.flight.diagnostics = self.dynamics.diagnostics();
+            self.close();
             return false;
         }
         self.tick += 1;
@@ -388,9 +404,46 @@ impl Simulation {
             self.finished = true;
         }
         if self.finished {
-            self.flight.diagnostics = self.dynamics.diagnostics();
+            self.close();
         }
         !self.finished
+    }
+
+    /// The run has ended: what is kept to the end goes into the record.
+    fn close(&mut self) {
+        self.flight.impacts = self.dynamics.impacts().to_vec();
+        self.flight.diagnostics = self.dynamics.diagnostics();
+        self.flight.bus = self.network.records().to_vec();
+        self.flight.bus_stats = if self.network.is_ideal() {
+            Vec::new()
+        } else {
+            self.network.stats()
+        };
+    }
+
+    /// Stops the run at `t` with `msg` as the cause (an error event).
+    fn stop(&mut self, t: f64, name: &str, msg: String) {
+        self.flight.events.push(EventRecord {
+            time_s: t,
+            name: name.into(),
+            cause: msg.clone(),
+            cuts_off: false,
+        });
+        self.flight.outcome = Outcome::Stopped(msg);
+        self.record(t);
+        self.finished = true;
+    }
+
+    /// The network's notices become events.
+    fn network_notices(&mut self) {
+        for n in self.network.take_notices() {
+            self.flight.events.push(EventRecord {
+                time_s: n.time_s,
+                name: n.name,
+                cause: n.cause,
+                cuts_off: false,
+            });
+        }
     }
 
     fn advance(&mut self, t0: f64, t1: f64) -> Result<(), String> {
@@ -500,14 +553,86 @@ impl Simulation {
     }
 
     /// One flight-computer cycle at `t`; its navigation error goes to the cut-off functional.
+    ///
+    /// The cycle is one minor frame of the bus schedule: the IMUs on the vehicle proper are
+    /// polled, the computer works on what arrived, and its commands go out to the servo
+    /// controllers and the 458 link; the servos take what those received.
     fn computer_cycle(&mut self, t: f64) {
-        if let Some(c) = self.computer.as_mut()
-            && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
+        self.network.begin_frame(t);
+        let Some(c) = self.computer.as_mut() else {
+            return;
+        };
+        let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t) else {
+            return;
+        };
+        let v = &self.vehicle;
+        let mut delivered = vec![None; v.imus.len()];
+        for (k, d) in delivered.iter_mut().enumerate() {
+            if self.cfg.bodies[0].contains(&v.imus[k].segment) {
+                *d = self.network.imu(t, k, &mut || c.read_imu(k));
+            }
+        }
+        // An IMU the bus has lost: navigation falls back on another on the vehicle proper.
+        let mut lost_nav = None;
+        if let Some(k) = c.active_imu()
+            && let Some(term) = self.network.imu_terminal(k).map(|t| t.name.clone())
+            && self.network.terminal_lost(&term)
         {
-            c.cycle(&self.vehicle, &self.cfg, t, &s);
-            let st = c.status();
-            self.cfg.nav_error = [st.nav_error_m, st.nav_error_m_s];
-            c.apply(&mut self.cfg);
+            let other = (0..v.imus.len()).find(|&j| {
+                j != k
+                    && self.cfg.bodies[0].contains(&v.imus[j].segment)
+                    && self
+                        .network
+                        .imu_terminal(j)
+                        .is_some_and(|tj| !self.network.terminal_lost(&tj.name))
+            });
+            match other {
+                Some(j) => {
+                    c.switch_imu(v, j, &s, None);
+                    let cause = format!(
+                        "IMU `{}` lost on the bus: navigation continues on `{}`",
+                        v.imus[k].name, v.imus[j].name
+                    );
+                    self.flight.events.push(EventRecord {
+                        time_s: t,
+                        name: "imu_failover".into(),
+                        cause,
+                        cuts_off: false,
+                    });
+                    delivered[k] = delivered[j].take();
+                }
+                None => {
+                    lost_nav = Some(format!(
+                        "IMU `{}` lost on the bus and no other IMU on the vehicle proper answers: navigation is lost",
+                        v.imus[k].name
+                    ));
+                }
+            }
+        }
+        // A cycle in which the IMU in use did not answer navigates on another IMU's
+        // increments (the same rotation; its specific force differs by the rotational terms
+        // over the lever arm, millimetres per second squared here), so that a failing IMU
+        // costs the navigation nothing while the computer decides it is lost.
+        let active = c.active_imu();
+        let inc = active.and_then(|k| {
+            delivered[k]
+                .take()
+                .or_else(|| delivered.iter_mut().find_map(|d| d.take()))
+        });
+        c.cycle(v, &self.cfg, t, &s, inc);
+        let st = c.status();
+        self.cfg.nav_error = [st.nav_error_m, st.nav_error_m_s];
+        let height = c
+            .navigation()
+            .map_or(0.0, |n| v.environment.altitude(&n.r_m, t));
+        let commands = c.commands().to_vec();
+        self.network
+            .servo_commands(t, &commands, &c.measured(), height);
+        c.set_servo_inputs(self.network.servo_inputs());
+        c.apply(&mut self.cfg);
+        self.network_notices();
+        if let Some(msg) = lost_nav {
+            self.stop(t, "navigation_lost", msg);
         }
     }
 
@@ -562,6 +687,21 @@ impl Simulation {
         }
         self.events.mark_fired(i, t);
         let ev = self.events.event(i).clone();
+        // The sequence's commands reach the engines, the hold-down and the separation devices
+        // as the sequencer's discretes on the bus.
+        let actions = u16::from(!ev.ignite.is_empty())
+            | u16::from(!ev.cutoff.is_empty()) << 1
+            | u16::from(ev.release) << 2
+            | u16::from(!ev.separate.is_empty()) << 3;
+        if actions != 0 && !self.network.sequencer(t, i, actions) {
+            self.network_notices();
+            let msg = format!(
+                "the sequencer did not receive the commands of `{}` on either bus",
+                ev.name
+            );
+            self.stop(t, "sequencer_no_response", msg);
+            return;
+        }
         for &e in &ev.ignite {
             if self.cfg.engines[e].ignited_at.is_none() {
                 self.cfg.engines[e].ignited_at = Some(t);
@@ -595,7 +735,12 @@ impl Simulation {
             if let Some(k) = ev.switch_imu
                 && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
             {
-                c.switch_imu(&self.vehicle, k, &s);
+                // The old IMU's increments since the last cycle, over the bus, first.
+                let last = c
+                    .active_imu()
+                    .filter(|&old| old != k)
+                    .and_then(|old| self.network.imu(t, old, &mut || c.read_imu(old)));
+                c.switch_imu(&self.vehicle, k, &s, last);
             }
         }
         self.flight.events.push(EventRecord {

@@ -14,6 +14,7 @@
 
 pub mod link458;
 pub mod mil1553;
+pub mod network;
 pub mod scaling;
 
 pub use link458::{Frame, FrameError, FrameReader, LinkFraming, Parity, crc16_ccitt_false};

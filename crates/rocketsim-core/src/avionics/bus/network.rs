@@ -1,0 +1,834 @@
+//! The avionics network of a flight: the bus controller (the flight computer) running its
+//! schedule on a dual-redundant MIL-STD-1553B bus, the remote terminals on it (IMUs, servo
+//! controllers, the sequencer), the "458" link to the boosters' servo controllers, the faults
+//! injected into them, and the record of every transfer.
+//!
+//! Every signal between the computer and the parts goes through [`Network`]: the IMU
+//! increments, the swing-angle commands (and the measured angles read back), the sequencer's
+//! discretes, the boosters' swing angles and the height. Values cross as the raw words of
+//! their declared [`FixedPoint`] scaling, so the control loop feels a word's resolution and
+//! saturation; a transfer takes its wire time and its outcome follows from the faults.
+//!
+//! A vehicle that declares no `[buses]` gets an *ideal* network: the same path, with no
+//! quantisation, no wire time and nothing recorded.
+
+use crate::avionics::bus::link458::{Frame, LinkFraming};
+use crate::avionics::bus::mil1553::{
+    CommandWord, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
+};
+use crate::avionics::bus::scaling::FixedPoint;
+use crate::na::Vector3;
+use crate::parts::imu::ImuIncrements;
+
+/// Subaddress of the IMU increments (RT→BC).
+pub const SA_IMU: u8 = 1;
+/// Subaddress of the swing-angle commands (BC→RT).
+pub const SA_SERVO_COMMAND: u8 = 2;
+/// Subaddress of the measured swing angles (RT→BC).
+pub const SA_SERVO_MEASURED: u8 = 3;
+/// Subaddress of the sequencer's discretes (BC→RT).
+pub const SA_SEQUENCER: u8 = 4;
+/// 458 message id of the boosters' swing angles and the height.
+pub const ID_BOOSTER_COMMAND: u8 = 1;
+/// Consecutive failed cycles after which the computer declares a terminal lost.
+pub const LOST_AFTER_CYCLES: u32 = 3;
+
+/// The declared network (resolved from `[buses]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetworkDecl {
+    /// The 1553B bus, if declared.
+    pub mil1553: Option<Mil1553Decl>,
+    /// The 458 link, if declared.
+    pub link458: Option<Link458Decl>,
+    /// The scaling of each quantity on the wire.
+    pub scaling: Scaling,
+}
+
+/// The 1553B bus: its timing and its terminals; the schedule is one slot per terminal
+/// message in each minor frame the terminal is due (a minor frame is one computer cycle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mil1553Decl {
+    /// Wire timing, µs.
+    pub timing: Timing,
+    /// Minor frames in a major frame.
+    pub minor_frames: usize,
+    /// Minor frame, s (the computer cycle).
+    pub minor_frame_s: f64,
+    /// The remote terminals, in schedule order.
+    pub terminals: Vec<TerminalDecl>,
+}
+
+/// A remote terminal and when the bus controller polls it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TerminalDecl {
+    /// Name (what `--fault NAME:KIND@T` names).
+    pub name: String,
+    /// RT address, 0..=30.
+    pub rt: u8,
+    /// What it is.
+    pub role: Role,
+    /// Polled every `every` minor frames...
+    pub every: usize,
+    /// ...starting with minor frame `offset`.
+    pub offset: usize,
+}
+
+/// What a terminal carries.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Role {
+    /// IMU `k`: its Δv and Δθ counts (six data words).
+    Imu(usize),
+    /// A servo controller of these engines: two command words per engine in, two measured
+    /// words per engine out.
+    Servo(Vec<usize>),
+    /// The sequencer (and the engine controllers behind it): ignition, cut-off, release and
+    /// separation commands as discretes, sent when the sequence commands them.
+    Sequencer,
+}
+
+/// The 458 link from the computer to the boosters' servo controllers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link458Decl {
+    /// Name (what `--fault NAME:corrupt@T` names).
+    pub name: String,
+    /// Asynchronous framing and bit rate.
+    pub framing: LinkFraming,
+    /// Node addresses.
+    pub source: u8,
+    /// Node addresses.
+    pub destination: u8,
+    /// The engines whose swing angles it carries.
+    pub engines: Vec<usize>,
+}
+
+/// The fixed-point scaling of every quantity on the wire.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scaling {
+    /// Velocity increment, m/s per count.
+    pub delta_v: FixedPoint,
+    /// Angle increment, rad per count.
+    pub delta_theta: FixedPoint,
+    /// Swing angle, rad per count.
+    pub gimbal: FixedPoint,
+    /// Height above the ellipsoid, m per count.
+    pub height: FixedPoint,
+}
+
+/// A fault injected from a time on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultDecl {
+    /// A terminal's name, `bus-a`/`bus-b`, or the 458 link's name.
+    pub target: String,
+    /// What goes wrong.
+    pub kind: FaultKind,
+    /// From when, s.
+    pub at_s: f64,
+}
+
+/// The kinds of fault.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultKind {
+    /// The terminal stops answering (for good).
+    NoResponse,
+    /// One word of the terminal's next transfer arrives with a parity error.
+    Parity,
+    /// The terminal's next status word has its message-error bit set.
+    MessageError,
+    /// The whole bus is lost (for good).
+    Lost,
+    /// The next 458 frame has a flipped bit.
+    Corrupt,
+}
+
+impl FaultKind {
+    /// The names `--fault` and the vehicle file use.
+    pub const NAMES: [&'static str; 5] =
+        ["no-response", "parity", "message-error", "lost", "corrupt"];
+
+    /// From its name.
+    pub fn parse(s: &str) -> Option<FaultKind> {
+        Some(match s {
+            "no-response" => FaultKind::NoResponse,
+            "parity" => FaultKind::Parity,
+            "message-error" => FaultKind::MessageError,
+            "lost" => FaultKind::Lost,
+            "corrupt" => FaultKind::Corrupt,
+            _ => return None,
+        })
+    }
+}
+
+/// Parses `TERMINAL:KIND@TIME_S` (the CLI's `--fault`).
+pub fn parse_fault(s: &str) -> Result<FaultDecl, String> {
+    let bad = || {
+        format!(
+            "`{s}`: a fault is TERMINAL:KIND@TIME_S, KIND one of {} (e.g. imu1:no-response@40)",
+            FaultKind::NAMES.join(", ")
+        )
+    };
+    let (target, rest) = s.split_once(':').ok_or_else(bad)?;
+    let (kind, at) = rest.split_once('@').ok_or_else(bad)?;
+    let kind = FaultKind::parse(kind).ok_or_else(bad)?;
+    let at_s: f64 = at.parse().map_err(|_| bad())?;
+    if target.is_empty() || !at_s.is_finite() {
+        return Err(bad());
+    }
+    Ok(FaultDecl {
+        target: target.to_string(),
+        kind,
+        at_s,
+    })
+}
+
+/// One transfer as the recorder keeps it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BusRecord {
+    /// Start of the transfer on the wire, s.
+    pub time_s: f64,
+    /// `A`, `B`, or the 458 link's name.
+    pub bus: String,
+    /// The command word (1553B), or source << 8 | destination (458).
+    pub command_word: u16,
+    /// The status word received, if any.
+    pub status_word: Option<u16>,
+    /// Data words (1553B) or payload bytes (458).
+    pub data_words: Vec<u16>,
+    /// `ok`, `no-response`, `parity-error`, `message-error`, `bus-lost`, `crc-error`.
+    pub outcome: &'static str,
+}
+
+/// Per bus, what the summary reports.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BusStats {
+    /// Bus name.
+    pub bus: String,
+    /// Transfers tried.
+    pub transfers: u64,
+    /// Transfers that failed.
+    pub errors: u64,
+    /// Retries on the other bus (counted on the bus retried on).
+    pub retries: u64,
+    /// Busiest minor frame, fraction of its length.
+    pub peak_load: f64,
+    /// Mean over the minor frames, fraction.
+    pub mean_load: f64,
+}
+
+/// What happened on the network that the flight must hear of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetworkNotice {
+    /// When, s.
+    pub time_s: f64,
+    /// Event name.
+    pub name: String,
+    /// Why.
+    pub cause: String,
+}
+
+/// The network's running state.
+#[derive(Debug, Clone)]
+pub struct Network {
+    decl: Option<NetworkDecl>,
+    faults: Vec<(FaultDecl, bool)>,
+    /// Minor frames started.
+    frame: u64,
+    /// Start of the current minor frame, s, and the bus time used in it, µs per bus.
+    frame_start: f64,
+    used_us: [f64; 3],
+    load_sum: [f64; 3],
+    stats: [BusStats; 3],
+    records: Vec<BusRecord>,
+    /// Per terminal: consecutive cycles without a good transfer, and whether it is lost.
+    failures: Vec<u32>,
+    lost: Vec<bool>,
+    /// Per IMU: counts not yet sent (the residue below one LSB and what saturation held back).
+    residue: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Per IMU: the interval its unsent counts cover, s.
+    pending_dt: Vec<f64>,
+    /// Per engine: the swing angles its servo controller last received, rad.
+    servo_input: Vec<[f64; 2]>,
+    sequence_458: u8,
+    notices: Vec<NetworkNotice>,
+}
+
+impl Network {
+    /// The network of a vehicle (`decl` None: ideal) with its faults.
+    pub fn new(
+        decl: Option<&NetworkDecl>,
+        faults: &[FaultDecl],
+        n_imus: usize,
+        n_engines: usize,
+    ) -> Network {
+        let nt = decl
+            .and_then(|d| d.mil1553.as_ref())
+            .map_or(0, |m| m.terminals.len());
+        let link = decl
+            .and_then(|d| d.link458.as_ref())
+            .map_or("458".to_string(), |l| l.name.clone());
+        Network {
+            decl: decl.cloned(),
+            faults: faults.iter().map(|f| (f.clone(), false)).collect(),
+            frame: 0,
+            frame_start: f64::NAN,
+            used_us: [0.0; 3],
+            load_sum: [0.0; 3],
+            stats: [
+                BusStats {
+                    bus: "A".into(),
+                    ..BusStats::default()
+                },
+                BusStats {
+                    bus: "B".into(),
+                    ..BusStats::default()
+                },
+                BusStats {
+                    bus: link,
+                    ..BusStats::default()
+                },
+            ],
+            records: Vec::new(),
+            failures: vec![0; nt],
+            lost: vec![false; nt],
+            residue: vec![(Vector3::zeros(), Vector3::zeros()); n_imus],
+            pending_dt: vec![0.0; n_imus],
+            servo_input: vec![[0.0; 2]; n_engines],
+            sequence_458: 0,
+            notices: Vec::new(),
+        }
+    }
+
+    /// Whether a real bus is declared (else the network is ideal).
+    pub fn is_ideal(&self) -> bool {
+        self.decl.as_ref().is_none_or(|d| d.mil1553.is_none())
+    }
+
+    /// Every transfer so far.
+    pub fn records(&self) -> &[BusRecord] {
+        &self.records
+    }
+
+    /// Per bus (A, B, 458): transfers, errors, retries and load.
+    pub fn stats(&self) -> Vec<BusStats> {
+        let mut s = self.stats.to_vec();
+        let frames = self.frame.max(1) as f64;
+        for (b, st) in s.iter_mut().enumerate() {
+            st.mean_load = (self.load_sum[b] + self.current_load(b)) / frames;
+            st.peak_load = st.peak_load.max(self.current_load(b));
+        }
+        s
+    }
+
+    /// What the network has to report (lost terminals, failed commands), taken.
+    pub fn take_notices(&mut self) -> Vec<NetworkNotice> {
+        std::mem::take(&mut self.notices)
+    }
+
+    /// The swing angles each engine's servo controller last received, rad.
+    pub fn servo_inputs(&self) -> &[[f64; 2]] {
+        &self.servo_input
+    }
+
+    /// Whether terminal `name` has been declared lost.
+    pub fn terminal_lost(&self, name: &str) -> bool {
+        self.terminal(name).is_some_and(|i| self.lost[i])
+    }
+
+    /// The terminal that carries IMU `k`, if any.
+    pub fn imu_terminal(&self, k: usize) -> Option<&TerminalDecl> {
+        self.mil()?
+            .terminals
+            .iter()
+            .find(|t| t.role == Role::Imu(k))
+    }
+
+    fn mil(&self) -> Option<&Mil1553Decl> {
+        self.decl.as_ref()?.mil1553.as_ref()
+    }
+
+    fn terminal(&self, name: &str) -> Option<usize> {
+        self.mil()?.terminals.iter().position(|t| t.name == name)
+    }
+
+    fn current_load(&self, b: usize) -> f64 {
+        match self.mil() {
+            Some(m) => self.used_us[b] / (m.minor_frame_s * 1e6),
+            None => 0.0,
+        }
+    }
+
+    /// Starts the minor frame of the computer cycle at `t`.
+    pub fn begin_frame(&mut self, t: f64) {
+        if self.frame_start == t {
+            return;
+        }
+        if self.frame_start.is_finite() {
+            for b in 0..3 {
+                let l = self.current_load(b);
+                self.load_sum[b] += l;
+                self.stats[b].peak_load = self.stats[b].peak_load.max(l);
+            }
+        }
+        self.frame_start = t;
+        self.used_us = [0.0; 3];
+        self.frame += 1;
+    }
+
+    /// Whether terminal `i` is due in the current minor frame.
+    fn due(&self, i: usize) -> bool {
+        let Some(m) = self.mil() else { return false };
+        let t = &m.terminals[i];
+        let n = (self.frame.saturating_sub(1) as usize) % m.minor_frames.max(1);
+        n >= t.offset && (n - t.offset) % t.every.max(1) == 0
+    }
+
+    /// An active fault of `kind` on `target` at `t`; one-shot kinds are consumed.
+    fn fault(&mut self, target: &str, kind: FaultKind, t: f64) -> bool {
+        let one_shot = !matches!(kind, FaultKind::NoResponse | FaultKind::Lost);
+        for (f, used) in self.faults.iter_mut() {
+            if f.target == target && f.kind == kind && t >= f.at_s && !*used {
+                if one_shot {
+                    *used = true;
+                }
+                return true;
+            }
+        }
+        false
+    }
+
+    /// One 1553B message with terminal `i`, on bus A and, if it fails, retried on bus B:
+    /// `data_out` the words the BC sends (BC→RT) or `n_in` words the RT sends (RT→BC, from
+    /// `rt_words`). Returns the data words received (RT→BC) or an empty Vec (BC→RT) when a
+    /// bus carried it, None when neither did.
+    fn message(
+        &mut self,
+        t: f64,
+        i: usize,
+        subaddress: u8,
+        data_out: Option<&[u16]>,
+        rt_words: &[u16],
+    ) -> Option<Vec<u16>> {
+        let m = self.mil()?.clone();
+        let term = &m.terminals[i];
+        let name = term.name.clone();
+        let n = data_out.map_or(rt_words.len(), |d| d.len()).clamp(1, 32) as u8;
+        let command = match data_out {
+            Some(_) => CommandWord::new_receive(term.rt, subaddress, n),
+            None => CommandWord::new_transmit(term.rt, subaddress, n),
+        }
+        .ok()?;
+        let words: Vec<u16> = data_out.map_or_else(|| rt_words.to_vec(), |d| d.to_vec());
+        let mut first = true;
+        for b in 0..2 {
+            let bus_name = if b == 0 { "bus-a" } else { "bus-b" };
+            // A message of the schedule goes where the frame's traffic has got to; one the
+            // sequence asks for outside the computer's cycle goes when it is asked for.
+            let in_frame = self.frame_start.is_finite() && t == self.frame_start;
+            let start = if in_frame {
+                self.frame_start + self.used_us[b] * 1e-6
+            } else {
+                t
+            };
+            let mut status = StatusWord::clear(term.rt);
+            let outcome = if self.fault(bus_name, FaultKind::Lost, t) {
+                "bus-lost"
+            } else if self.fault(&name, FaultKind::NoResponse, t) {
+                "no-response"
+            } else if self.fault(&name, FaultKind::MessageError, t) {
+                status.message_error = true;
+                "message-error"
+            } else if self.fault(&name, FaultKind::Parity, t) {
+                "parity-error"
+            } else {
+                "ok"
+            };
+            let transfer = Transfer::new(command, None, words.clone(), vec![status]).ok()?;
+            // The wire: a no-response costs the command (and data) plus the timeout; a lost
+            // bus costs nothing on the other.
+            let us = match outcome {
+                "bus-lost" => 0.0,
+                "no-response" => {
+                    let sent = if data_out.is_some() {
+                        1 + words.len()
+                    } else {
+                        1
+                    };
+                    sent as f64 * m.timing.word_us
+                        + m.timing.no_response_timeout_us
+                        + m.timing.intermessage_gap_us
+                }
+                _ => transfer.duration_us(&m.timing),
+            };
+            // (An aperiodic message takes the slot the schedule check reserves for it; only
+            // the schedule's traffic counts in the frame's load.)
+            if in_frame {
+                self.used_us[b] += us;
+            }
+            self.stats[b].transfers += 1;
+            if !first {
+                self.stats[b].retries += 1;
+            }
+            first = false;
+            // What the receiver decodes: every word through its parity check; the faulted
+            // word arrives with its parity bit flipped.
+            let received: Result<Vec<u16>, ()> = match outcome {
+                "ok" | "parity-error" | "message-error" => transfer
+                    .data()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &w)| {
+                        let word = Word::data(w);
+                        let parity = word.parity_bit() ^ (outcome == "parity-error" && k == 0);
+                        Word::from_parts(WordKind::Data, w, parity)
+                            .map(|w| w.bits)
+                            .map_err(|_| ())
+                    })
+                    .collect(),
+                _ => Err(()),
+            };
+            let status_word = match outcome {
+                "ok" | "parity-error" | "message-error" => status.encode().ok().map(|w| w.bits),
+                _ => None,
+            };
+            self.records.push(BusRecord {
+                time_s: start,
+                bus: if b == 0 { "A".into() } else { "B".into() },
+                command_word: command.encode().map_or(0, |w| w.bits),
+                status_word,
+                data_words: words.clone(),
+                outcome,
+            });
+            let good = outcome == "ok"
+                && received.is_ok()
+                && status_word
+                    .and_then(|s| StatusWord::decode(Word::command_status(s)).ok())
+                    .is_some_and(|s| !s.message_error && s.rt == term.rt);
+            if good {
+                self.failures[i] = 0;
+                return Some(if data_out.is_some() {
+                    Vec::new()
+                } else {
+                    received.unwrap_or_default()
+                });
+            }
+            self.stats[b].errors += 1;
+        }
+        self.failures[i] += 1;
+        if self.failures[i] >= LOST_AFTER_CYCLES && !self.lost[i] {
+            self.lost[i] = true;
+            self.notices.push(NetworkNotice {
+                time_s: t,
+                name: format!("{name}_lost"),
+                cause: format!(
+                    "remote terminal {name} (RT {}) failed on both buses for {LOST_AFTER_CYCLES} cycles: the computer flags it",
+                    term.rt
+                ),
+            });
+        }
+        None
+    }
+
+    /// The bus controller polls IMU `k` (if it is due): `read` takes the increments from the
+    /// IMU's accumulators only when a transfer carries them (a failed poll leaves them to the
+    /// next). Returns the increments the computer receives, decoded from their words.
+    pub fn imu(
+        &mut self,
+        t: f64,
+        k: usize,
+        read: &mut dyn FnMut() -> ImuIncrements,
+    ) -> Option<ImuIncrements> {
+        let Some(decl) = self.decl.clone() else {
+            return Some(read());
+        };
+        let Some(i) = decl
+            .mil1553
+            .as_ref()
+            .and_then(|m| m.terminals.iter().position(|t| t.role == Role::Imu(k)))
+        else {
+            return Some(read());
+        };
+        if !self.due(i) {
+            return None;
+        }
+        // The RT accumulates: what it could not send (below one count, held back by
+        // saturation, or on a failed poll) goes out with the next poll.
+        let sc = decl.scaling;
+        let inc = read();
+        let (mut dv, mut dth) = self.residue[k];
+        dv += inc.dv_m_s;
+        dth += inc.dtheta_rad;
+        self.pending_dt[k] += inc.dt_s;
+        let (dv_raw, dv_sent) = encode3(&sc.delta_v, &dv);
+        let (dth_raw, dth_sent) = encode3(&sc.delta_theta, &dth);
+        let words: Vec<u16> = dv_raw.iter().chain(&dth_raw).copied().collect();
+        match self.message(t, i, SA_IMU, None, &words) {
+            Some(rx) if rx.len() == 6 => {
+                self.residue[k] = (dv - dv_sent, dth - dth_sent);
+                let dt_s = std::mem::take(&mut self.pending_dt[k]);
+                Some(ImuIncrements {
+                    dv_m_s: decode3(&sc.delta_v, &rx[0..3]),
+                    dtheta_rad: decode3(&sc.delta_theta, &rx[3..6]),
+                    dt_s,
+                })
+            }
+            _ => {
+                self.residue[k] = (dv, dth);
+                None
+            }
+        }
+    }
+
+    /// The bus controller sends the computer's swing-angle commands (rad, per engine) to the
+    /// servo controllers and the 458 link, and reads back the measured angles (`measured`,
+    /// per engine, for the record). An engine's servo input changes only when a message
+    /// carried its command; `height_m` goes to the boosters on the 458 link.
+    pub fn servo_commands(
+        &mut self,
+        t: f64,
+        commands: &[[f64; 2]],
+        measured: &[[f64; 2]],
+        height_m: f64,
+    ) {
+        let Some(decl) = self.decl.clone() else {
+            self.servo_input.copy_from_slice(commands);
+            return;
+        };
+        let q = decl.scaling.gimbal;
+        let raw = |x: f64| q.encode(x).map_or(0, |e| e.raw);
+        let mut on_bus = vec![false; commands.len()];
+        if let Some(m) = &decl.mil1553 {
+            for (i, term) in m.terminals.iter().enumerate() {
+                let Role::Servo(engines) = &term.role else {
+                    continue;
+                };
+                for &e in engines {
+                    on_bus[e] = true;
+                }
+                if !self.due(i) {
+                    continue;
+                }
+                let words: Vec<u16> = engines
+                    .iter()
+                    .flat_map(|&e| [raw(commands[e][0]), raw(commands[e][1])])
+                    .collect();
+                if self
+                    .message(t, i, SA_SERVO_COMMAND, Some(&words), &[])
+                    .is_some()
+                {
+                    for (&e, w) in engines.iter().zip(words.chunks(2)) {
+                        self.servo_input[e] = [q.decode(w[0]), q.decode(w[1])];
+                    }
+                }
+                let back: Vec<u16> = engines
+                    .iter()
+                    .flat_map(|&e| [raw(measured[e][0]), raw(measured[e][1])])
+                    .collect();
+                let _ = self.message(t, i, SA_SERVO_MEASURED, None, &back);
+            }
+        }
+        if let Some(l) = &decl.link458 {
+            for &e in &l.engines {
+                on_bus[e] = true;
+            }
+            self.link458(t, l, commands, height_m, &decl.scaling);
+        }
+        // Engines no bus carries (no servo, or not wired): their nozzles take the command as
+        // it is (validation refuses a gimballed engine off the buses when buses are declared).
+        for (e, c) in commands.iter().enumerate() {
+            if !on_bus[e] {
+                self.servo_input[e] = *c;
+            }
+        }
+    }
+
+    /// One 458 frame: the height (unsigned) and each carried engine's two swing angles.
+    fn link458(
+        &mut self,
+        t: f64,
+        l: &Link458Decl,
+        commands: &[[f64; 2]],
+        height_m: f64,
+        sc: &Scaling,
+    ) {
+        let mut payload = Vec::with_capacity(2 + 4 * l.engines.len());
+        let h = sc.height.encode(height_m.max(0.0)).map_or(0, |e| e.raw);
+        payload.extend_from_slice(&h.to_be_bytes());
+        for &e in &l.engines {
+            for a in 0..2 {
+                let r = sc.gimbal.encode(commands[e][a]).map_or(0, |e| e.raw);
+                payload.extend_from_slice(&r.to_be_bytes());
+            }
+        }
+        let frame = Frame {
+            source: l.source,
+            destination: l.destination,
+            id: ID_BOOSTER_COMMAND,
+            sequence: self.sequence_458,
+            payload,
+        };
+        self.sequence_458 = self.sequence_458.wrapping_add(1);
+        let Ok(mut bytes) = frame.encode() else {
+            return;
+        };
+        let corrupt = self.fault(&l.name, FaultKind::Corrupt, t);
+        if corrupt {
+            // One flipped bit in the middle of the payload.
+            let k = bytes.len() / 2;
+            bytes[k] ^= 0x10;
+        }
+        self.stats[2].transfers += 1;
+        // The link's latency: every character with its start, parity and stop bits.
+        self.used_us[2] += l.framing.transmit_time_s(bytes.len()) * 1e6;
+        let outcome = match Frame::decode(&bytes) {
+            Ok(rx) if rx.id == ID_BOOSTER_COMMAND && rx.payload.len() == frame.payload.len() => {
+                for (n, &e) in l.engines.iter().enumerate() {
+                    let at = 2 + 4 * n;
+                    let w =
+                        |o: usize| u16::from_be_bytes([rx.payload[at + o], rx.payload[at + o + 1]]);
+                    self.servo_input[e] = [sc.gimbal.decode(w(0)), sc.gimbal.decode(w(2))];
+                }
+                "ok"
+            }
+            _ => {
+                self.stats[2].errors += 1;
+                "crc-error"
+            }
+        };
+        self.records.push(BusRecord {
+            time_s: t,
+            bus: l.name.clone(),
+            command_word: u16::from(l.source) << 8 | u16::from(l.destination),
+            status_word: None,
+            data_words: bytes.iter().map(|&b| u16::from(b)).collect(),
+            outcome,
+        });
+    }
+
+    /// The sequencer's discretes for event number `event` with `actions` bits (1 ignite,
+    /// 2 cut-off, 4 release, 8 separate): true when a bus delivered them (always, without a
+    /// sequencer terminal).
+    pub fn sequencer(&mut self, t: f64, event: usize, actions: u16) -> bool {
+        let Some(i) = self.mil().and_then(|m| {
+            m.terminals
+                .iter()
+                .position(|term| term.role == Role::Sequencer)
+        }) else {
+            return true;
+        };
+        let words = [event as u16, actions];
+        self.message(t, i, SA_SEQUENCER, Some(&words), &[])
+            .is_some()
+    }
+
+    /// Wire time of one minor frame's scheduled messages without faults, µs, per minor frame
+    /// (for the schedule check), and the first terminal whose slot ends past the frame.
+    pub fn schedule_check(m: &Mil1553Decl) -> Result<Vec<f64>, (String, f64)> {
+        let mut out = Vec::new();
+        for n in 0..m.minor_frames.max(1) {
+            let mut used = 0.0;
+            for t in &m.terminals {
+                let due = n >= t.offset && (n - t.offset) % t.every.max(1) == 0;
+                let transfers: Vec<(bool, usize)> = match &t.role {
+                    Role::Imu(_) => vec![(false, 6)],
+                    Role::Servo(e) => vec![(true, 2 * e.len()), (false, 2 * e.len())],
+                    // Reserve one message in every frame for the sequence's commands.
+                    Role::Sequencer => vec![(true, 2)],
+                };
+                if !due && t.role != Role::Sequencer {
+                    continue;
+                }
+                for (receive, n_words) in transfers {
+                    let n_words = n_words.clamp(1, 32) as u8;
+                    let c = if receive {
+                        CommandWord::new_receive(t.rt, 1, n_words)
+                    } else {
+                        CommandWord::new_transmit(t.rt, 1, n_words)
+                    };
+                    let Ok(c) = c else { continue };
+                    let Ok(tr) = Transfer::new(
+                        c,
+                        None,
+                        vec![0; n_words as usize],
+                        vec![StatusWord::clear(t.rt)],
+                    ) else {
+                        continue;
+                    };
+                    debug_assert!(matches!(
+                        tr.format(),
+                        TransferFormat::BcToRt | TransferFormat::RtToBc
+                    ));
+                    used += tr.duration_us(&m.timing);
+                }
+                if used > m.minor_frame_s * 1e6 {
+                    return Err((t.name.clone(), used));
+                }
+            }
+            out.push(used);
+        }
+        Ok(out)
+    }
+}
+
+/// Whether `fault` names something of this network (its 1553B bus and 458 link) that can
+/// have it; the message says what would be valid.
+pub fn check_fault_parts(
+    fault: &FaultDecl,
+    mil: Option<&Mil1553Decl>,
+    link: Option<&Link458Decl>,
+) -> Result<(), String> {
+    let mut names = vec!["bus-a".to_string(), "bus-b".to_string()];
+    if let Some(m) = mil {
+        names.extend(m.terminals.iter().map(|t| t.name.clone()));
+    }
+    if let Some(l) = link {
+        names.push(l.name.clone());
+    }
+    let t = fault.target.as_str();
+    if mil.is_none() && link.is_none() {
+        return Err("this vehicle declares no `[buses]`: there is nothing to fault".into());
+    }
+    if !names.iter().any(|n| n == t) {
+        return Err(format!(
+            "unknown fault target `{t}` (known: {})",
+            names.join(", ")
+        ));
+    }
+    let is_bus = t == "bus-a" || t == "bus-b";
+    let is_link = link.is_some_and(|l| l.name == t);
+    let ok = match fault.kind {
+        FaultKind::Lost => is_bus,
+        FaultKind::Corrupt => is_link,
+        _ => !is_bus && !is_link,
+    };
+    if !ok {
+        return Err(format!(
+            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt` for the 458 link, the others for a terminal",
+            FaultKind::NAMES[fault.kind as usize]
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `fault` names something of the network `decl` (None: no buses) that can have it.
+pub fn check_fault(decl: Option<&NetworkDecl>, fault: &FaultDecl) -> Result<(), String> {
+    check_fault_parts(
+        fault,
+        decl.and_then(|d| d.mil1553.as_ref()),
+        decl.and_then(|d| d.link458.as_ref()),
+    )
+}
+
+/// A vector into three raw words, and the value they stand for.
+fn encode3(q: &FixedPoint, x: &Vector3<f64>) -> ([u16; 3], Vector3<f64>) {
+    let mut raw = [0u16; 3];
+    let mut sent = Vector3::zeros();
+    for a in 0..3 {
+        // NaN cannot be sent: the word goes as zero and the value stays in the residue.
+        raw[a] = q.encode(x[a]).map_or(0, |e| e.raw);
+        sent[a] = q.decode(raw[a]);
+    }
+    (raw, sent)
+}
+
+fn decode3(q: &FixedPoint, w: &[u16]) -> Vector3<f64> {
+    Vector3::new(q.decode(w[0]), q.decode(w[1]), q.decode(w[2]))
+}
