@@ -25,8 +25,8 @@ def test_the_stub_names_every_public_function_and_class():
     assert set(rocketsim.__all__) == top
 
 
-def test_the_stub_covers_every_public_attribute_of_vehicle_and_flight():
+def test_the_stub_covers_every_public_attribute_of_the_classes():
     _, classes = stub_names()
-    for cls in (rocketsim.Vehicle, rocketsim.Flight):
+    for cls in (rocketsim.Vehicle, rocketsim.Flight, rocketsim.Simulation):
         public = {n for n in dir(cls) if not n.startswith("_")}
-        assert public == classes[cls.__name__] - {"__len__"}, cls.__name__
+        assert public == classes[cls.__name__] - {"__len__", "__init__"}, cls.__name__

@@ -120,6 +120,36 @@ impl Vehicle {
         self.inner.segments.iter().map(|s| s.name.clone()).collect()
     }
 
+    /// The published trajectory the vehicle declares to compare with (`[reference]`), or None:
+    /// a dict with "source" (which rows, e.g. "paper Std"), "note" (str or None) and "points",
+    /// a list of dicts with time_s, x_m, y_m, z_m, vx_m_s, vy_m_s, vz_m_s (launch frame).
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(r) = &self.inner.reference else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("source", &r.source)?;
+        d.set_item("note", r.note.as_deref())?;
+        let points = PyList::empty(py);
+        for p in &r.points {
+            let row = PyDict::new(py);
+            row.set_item("time_s", p.time_s)?;
+            for (k, v) in ["x_m", "y_m", "z_m"].iter().zip(p.position_m.iter()) {
+                row.set_item(*k, *v)?;
+            }
+            for (k, v) in ["vx_m_s", "vy_m_s", "vz_m_s"]
+                .iter()
+                .zip(p.velocity_m_s.iter())
+            {
+                row.set_item(*k, *v)?;
+            }
+            points.append(row)?;
+        }
+        d.set_item("points", points)?;
+        Ok(Some(d))
+    }
+
     /// The summary `rocketsim validate` prints.
     fn summary(&self) -> String {
         self.inner.summary()
@@ -451,6 +481,23 @@ impl Flight {
         self.inner.to_json(&at).to_string()
     }
 
+    /// Every column (`columns`) as a pandas DataFrame, one row per sample, `time_s` a column.
+    /// Needs pandas (`pip install pandas`, or the `rocketsim[pandas]` extra).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = py.import("pandas").map_err(|e| {
+            if e.is_instance_of::<pyo3::exceptions::PyImportError>(py) {
+                let err = pyo3::exceptions::PyImportError::new_err(
+                    "to_pandas needs pandas: pip install pandas",
+                );
+                err.set_cause(py, Some(e));
+                err
+            } else {
+                e
+            }
+        })?;
+        pandas.getattr("DataFrame")?.call1((self.columns(py)?,))
+    }
+
     /// Writes trajectory.csv and events.csv into `directory` (created if missing).
     fn write_csv(&self, directory: std::path::PathBuf) -> PyResult<()> {
         std::fs::create_dir_all(&directory)
@@ -476,6 +523,322 @@ impl Flight {
     }
 }
 
+/// Where a stepped run is: still flying, or finished (its record kept).
+enum SimState {
+    Running(Box<rocketsim_core::Simulation>),
+    Finished {
+        flight: Arc<rocketsim_core::Flight>,
+        time_s: f64,
+    },
+}
+
+/// A run in progress, stepped from Python.
+///
+/// The arguments are those of `rocketsim.simulate`. Step it with `step(n)` or `run_until(t)`,
+/// read `time`, `finished` and `state` between steps, replace the flight computer's commands
+/// with `set_attitude` / `set_gimbal` (degrees), and take the record with `flight()` (so far)
+/// or `finish()` (run to the end). Stepped without overrides it flies exactly the flight
+/// `simulate` returns. The GIL is released while it steps.
+#[pyclass(module = "rocketsim", frozen)]
+struct Simulation {
+    inner: std::sync::Mutex<SimState>,
+}
+
+fn parse_fidelity(fidelity: &str) -> PyResult<Fidelity> {
+    Fidelity::parse(fidelity).ok_or_else(|| {
+        InputError::new_err(format!(
+            "fidelity: unknown fidelity {fidelity:?} (one of: {})",
+            Fidelity::NAMES.join(", ")
+        ))
+    })
+}
+
+fn parse_seed(seed: &Bound<'_, PyAny>) -> PyResult<u64> {
+    let bad = || InputError::new_err(format!("seed: must be a non-negative integer (got {seed})"));
+    if seed.is_instance_of::<PyBool>() {
+        return Err(bad());
+    }
+    seed.extract::<u64>().map_err(|_| bad())
+}
+
+impl Simulation {
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, SimState>> {
+        self.inner.lock().map_err(|_| {
+            SimulationError::new_err("this Simulation failed in an earlier step and cannot go on")
+        })
+    }
+
+    /// Runs `f` on the running simulation with the GIL released; false once finished.
+    fn with_running<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut rocketsim_core::Simulation) -> T + Send,
+    ) -> PyResult<Option<T>> {
+        py.detach(|| {
+            let mut g = self.lock()?;
+            Ok(match &mut *g {
+                SimState::Running(sim) => Some(f(sim)),
+                SimState::Finished { .. } => None,
+            })
+        })
+    }
+
+    fn running_mut<T>(
+        &self,
+        what: &str,
+        f: impl FnOnce(&mut rocketsim_core::Simulation) -> PyResult<T>,
+    ) -> PyResult<T> {
+        let mut g = self.lock()?;
+        match &mut *g {
+            SimState::Running(sim) => f(sim),
+            SimState::Finished { .. } => Err(SimulationError::new_err(format!(
+                "{what}: the run was finished (finish() returned its Flight)"
+            ))),
+        }
+    }
+}
+
+fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
+    if values.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{name}: the angles must be finite (got {values:?})"
+        )))
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(
+        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None)"
+    )]
+    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None))]
+    fn new(
+        py: Python<'_>,
+        vehicle: Option<&Bound<'_, PyAny>>,
+        fidelity: &str,
+        dt: Option<f64>,
+        until: Option<f64>,
+        seed: Option<&Bound<'_, PyAny>>,
+        at: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        let vehicle = match vehicle {
+            None => Arc::new(rocketsim_core::Vehicle::paper().map_err(input_err)?),
+            Some(v) => match v.cast::<Vehicle>() {
+                Ok(v) => v.get().inner.clone(),
+                Err(_) => {
+                    return Err(PyTypeError::new_err(format!(
+                        "vehicle must be a rocketsim.Vehicle (got {})",
+                        v.get_type().name()?
+                    )));
+                }
+            },
+        };
+        let seed = match seed {
+            None => 0,
+            Some(s) => parse_seed(s)?,
+        };
+        let opts = RunOptions {
+            fidelity: parse_fidelity(fidelity)?,
+            dt_s: dt,
+            until_s: until,
+            seed,
+            sample_at_s: at.unwrap_or_else(|| vehicle.sim.characterized_s.clone()),
+        };
+        let sim = py
+            .detach(|| rocketsim_core::Simulation::new(&vehicle, &opts))
+            .map_err(core_err)?;
+        Ok(Self {
+            inner: std::sync::Mutex::new(SimState::Running(Box::new(sim))),
+        })
+    }
+
+    /// Advances n physics steps (fewer if the run ends); returns whether the run goes on.
+    #[pyo3(signature = (n = 1))]
+    fn step(&self, py: Python<'_>, n: i64) -> PyResult<bool> {
+        if n < 0 {
+            return Err(PyValueError::new_err(format!(
+                "n: the number of steps must be ≥ 0 (got {n})"
+            )));
+        }
+        let going = self.with_running(py, |sim| {
+            for _ in 0..n {
+                if !sim.step() {
+                    break;
+                }
+            }
+            !sim.is_finished()
+        })?;
+        Ok(going.unwrap_or(false))
+    }
+
+    /// Runs until time t (s from lift-off) or the end of the run; returns whether it goes on.
+    fn run_until(&self, py: Python<'_>, t: f64) -> PyResult<bool> {
+        if t.is_nan() {
+            return Err(PyValueError::new_err(
+                "t: must be a number of seconds (got nan)",
+            ));
+        }
+        let going = self.with_running(py, |sim| {
+            sim.run_until(t);
+            !sim.is_finished()
+        })?;
+        Ok(going.unwrap_or(false))
+    }
+
+    /// Current time, s from lift-off.
+    #[getter]
+    fn time(&self) -> PyResult<f64> {
+        Ok(match &*self.lock()? {
+            SimState::Running(sim) => sim.time(),
+            SimState::Finished { time_s, .. } => *time_s,
+        })
+    }
+
+    /// Whether the run has ended (its end event, its end time, or a guard that stopped it).
+    #[getter]
+    fn finished(&self) -> PyResult<bool> {
+        Ok(match &*self.lock()? {
+            SimState::Running(sim) => sim.is_finished(),
+            SimState::Finished { .. } => true,
+        })
+    }
+
+    /// The vehicle proper now, as a dict of columns with the keys and units of `Flight.at(t)`.
+    ///
+    /// At a recorded time (every record interval, every event) it is the recorded sample.
+    /// Between them, the flight computer's columns (pitch_error_deg … lateral_yaw_deg) are
+    /// NaN when the run has a computer: the core gives them only to recorded samples.
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let g = self.lock()?;
+        let (flight, t, current) = match &*g {
+            SimState::Running(sim) => (sim.flight(), sim.time(), Some(sim)),
+            SimState::Finished { flight, time_s } => (&**flight, *time_s, None),
+        };
+        let recorded = flight
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.body == 0)
+            .filter(|s| s.time_s == t || current.is_none());
+        if let Some(s) = recorded {
+            return Flight::sample_dict(py, s, &flight.bodies);
+        }
+        let sim = current.expect("a finished run has a recorded sample");
+        let mut s = *sim
+            .current_samples()
+            .first()
+            .ok_or_else(|| SimulationError::new_err("the run has no body to sample"))?;
+        s.body = 0;
+        let d = Flight::sample_dict(py, &s, &flight.bodies)?;
+        if !flight.gimbals.is_empty() {
+            let first = Flight::col("pitch_error_deg");
+            for name in &Sample::COLUMNS[first..] {
+                d.set_item(*name, f64::NAN)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Holds the attitude command at pitch, yaw, roll (degrees, launch frame) instead of the
+    /// guidance program, until `clear_attitude()`. The flight computer steers to it (rigid
+    /// body, multibody); the point mass takes it as its attitude.
+    fn set_attitude(&self, pitch_deg: f64, yaw_deg: f64, roll_deg: f64) -> PyResult<()> {
+        degrees_finite("set_attitude", &[pitch_deg, yaw_deg, roll_deg])?;
+        self.running_mut("set_attitude", |sim| {
+            sim.set_attitude_override(Some([
+                pitch_deg.to_radians(),
+                yaw_deg.to_radians(),
+                roll_deg.to_radians(),
+            ]));
+            Ok(())
+        })
+    }
+
+    /// Gives the attitude command back to the guidance program.
+    fn clear_attitude(&self) -> PyResult<()> {
+        self.running_mut("clear_attitude", |sim| {
+            sim.set_attitude_override(None);
+            Ok(())
+        })
+    }
+
+    /// Commands the swing angles δy, δz (degrees) of the engine named `engine` instead of the
+    /// flight computer's allocation, until `clear_gimbal(engine)`; the servos still follow at
+    /// their rate and within their limits. ValueError if the engine is unknown or the run has
+    /// no flight computer (point mass, or a vehicle without `[computer]`).
+    fn set_gimbal(&self, engine: &str, dy_deg: f64, dz_deg: f64) -> PyResult<()> {
+        degrees_finite("set_gimbal", &[dy_deg, dz_deg])?;
+        self.running_mut("set_gimbal", |sim| {
+            sim.set_gimbal_override(engine, Some([dy_deg.to_radians(), dz_deg.to_radians()]))
+                .map_err(PyValueError::new_err)
+        })
+    }
+
+    /// Gives the engine named `engine` back to the flight computer's allocation.
+    fn clear_gimbal(&self, engine: &str) -> PyResult<()> {
+        self.running_mut("clear_gimbal", |sim| {
+            sim.set_gimbal_override(engine, None)
+                .map_err(PyValueError::new_err)
+        })
+    }
+
+    /// The record so far, as a `Flight` (a copy: it does not grow as the run goes on).
+    fn flight(&self) -> PyResult<Flight> {
+        let inner = match &*self.lock()? {
+            SimState::Running(sim) => Arc::new(sim.flight().clone()),
+            SimState::Finished { flight, .. } => flight.clone(),
+        };
+        Ok(Flight { inner, body: 0 })
+    }
+
+    /// Runs to the end (GIL released) and returns the record; afterwards the Simulation
+    /// keeps only that record (stepping does nothing, overrides raise SimulationError).
+    fn finish(&self, py: Python<'_>) -> PyResult<Flight> {
+        let flight = py.detach(|| -> PyResult<Arc<rocketsim_core::Flight>> {
+            let mut g = self.lock()?;
+            if let SimState::Finished { flight, .. } = &*g {
+                return Ok(flight.clone());
+            }
+            let SimState::Running(sim) = &mut *g else {
+                unreachable!("checked above");
+            };
+            while sim.step() {}
+            let time_s = sim.time();
+            let flight = Arc::new(sim.flight().clone());
+            *g = SimState::Finished {
+                flight: flight.clone(),
+                time_s,
+            };
+            Ok(flight)
+        })?;
+        Ok(Flight {
+            inner: flight,
+            body: 0,
+        })
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        Ok(match &*self.lock()? {
+            SimState::Running(sim) => format!(
+                "<rocketsim.Simulation {:?} {} at t = {} s{}>",
+                sim.vehicle().name,
+                sim.flight().fidelity.name(),
+                sim.time(),
+                if sim.is_finished() { ", finished" } else { "" }
+            ),
+            SimState::Finished { flight, time_s } => format!(
+                "<rocketsim.Simulation {:?} {} at t = {time_s} s, finished>",
+                flight.vehicle,
+                flight.fidelity.name()
+            ),
+        })
+    }
+}
+
 /// Flies a vehicle; see `rocketsim.simulate` for the documented signature.
 #[pyfunction]
 #[pyo3(signature = (vehicle, fidelity, dt, until, seed, at))]
@@ -488,12 +851,7 @@ fn simulate(
     seed: u64,
     at: Option<Vec<f64>>,
 ) -> PyResult<Flight> {
-    let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
-        InputError::new_err(format!(
-            "fidelity: unknown fidelity {fidelity:?} (one of: {})",
-            Fidelity::NAMES.join(", ")
-        ))
-    })?;
+    let fidelity = parse_fidelity(fidelity)?;
     let sample_at_s = at.unwrap_or_else(|| vehicle.inner.sim.characterized_s.clone());
     let opts = RunOptions {
         fidelity,
@@ -595,6 +953,7 @@ fn column_names() -> Vec<&'static str> {
 fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Vehicle>()?;
     m.add_class::<Flight>()?;
+    m.add_class::<Simulation>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(atmosphere_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(gravity_array, m)?)?;

@@ -5,7 +5,15 @@ The physics runs in Rust (rocketsim-core); this module gives it a numpy face::
     import rocketsim
     flight = rocketsim.simulate()                 # the embedded paper vehicle, 6-DOF
     flight.position[-1], flight.events[:3]
+    flight.to_pandas()                            # every column as a DataFrame (needs pandas)
     rocketsim.atmosphere([0.0, 11e3, 86e3])["density_kg_m3"]
+
+    sim = rocketsim.Simulation(until=40.0)        # the same flight, stepped from Python
+    sim.set_attitude(90.0, 0.0, 0.0)              # hold the nose up instead of the program
+    sim.run_until(20.0); sim.state["alt_m"]
+    flight = sim.finish()
+
+``rocketsim.plots`` draws the paper's Figures 11–14 and prints its Table 2 (needs matplotlib).
 
 Units are SI (m, s, kg, N, Pa, K); angles are degrees in results and arguments unless a name
 says ``_rad``. Positions and velocities are in the launch-inertial frame (x downrange along the
@@ -19,11 +27,12 @@ from typing import Optional, Sequence, Union
 import numpy as np
 
 from . import _rocketsim
-from ._rocketsim import Flight, InputError, SimulationError, Vehicle, column_names, fidelities
+from ._rocketsim import Flight, InputError, Simulation, SimulationError, Vehicle, column_names, fidelities
 
 __all__ = [
     "Flight",
     "InputError",
+    "Simulation",
     "SimulationError",
     "Vehicle",
     "atmosphere",
@@ -51,9 +60,11 @@ def simulate(
     vehicle:
         A :class:`Vehicle`; by default the embedded paper vehicle (``Vehicle.default()``).
     fidelity:
-        ``"rigid-body"`` (6-DOF, flown by the vehicle's flight computer) or ``"point-mass"``
-        (3-DOF, attitude = the guidance program); ``"multibody"`` raises :class:`InputError`
-        until it is built (``rocketsim.fidelities()`` tells which exist).
+        ``"rigid-body"`` (6-DOF, flown by the vehicle's flight computer), ``"point-mass"``
+        (3-DOF, attitude = the guidance program) or ``"multibody"`` (every segment a body,
+        joined by joints that let go at separation; the spent bodies fly on to the ground).
+        ``rocketsim.fidelities()`` tells which can be flown in this build; any other name
+        raises :class:`InputError`.
     dt:
         Physics step in s; by default the vehicle's declared step.
     until:
@@ -65,7 +76,8 @@ def simulate(
         points.
 
     The GIL is released while the flight runs. A run that a guard stops still returns its
-    record: ``flight.outcome`` says why it stopped.
+    record: ``flight.outcome`` says why it stopped. To step a run and command it from Python
+    between steps, use :class:`Simulation` (with the same arguments, it flies the same flight).
     """
     if vehicle is None:
         vehicle = Vehicle.default()

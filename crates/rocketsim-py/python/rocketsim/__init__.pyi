@@ -5,10 +5,13 @@ Positions and velocities are in the launch-inertial frame L (x downrange along t
 y up along the site's ellipsoid normal, z completing the right-handed set).
 """
 
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:
+    import pandas
 
 ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
 
@@ -37,6 +40,11 @@ class Vehicle:
     @property
     def segments(self) -> List[str]:
         """Segment names."""
+    @property
+    def reference(self) -> Optional[Dict[str, object]]:
+        """The published trajectory the vehicle declares (``[reference]``), or None: "source"
+        (e.g. "paper Std"), "note" (str or None) and "points", a list of dicts with time_s,
+        x_m, y_m, z_m, vx_m_s, vy_m_s, vz_m_s in the launch frame (m, m/s)."""
     def summary(self) -> str:
         """The summary ``rocketsim validate`` prints."""
 
@@ -111,7 +119,57 @@ class Flight:
         """The ``rocketsim run --json`` document (points at the times ``at``, s)."""
     def write_csv(self, directory: str) -> None:
         """Writes trajectory.csv, events.csv (and gimbals.csv, loads.csv) into directory."""
+    def to_pandas(self) -> "pandas.DataFrame":
+        """Every column (``columns``) as a pandas DataFrame, one row per sample, ``time_s`` a
+        column. Raises ImportError without pandas (``pip install pandas``)."""
     def __len__(self) -> int: ...
+
+class Simulation:
+    """A run in progress, stepped from Python; with the same arguments as :func:`simulate`
+    and no overrides it flies exactly the flight ``simulate`` returns. The GIL is released
+    while it steps. Angles are degrees at this boundary."""
+
+    def __init__(
+        self,
+        vehicle: Optional[Vehicle] = None,
+        fidelity: str = "rigid-body",
+        dt: Optional[float] = None,
+        until: Optional[float] = None,
+        seed: int = 0,
+        at: Optional[Sequence[float]] = None,
+    ) -> None:
+        """Prepares the run (fires the events due at the start, records its first sample)."""
+    def step(self, n: int = 1) -> bool:
+        """Advances n physics steps (fewer if the run ends); returns whether the run goes on."""
+    def run_until(self, t: float) -> bool:
+        """Runs until time t (s from lift-off) or the end; returns whether the run goes on."""
+    @property
+    def time(self) -> float:
+        """Current time, s from lift-off (negative on the pad, before the hold-down lets go)."""
+    @property
+    def finished(self) -> bool:
+        """Whether the run has ended."""
+    @property
+    def state(self) -> Dict[str, object]:
+        """The vehicle proper now, with the keys and units of ``Flight.at``. Between recorded
+        samples the flight computer's columns (pitch_error_deg … lateral_yaw_deg) are NaN
+        when the run has a computer."""
+    def set_attitude(self, pitch_deg: float, yaw_deg: float, roll_deg: float) -> None:
+        """Holds the attitude command at pitch, yaw, roll (degrees, launch frame) instead of
+        the guidance program, until :meth:`clear_attitude`."""
+    def clear_attitude(self) -> None:
+        """Gives the attitude command back to the guidance program."""
+    def set_gimbal(self, engine: str, dy_deg: float, dz_deg: float) -> None:
+        """Commands the swing angles δy, δz (degrees) of one engine instead of the flight
+        computer's allocation, until :meth:`clear_gimbal`. ValueError for an unknown engine or
+        a run without a flight computer (point mass, or no ``[computer]``)."""
+    def clear_gimbal(self, engine: str) -> None:
+        """Gives the engine back to the flight computer's allocation."""
+    def flight(self) -> Flight:
+        """The record so far (a copy that does not grow as the run goes on)."""
+    def finish(self) -> Flight:
+        """Runs to the end and returns the record; afterwards stepping does nothing and the
+        overrides raise :class:`SimulationError`."""
 
 def simulate(
     vehicle: Optional[Vehicle] = None,
@@ -122,7 +180,8 @@ def simulate(
     at: Optional[Sequence[float]] = None,
 ) -> Flight:
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
-    "multibody") and return its record. The GIL is released while it runs."""
+    "multibody") and return its record. The GIL is released while it runs; to step a run and
+    command it between steps, use :class:`Simulation`."""
 
 def atmosphere(alt_m: ArrayLike) -> Dict[str, Union[float, npt.NDArray[np.float64]]]:
     """US Standard Atmosphere 1976 at geometric altitude (m): temperature_k, pressure_pa,

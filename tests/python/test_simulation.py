@@ -1,0 +1,185 @@
+"""rocketsim.Simulation: a run stepped from Python, with attitude and gimbal overrides."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import rocketsim
+
+
+@pytest.mark.parametrize("fidelity", ["point-mass", "rigid-body", "multibody"])
+def test_stepping_without_overrides_is_simulate_bit_for_bit(fidelity):
+    until = 70.0 if fidelity == "multibody" else None
+    want = rocketsim.simulate(fidelity=fidelity, until=until, seed=5)
+    sim = rocketsim.Simulation(fidelity=fidelity, until=until, seed=5)
+    assert sim.time == want.time[0] and not sim.finished
+    # Uneven chunks of steps, a run_until off the step grid, then the rest.
+    assert sim.step() and sim.step(7)
+    sim.run_until(12.345)
+    assert sim.time == pytest.approx(12.34, abs=1e-9)
+    while sim.step(333):
+        pass
+    assert sim.finished and not sim.step()
+    got = sim.finish()
+    np.testing.assert_array_equal(got.time, want.time)
+    np.testing.assert_array_equal(got.position, want.position)
+    np.testing.assert_array_equal(got.velocity, want.velocity)
+    np.testing.assert_array_equal(got.attitude, want.attitude)
+    assert got.events == want.events
+    assert got.outcome == want.outcome and got.impacts == want.impacts
+    for k, v in want.gimbals.items():
+        np.testing.assert_array_equal(got.gimbals[k], v)
+
+
+def test_state_is_the_vehicle_proper_now_with_the_keys_of_at():
+    sim = rocketsim.Simulation(until=30.0)
+    sim.run_until(20.0)
+    s = sim.state
+    f = sim.flight()
+    assert set(s) == set(f.at(20.0))
+    assert s["time_s"] == 20.0 and s["body"] == "vehicle"
+    # At a recorded time the state is the recorded sample.
+    assert s == f.at(20.0)
+    # Between recorded samples (every 0.1 s) the motion is the current one, and the flight
+    # computer's columns are unknown.
+    sim.step(3)
+    s = sim.state
+    assert s["time_s"] == pytest.approx(20.03, abs=1e-9)
+    assert s["y_m"] > f.at(20.0)["y_m"]
+    assert np.isnan(s["pitch_error_deg"])
+    assert sim.flight().at(20.0) == f.at(20.0)
+    # The record so far is a copy: it does not grow as the run goes on.
+    n = len(f)
+    sim.run_until(25.0)
+    assert len(f) == n and len(sim.flight()) > n
+
+
+def test_an_attitude_override_that_holds_pitch_at_90_flies_vertically():
+    sim = rocketsim.Simulation(until=40.0)
+    sim.set_attitude(90.0, 0.0, 0.0)
+    f = sim.finish()
+    nominal = rocketsim.simulate(until=40.0)
+
+    def drift(fl):
+        # The launch frame is inertial: the pad moves with the Earth's rotation (≈ 400 m/s
+        # here), so "vertical" is the displacement beyond the lift-off velocity's.
+        t, p, v = fl.time, fl.position, fl.velocity
+        i = int(np.searchsorted(t, 0.0))
+        return p - (p[i] + np.outer(t - t[i], v[i]))
+
+    d = drift(f)
+    assert np.max(np.abs(d[:, 0])) < 15.0  # downrange
+    assert np.max(np.abs(d[:, 2])) < 15.0  # cross-range
+    assert d[-1, 1] > 10e3  # the altitude climbs by kilometres
+    assert f.geodetic[-1, 2] - f.geodetic[0, 2] > 10e3
+    assert np.all(np.abs(f.attitude[f.time > 1.0, 0] - 90.0) < 0.05)
+    # The guidance program would have pitched over by kilometres downrange.
+    assert drift(nominal)[-1, 0] > 3e3
+    # Cleared, the program takes over again: the vehicle pitches over.
+    sim = rocketsim.Simulation(until=40.0)
+    sim.set_attitude(90.0, 0.0, 0.0)
+    sim.run_until(10.0)
+    sim.clear_attitude()
+    assert sim.finish().at(40.0)["pitch_deg"] < 85.0
+
+
+def test_a_point_mass_takes_the_override_as_its_attitude():
+    sim = rocketsim.Simulation(fidelity="point-mass", until=20.0)
+    sim.set_attitude(80.0, 5.0, 0.0)
+    f = sim.finish()
+    after = f.time > 0.0
+    np.testing.assert_allclose(f.attitude[after, 0], 80.0, atol=1e-9)
+    np.testing.assert_allclose(f.attitude[after, 1], 5.0, atol=1e-9)
+
+
+def test_a_gimbal_override_shows_up_in_the_gimbals():
+    sim = rocketsim.Simulation(until=12.0)
+    sim.run_until(5.0)
+    sim.set_gimbal("core_1", 2.0, -1.5)
+    sim.run_until(8.0)
+    sim.clear_gimbal("core_1")
+    f = sim.finish()
+    g = f.gimbals
+    t, core = g["time"], g["core_1"]
+    held = (t > 5.05) & (t <= 8.0)
+    # Commanded δy, δz are the override; the servos reach it within their rate.
+    np.testing.assert_allclose(core[held, 0], 2.0, atol=1e-12)
+    np.testing.assert_allclose(core[held, 2], -1.5, atol=1e-12)
+    late = (t > 6.5) & (t <= 8.0)
+    np.testing.assert_allclose(core[late, 1], 2.0, atol=1e-3)
+    np.testing.assert_allclose(core[late, 3], -1.5, atol=1e-3)
+    # Before and after, the flight computer's allocation commands small angles.
+    assert np.max(np.abs(core[(t > 1.0) & (t < 5.0), 0])) < 1.0
+    assert np.max(np.abs(core[t > 10.0, 0])) < 1.0
+    # The other engines are not overridden.
+    assert np.max(np.abs(g["core_2"][held, 0] - 2.0)) > 0.5
+
+
+def test_bad_overrides_raise_value_errors_with_the_cores_message():
+    sim = rocketsim.Simulation(until=5.0)
+    with pytest.raises(ValueError, match="no engine `core_9`.*core_1"):
+        sim.set_gimbal("core_9", 1.0, 0.0)
+    with pytest.raises(ValueError, match="no engine"):
+        sim.clear_gimbal("core_9")
+    with pytest.raises(ValueError, match="finite"):
+        sim.set_attitude(float("nan"), 0.0, 0.0)
+    pm = rocketsim.Simulation(fidelity="point-mass", until=5.0)
+    with pytest.raises(ValueError, match="no flight computer"):
+        pm.set_gimbal("core_1", 1.0, 0.0)
+    with pytest.raises(ValueError, match="n:"):
+        sim.step(-1)
+
+
+def test_a_finished_simulation_keeps_its_record():
+    sim = rocketsim.Simulation(fidelity="point-mass", until=3.0)
+    f = sim.finish()
+    assert sim.finished and sim.time == 3.0 and not sim.step() and not sim.run_until(10.0)
+    assert sim.finish().events == f.events
+    assert len(sim.flight()) == len(f)
+    assert sim.state["time_s"] == 3.0
+    with pytest.raises(rocketsim.SimulationError, match="finished"):
+        sim.set_attitude(90.0, 0.0, 0.0)
+    assert "finished" in repr(sim)
+
+
+def test_arguments_are_checked_like_simulates():
+    with pytest.raises(rocketsim.InputError, match="one of"):
+        rocketsim.Simulation(fidelity="6dof")
+    with pytest.raises(rocketsim.InputError, match="seed"):
+        rocketsim.Simulation(seed=-1)
+    with pytest.raises(rocketsim.InputError, match="seed"):
+        rocketsim.Simulation(seed=True)
+    with pytest.raises(TypeError, match="Vehicle"):
+        rocketsim.Simulation(vehicle="paper")
+    with pytest.raises(rocketsim.InputError, match="dt"):
+        rocketsim.Simulation(dt=-0.01)
+    v = rocketsim.Vehicle.default()
+    assert rocketsim.Simulation(v, "point-mass", None, 1.0, 2).finish().seed == 2
+
+
+def test_the_gil_is_released_while_it_steps():
+    done = threading.Event()
+    count = 0
+    sim = rocketsim.Simulation(fidelity="multibody", until=60.0)
+
+    def fly():
+        sim.run_until(60.0)
+        done.set()
+
+    t = threading.Thread(target=fly)
+    t.start()
+    while not done.is_set():
+        count += 1
+    t.join()
+    assert sim.time == 60.0
+    assert count > 1000, count
+
+
+def test_help_reads_well():
+    doc = rocketsim.Simulation.__doc__
+    assert "stepped from Python" in doc
+    assert rocketsim.Simulation.__text_signature__.startswith("(vehicle=None, fidelity='rigid-body'")
+    for name in ("step", "run_until", "set_attitude", "set_gimbal", "flight", "finish", "state"):
+        assert getattr(rocketsim.Simulation, name).__doc__, name
+    assert "multibody" in rocketsim.simulate.__doc__ and "raises :class:`InputError`\n        until" not in rocketsim.simulate.__doc__
