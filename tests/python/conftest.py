@@ -22,3 +22,7 @@ def rigid_flight():
     import rocketsim
 
     return rocketsim.simulate()
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: builds a release wheel (deselect with -m 'not slow')")
