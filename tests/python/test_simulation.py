@@ -183,3 +183,12 @@ def test_help_reads_well():
     for name in ("step", "run_until", "set_attitude", "set_gimbal", "flight", "finish", "state"):
         assert getattr(rocketsim.Simulation, name).__doc__, name
     assert "multibody" in rocketsim.simulate.__doc__ and "raises :class:`InputError`\n        until" not in rocketsim.simulate.__doc__
+
+
+def test_a_run_that_ends_inside_a_step_reports_its_end_time():
+    # until = 2.345 s is off the 10 ms step grid: the last step is cut short there.
+    sim = rocketsim.Simulation(fidelity="point-mass", until=2.345)
+    assert not sim.run_until(100.0)
+    assert sim.time == 2.345 and sim.state["time_s"] == 2.345
+    assert sim.state == sim.flight().at(2.345)
+    assert sim.finish().time[-1] == 2.345 and sim.time == 2.345

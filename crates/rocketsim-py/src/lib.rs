@@ -561,6 +561,15 @@ fn parse_seed(seed: &Bound<'_, PyAny>) -> PyResult<u64> {
     seed.extract::<u64>().map_err(|_| bad())
 }
 
+/// The time of a run: once it has ended, that of its last sample (the core's clock stays at
+/// the last whole step when `until` ends the run inside a step).
+fn sim_time(sim: &rocketsim_core::Simulation) -> f64 {
+    match sim.flight().samples.last() {
+        Some(s) if sim.is_finished() => s.time_s,
+        _ => sim.time(),
+    }
+}
+
 impl Simulation {
     fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, SimState>> {
         self.inner.lock().map_err(|_| {
@@ -692,7 +701,7 @@ impl Simulation {
     #[getter]
     fn time(&self) -> PyResult<f64> {
         Ok(match &*self.lock()? {
-            SimState::Running(sim) => sim.time(),
+            SimState::Running(sim) => sim_time(sim),
             SimState::Finished { time_s, .. } => *time_s,
         })
     }
@@ -715,7 +724,8 @@ impl Simulation {
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let g = self.lock()?;
         let (flight, t, current) = match &*g {
-            SimState::Running(sim) => (sim.flight(), sim.time(), Some(sim)),
+            SimState::Running(sim) if !sim.is_finished() => (sim.flight(), sim.time(), Some(sim)),
+            SimState::Running(sim) => (sim.flight(), sim_time(sim), None),
             SimState::Finished { flight, time_s } => (&**flight, *time_s, None),
         };
         let recorded = flight
@@ -727,7 +737,7 @@ impl Simulation {
         if let Some(s) = recorded {
             return Flight::sample_dict(py, s, &flight.bodies);
         }
-        let sim = current.expect("a finished run has a recorded sample");
+        let sim = current.expect("an ended run has a recorded sample");
         let mut s = *sim
             .current_samples()
             .first()
@@ -807,7 +817,7 @@ impl Simulation {
                 unreachable!("checked above");
             };
             while sim.step() {}
-            let time_s = sim.time();
+            let time_s = sim_time(sim);
             let flight = Arc::new(sim.flight().clone());
             *g = SimState::Finished {
                 flight: flight.clone(),
@@ -827,7 +837,7 @@ impl Simulation {
                 "<rocketsim.Simulation {:?} {} at t = {} s{}>",
                 sim.vehicle().name,
                 sim.flight().fidelity.name(),
-                sim.time(),
+                sim_time(sim),
                 if sim.is_finished() { ", finished" } else { "" }
             ),
             SimState::Finished { flight, time_s } => format!(
