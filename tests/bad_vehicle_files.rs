@@ -486,3 +486,98 @@ fn separation_rockets_on_a_segment_outside_the_joint() {
         "`body` (the parent) or `lid` (the child)",
     );
 }
+
+/// The paper vehicle with `find` replaced by `replace` in vehicle.toml: its errors.
+fn paper_errors(find: &str, replace: &str) -> (String, Vec<InputError>) {
+    paper_errors_all(&[(find, replace)])
+}
+
+fn paper_errors_all(edits: &[(&str, &str)]) -> (String, Vec<InputError>) {
+    let edits: Vec<(&str, &str, &str)> = edits
+        .iter()
+        .map(|(f, r)| ("vehicle.toml", *f, *r))
+        .collect();
+    let (_s, p) = common::paper_copy(&edits);
+    let text = std::fs::read_to_string(&p).unwrap();
+    let e = Vehicle::load(&p).expect_err("must be refused").0;
+    (text, e)
+}
+
+#[test]
+fn a_bus_slot_that_does_not_fit_its_minor_frame() {
+    // A 0.5 ms computer cycle cannot hold the two IMU polls (344 µs) and the stage-2 servo
+    // controller's two messages (424 µs).
+    let (t, e) = paper_errors_all(&[
+        ("cycle_s = 0.02", "cycle_s = 0.0005"),
+        ("dt_s = 0.01", "dt_s = 0.0005"),
+    ]);
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "[buses.main.terminals.servo2]"),
+        "buses.main.terminals.servo2",
+        "ends 768 µs into the minor frame, past its 500 µs",
+    );
+}
+
+#[test]
+fn a_remote_terminal_at_the_broadcast_address_or_twice_at_one() {
+    let (t, e) = paper_errors(
+        "[buses.main.terminals.imu2]\nrt = 2",
+        "[buses.main.terminals.imu2]\nrt = 31",
+    );
+    let line = t.lines().position(|l| l == "rt = 31").unwrap() + 1;
+    has(
+        &e,
+        "vehicle.toml",
+        line,
+        "buses.main.terminals.imu2.rt",
+        "valid is 0..=30",
+    );
+    let (t, e) = paper_errors(
+        "[buses.main.terminals.imu2]\nrt = 2",
+        "[buses.main.terminals.imu2]\nrt = 1",
+    );
+    let line = t
+        .match_indices("rt = 1\n")
+        .nth(1)
+        .map(|(i, _)| t[..i].lines().count() + 1)
+        .unwrap();
+    has(
+        &e,
+        "vehicle.toml",
+        line,
+        "buses.main.terminals.imu2.rt",
+        "already `imu1`'s",
+    );
+}
+
+#[test]
+fn a_gimballed_engine_no_bus_carries() {
+    let (t, e) = paper_errors(
+        "engines = [\"booster_1\", \"booster_2\", \"booster_3\", \"booster_4\"]",
+        "engines = [\"booster_1\", \"booster_2\", \"booster_3\"]",
+    );
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "[buses.main]"),
+        "buses",
+        "`booster_4` has a servo but no bus",
+    );
+}
+
+#[test]
+fn a_fault_in_the_vehicle_file_on_something_that_is_not_there() {
+    let (t, e) = paper_errors(
+        "[scaling]",
+        "[[faults]]\ntarget = \"imu7\"\nkind = \"no-response\"\nat_s = 10.0\n\n[scaling]",
+    );
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "target = \"imu7\""),
+        "faults[0].target",
+        "unknown fault target `imu7`",
+    );
+}

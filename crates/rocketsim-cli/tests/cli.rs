@@ -99,12 +99,53 @@ fn run_out_writes_trajectory_and_events() {
     assert!(last.starts_with("10,"), "{last}");
     let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
     assert!(events.starts_with("time_s,name,cause\n") && events.contains("liftoff"));
+    // The bus log: the sequencer's discretes even in the point mass (the paper's vehicle
+    // declares its buses); words as 0xNNNN.
+    let bus = std::fs::read_to_string(out.join("bus.csv")).unwrap();
+    assert!(bus.starts_with("time_s,bus,command_word,status_word,data_words,outcome\n"));
+    let row = bus.lines().nth(1).unwrap();
+    let cells: Vec<&str> = row.split(',').collect();
+    assert_eq!(cells.len(), 6, "{row}");
+    assert!(
+        cells[2].starts_with("0x") && cells[2].len() == 6 && cells[5] == "ok",
+        "{row}"
+    );
     // Nothing half-written is left beside them.
-    let names: Vec<String> = std::fs::read_dir(&out)
+    let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    names.sort();
+    assert_eq!(names, ["bus.csv", "events.csv", "trajectory.csv"]);
+}
+
+#[test]
+fn run_fault_injects_an_avionics_fault_and_a_bad_one_is_refused() {
+    let o = rocketsim(&[
+        "run",
+        "--fidelity",
+        "rigid-body",
+        "--until",
+        "45",
+        "--fault",
+        "imu1:no-response@40",
+        "--fault",
+        "bus-a:lost@0",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("imu1_lost") && text.contains("imu_failover"),
+        "{text}"
+    );
+    assert!(text.contains("retries"), "{text}");
+    let o = rocketsim(&["run", "--fault", "imu1:melted@3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--fault") && stderr(&o).contains("no-response"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -653,7 +653,8 @@ pub struct AllocationSpec {
 pub struct BusSpec {
     /// `mil-std-1553b` or `serial-458`.
     pub kind: BusKind,
-    /// 1553B: remote terminals by name (the names `--fault` uses).
+    /// 1553B: remote terminals by name (the names `--fault` uses), polled in each minor
+    /// frame in the order of their names.
     #[serde(default)]
     pub terminals: Named<TerminalSpec>,
     /// 1553B: minor frames in a major frame (default 1).

@@ -80,6 +80,8 @@ pub struct Simulation {
     ending: bool,
     /// The buses every avionics signal crosses.
     network: Network,
+    /// The run ended inside a step (`until` off the step grid), the state at this time, s.
+    ended_off_grid: Option<f64>,
 }
 
 impl Simulation {
@@ -238,6 +240,7 @@ impl Simulation {
             finished: false,
             ending: false,
             network,
+            ended_off_grid: None,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -247,7 +250,8 @@ impl Simulation {
 
     /// Current time, s.
     pub fn time(&self) -> f64 {
-        ((self.start_ns + self.tick * self.dt_ns) as f64) / NS
+        self.ended_off_grid
+            .unwrap_or(((self.start_ns + self.tick * self.dt_ns) as f64) / NS)
     }
 
     fn tick_time(&self, tick: i64) -> f64 {
@@ -314,7 +318,20 @@ impl Simulation {
         let mut out = Vec::new();
         self.dynamics
             .samples(&self.vehicle, &self.cfg, self.time(), &mut out);
+        if let Some(s) = out.first_mut() {
+            s.gnc = self.gnc_sample();
+        }
         out
+    }
+
+    /// Whether a flight computer flies this run (rigid body or multibody with `[computer]`).
+    pub fn has_computer(&self) -> bool {
+        self.computer.is_some()
+    }
+
+    /// Every bus transfer so far.
+    pub fn bus_records(&self) -> &[crate::avionics::bus::network::BusRecord] {
+        self.network.records()
     }
 
     /// Propellant left per tank, kg.
@@ -371,6 +388,7 @@ impl Simulation {
             // The run ends inside this step (`until` off the step grid): the state is at t1.
             if !self.finished {
                 self.record(t1);
+                self.ended_off_grid = Some(t1);
             }
             self.finished = true;
             self.close();

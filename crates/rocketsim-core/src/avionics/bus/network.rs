@@ -725,7 +725,14 @@ impl Network {
         let mut out = Vec::new();
         for n in 0..m.minor_frames.max(1) {
             let mut used = 0.0;
-            for t in &m.terminals {
+            // The schedule's polls in order, then the slot reserved for the sequence's
+            // commands.
+            let order = m
+                .terminals
+                .iter()
+                .filter(|t| t.role != Role::Sequencer)
+                .chain(m.terminals.iter().filter(|t| t.role == Role::Sequencer));
+            for t in order {
                 let due = n >= t.offset && (n - t.offset) % t.every.max(1) == 0;
                 let transfers: Vec<(bool, usize)> = match &t.role {
                     Role::Imu(_) => vec![(false, 6)],

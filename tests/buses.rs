@@ -1,0 +1,236 @@
+//! The paper vehicle's avionics buses: the schedule's wire times against the hand count of
+//! MIL-STD-1553B words, the 458 frames against an independent decode, the resolution the words
+//! impose, and each fault against the behaviour the standard prescribes (retry on the other
+//! bus, flag the terminal, fall back to the other IMU, or end the flight with the cause).
+
+use rocketsim::avionics::bus::network::{BusRecord, FaultDecl, parse_fault};
+use rocketsim::avionics::bus::{Frame, StatusWord, Word};
+use rocketsim::record::Outcome;
+use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
+
+fn fly(faults: &[&str], until: Option<f64>) -> Flight {
+    let v = Vehicle::paper().unwrap();
+    let faults: Vec<FaultDecl> = faults.iter().map(|f| parse_fault(f).unwrap()).collect();
+    let opts = RunOptions {
+        fidelity: Fidelity::RigidBody,
+        until_s: until,
+        faults,
+        ..RunOptions::default()
+    };
+    simulate(&v, &opts).unwrap()
+}
+
+fn same_trajectory(a: &Flight, b: &Flight) -> bool {
+    a.samples.len() == b.samples.len()
+        && a.samples.iter().zip(&b.samples).all(|(x, y)| {
+            x.time_s == y.time_s && x.position_m == y.position_m && x.velocity_m_s == y.velocity_m_s
+        })
+}
+
+fn rows_at<'a>(f: &'a Flight, t: f64, bus: &str) -> Vec<&'a BusRecord> {
+    f.bus
+        .iter()
+        .filter(|r| r.bus == bus && r.time_s >= t - 1e-12 && r.time_s < t + 0.02 - 1e-9)
+        .collect()
+}
+
+#[test]
+fn the_schedule_takes_the_wire_time_of_its_words() {
+    let f = fly(&[], Some(30.0));
+    // One minor frame (20 ms) before separation: both IMUs (RT→BC, 6 data words), then the
+    // stage-2 servo controller's commands (BC→RT, 8 words) and measured angles (RT→BC, 8).
+    // Each is command + data + status words at 20 µs, one 8 µs response and a 4 µs gap:
+    // 6 words: 20 + 8 + 20 + 120 + 4 = 172 µs; 8 words: 20 + 160 + 8 + 20 + 4 = 212 µs.
+    let frame = rows_at(&f, 10.0, "A");
+    assert_eq!(frame.len(), 4, "{frame:?}");
+    let gaps: Vec<f64> = frame
+        .windows(2)
+        .map(|w| (w[1].time_s - w[0].time_s) * 1e6)
+        .collect();
+    for (got, want) in gaps.iter().zip([172.0, 172.0, 212.0]) {
+        assert!((got - want).abs() < 1e-6, "{gaps:?}");
+    }
+    // The command words from the standard's bit layout: RT 1 transmit, subaddress 1, 6 words
+    // = 00001 1 00001 00110 = 0x0C26; RT 3 receive, subaddress 2, 8 words = 0x1848.
+    assert_eq!(frame[0].command_word, 0x0C26);
+    assert_eq!(frame[2].command_word, 0x1848);
+    // Every status word is a clear answer from the addressed RT.
+    for r in &frame {
+        let s = StatusWord::decode(Word::command_status(r.status_word.unwrap())).unwrap();
+        assert_eq!(u16::from(s.rt), r.command_word >> 11);
+        assert!(!s.message_error && !s.busy && !s.terminal_flag);
+    }
+    // The load of a frame without events is those 768 µs of 20 000.
+    let a = &f.bus_stats[0];
+    assert!((a.mean_load - 768.0 / 20000.0).abs() < 1e-9, "{a:?}");
+}
+
+#[test]
+fn the_458_frames_carry_the_height_and_the_boosters_swing_angles() {
+    let f = fly(&[], Some(30.0));
+    let frames: Vec<&BusRecord> = f.bus.iter().filter(|r| r.bus == "link458").collect();
+    // One frame per 20 ms cycle from the first cycle at −0.98 s.
+    assert_eq!(frames.len(), 1550);
+    for r in &frames {
+        let bytes: Vec<u8> = r.data_words.iter().map(|&w| w as u8).collect();
+        let frame = Frame::decode(&bytes).expect("a clean frame decodes with its CRC");
+        // Height (4 m a count) and four engines' (δy, δz) at 1e-4 rad a count.
+        assert_eq!(frame.payload.len(), 2 + 4 * 4);
+        let height = u16::from_be_bytes([frame.payload[0], frame.payload[1]]) as f64 * 4.0;
+        // The height is the navigated one of the IMU in use, against the recorded height of
+        // the reference point: half a count (2 m) plus their lever arm (under 10 m on this
+        // stack) plus the navigation error (under a metre to 30 s).
+        let s = f.at(0, r.time_s).unwrap();
+        assert!(
+            (height - s.alt_m).abs() <= 2.0 + 10.0 + 1.0,
+            "{height} vs {}",
+            s.alt_m
+        );
+    }
+    // 28 bytes of 11 bits (start, 8 data, odd parity, stop) at 115 200 bit/s: 2.674 ms of
+    // each 20 ms cycle.
+    let link = f.bus_stats.iter().find(|b| b.bus == "link458").unwrap();
+    assert!(
+        (link.mean_load - 28.0 * 11.0 / 115200.0 / 0.02).abs() < 1e-9,
+        "{link:?}"
+    );
+}
+
+#[test]
+fn a_swing_angle_command_arrives_at_the_resolution_of_its_word() {
+    let f = fly(&[], Some(90.0));
+    let e = f.engines.iter().position(|n| n == "stage2_1").unwrap();
+    let mut checked = 0;
+    for r in f
+        .bus
+        .iter()
+        .filter(|r| r.command_word == 0x1848 && r.time_s > 70.0)
+    {
+        let sent = r.data_words[0] as i16 as f64 * 1e-4;
+        let g = f
+            .gimbals
+            .iter()
+            .find(|g| (g.time_s - r.time_s).abs() < 1e-3)
+            .map(|g| g.commanded_rad[e][0]);
+        if let Some(cmd) = g {
+            assert!((sent - cmd).abs() <= 0.5e-4 + 1e-12, "{sent} vs {cmd}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_is_the_same() {
+    let nominal = fly(&[], None);
+    let f = fly(&["bus-a:lost@0"], None);
+    assert!(same_trajectory(&nominal, &f));
+    let (a, b) = (&f.bus_stats[0], &f.bus_stats[1]);
+    // From t = 0 every message fails on A and is retried, successfully, on B.
+    assert_eq!(a.errors, b.transfers);
+    assert_eq!(b.retries, b.transfers);
+    assert_eq!(b.errors, 0);
+    assert!(
+        f.bus
+            .iter()
+            .filter(|r| r.bus == "A" && r.time_s >= 0.0)
+            .all(|r| r.outcome == "bus-lost")
+    );
+}
+
+#[test]
+fn a_parity_error_or_a_message_error_is_retried_on_the_other_bus() {
+    let nominal = fly(&[], Some(60.0));
+    for (fault, outcome) in [
+        ("imu1:parity@30", "parity-error"),
+        ("imu1:message-error@30", "message-error"),
+    ] {
+        let f = fly(&[fault], Some(60.0));
+        // One bad transfer, retried on B with the same command word, and nothing lost.
+        let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
+        assert_eq!(bad.len(), 1, "{fault}: {bad:?}");
+        assert_eq!(bad[0].outcome, outcome);
+        let retry = f.bus.iter().find(|r| r.bus == "B").unwrap();
+        assert_eq!(retry.command_word, bad[0].command_word);
+        assert_eq!(retry.outcome, "ok");
+        if outcome == "message-error" {
+            let s = StatusWord::decode(Word::command_status(bad[0].status_word.unwrap())).unwrap();
+            assert!(s.message_error);
+        }
+        assert!(same_trajectory(&nominal, &f), "{fault}");
+    }
+}
+
+#[test]
+fn a_silent_imu_is_flagged_and_navigation_goes_on_with_the_other() {
+    let nominal = fly(&[], None);
+    let f = fly(&["imu1:no-response@40"], None);
+    // No answer at 40.00, 40.02, 40.04 s: flagged after the third cycle.
+    let lost = f.event("imu1_lost").expect("flagged");
+    assert!((lost.time_s - 40.04).abs() < 1e-9, "{}", lost.time_s);
+    assert!(f.event("imu_failover").is_some());
+    assert_eq!(f.outcome, Outcome::Completed);
+    // Navigation on the stage-2 IMU from then on: the cut-off is where the nominal one is
+    // (the navigation error at cut-off stays at metres, as in the nominal flight).
+    let (a, b) = (
+        f.event("stage2_cutoff").unwrap().time_s,
+        nominal.event("stage2_cutoff").unwrap().time_s,
+    );
+    assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+    let c = f.cutoff().unwrap();
+    let n = c.gnc.nav_error_m;
+    assert!(n.iter().map(|x| x * x).sum::<f64>().sqrt() < 10.0, "{n:?}");
+}
+
+#[test]
+fn a_flight_that_loses_what_it_cannot_do_without_stops_with_the_cause() {
+    // The stage-2 IMU is the only one left after separation.
+    let f = fly(&["imu2:no-response@70"], None);
+    let e = f.event("navigation_lost").expect("stopped");
+    assert!((e.time_s - 70.04).abs() < 1e-9);
+    assert!(matches!(f.outcome, Outcome::Stopped(_)));
+    assert!(f.samples.last().unwrap().time_s >= 70.04 - 1e-9);
+    // The sequencer silent: the stage-1 cut-off command cannot reach the engines.
+    let f = fly(&["sequencer:no-response@60"], None);
+    let e = f.event("sequencer_no_response").expect("stopped");
+    assert!((e.time_s - 62.73).abs() < 1e-3, "{}", e.time_s);
+    assert!(matches!(&f.outcome, Outcome::Stopped(m) if m.contains("stage1_cutoff")));
+}
+
+#[test]
+fn a_corrupted_458_frame_is_refused_by_its_crc_and_only_that_frame_is_lost() {
+    let f = fly(&["link458:corrupt@10"], Some(30.0));
+    let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
+    assert_eq!(bad.len(), 1);
+    assert_eq!(bad[0].outcome, "crc-error");
+    assert!((bad[0].time_s - 10.0).abs() < 1e-9);
+    let bytes: Vec<u8> = bad[0].data_words.iter().map(|&w| w as u8).collect();
+    assert!(Frame::decode(&bytes).is_err());
+    assert_eq!(f.outcome, Outcome::Completed);
+}
+
+#[test]
+fn bad_faults_are_refused_with_what_would_be_valid() {
+    for (s, says) in [
+        ("imu1", "TERMINAL:KIND@TIME_S"),
+        ("imu1:melted@3", "no-response, parity"),
+        ("imu1:parity@soon", "TERMINAL:KIND@TIME_S"),
+    ] {
+        let e = parse_fault(s).unwrap_err();
+        assert!(e.contains(says), "{s}: {e}");
+    }
+    let v = Vehicle::paper().unwrap();
+    for (s, says) in [
+        ("imu9:parity@3", "known: bus-a, bus-b, imu1"),
+        ("bus-a:parity@3", "`lost` is for bus-a/bus-b"),
+        ("imu1:corrupt@3", "`corrupt` for the 458 link"),
+    ] {
+        let opts = RunOptions {
+            fidelity: Fidelity::RigidBody,
+            faults: vec![parse_fault(s).unwrap()],
+            ..RunOptions::default()
+        };
+        let e = simulate(&v, &opts).unwrap_err().to_string();
+        assert!(e.contains(says) && e.contains("fault"), "{s}: {e}");
+    }
+}
