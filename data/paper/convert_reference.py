@@ -67,6 +67,11 @@ w("rotation = true")
 w('gravity = "j2"')
 w('atmosphere = "us76"')
 w("")
+w("# Still air, as the paper flew; declared so that a campaign can disperse it.")
+w("[environment.wind]")
+w("speed_m_s = 0.0")
+w("from_deg = 270.0")
+w("")
 w("[initial]")
 w('kind = "launch-site"')
 w(f"latitude_deg = {f(p['launch']['latitude_deg'])}")
@@ -282,6 +287,10 @@ for imu, segname, at in [("imu_stage1", "core", [5.0, 0.0, 0.0]), ("imu_stage2",
     w(f"at_m = {vec(at)}")
     w('noise = "uniform"')
     w("accel_noise_m_s_sqrt_s = 1.0e-4")
+    # Declared at zero so that a campaign can disperse them element by element.
+    w("accel_bias_m_s2 = [0.0, 0.0, 0.0]")
+    w("gyro_bias_rad_s = [0.0, 0.0, 0.0]")
+    w("alignment_error_rad = [0.0, 0.0, 0.0]")
     w("accel_quantum_m_s = 1.0e-4")
     w("gyro_noise_rad_sqrt_s = 1.0e-6")
     w("gyro_quantum_rad = 1.0e-7")
@@ -410,10 +419,14 @@ w('note = "The reference vehicle flies in the launch plane (yaw 0); the publishe
 thr = read_csv("thrust1_engine.csv")
 with open(out / "thrust_stage1.csv", "w") as fo:
     fo.write("# One stage-1 engine (all six are identical): vacuum thrust and mass flow against burn time,\n")
-    fo.write("# 1 s linear start transient included (reference thrust1_engine.csv).\n")
+    fo.write("# 1 s linear start transient included (reference thrust1_engine.csv), held 5 s past the\n# reference's end for dispersed burns.\n")
     fo.write("burn_time_s,thrust_vac_N,mass_flow_kg_s\n")
     for r in thr:
         fo.write(f"{r['burn_time_s']},{r['thrust_vac_N']},{r['mass_flow_kg_s']}\n")
+    # The reference table ends at the nominal burn; a dispersed engine (a lower thrust and
+    # flow, more propellant) burns a few seconds longer, at the same steady thrust.
+    last = thr[-1]
+    fo.write(f"{float(last['burn_time_s']) + 5.0:.2f},{last['thrust_vac_N']},{last['mass_flow_kg_s']}\n")
 # Separation motors (design choices of this file, see the joints): thrust against time since
 # the separation command, with 50 ms ignition and tail-off ramps.
 for name, thrust, burn in (("booster_separation_motor", 10000.0, 0.5), ("retro_motor", 8000.0, 1.0), ("payload_retro_motor", 2000.0, 1.0)):

@@ -4,8 +4,12 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
+
+mod mc;
 use rocketsim_core::avionics::bus::network::parse_fault;
 use rocketsim_core::{
     Error, Fidelity, Flight, RunOptions, Source, Vehicle,
@@ -58,6 +62,38 @@ enum Command {
         #[arg(long = "fault", value_name = "TERMINAL:KIND@TIME_S")]
         faults: Vec<String>,
     },
+    /// A Monte Carlo campaign: dispersed flights on every core, rows streamed to
+    /// DIR/runs.csv in run order, a summary at the end. Ctrl-C stops it with the rows
+    /// written so far; --resume continues it.
+    Mc {
+        /// Vehicle file (TOML); without it, the paper's vehicle and its campaign.
+        vehicle: Option<PathBuf>,
+        /// Campaign file with the [dispersions] (default for the paper's vehicle:
+        /// data/paper/campaign.toml, compiled in).
+        #[arg(long)]
+        campaign: Option<PathBuf>,
+        /// Number of runs.
+        #[arg(long, default_value_t = 100)]
+        runs: u64,
+        /// Parallel runs (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Master seed: run k's values come from it and k alone.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Granularity: point-mass, rigid-body or multibody.
+        #[arg(long, default_value = "rigid-body")]
+        fidelity: String,
+        /// Output directory (runs.csv, summary.txt).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue the campaign whose runs.csv is in --out.
+        #[arg(long)]
+        resume: bool,
+        /// Fly run K alone and print its row (the same row the campaign writes).
+        #[arg(long = "run", value_name = "K")]
+        only: Option<u64>,
+    },
     /// Check a vehicle file: a summary and exit 0, or every error found and exit 1.
     Validate {
         /// Vehicle file (TOML).
@@ -102,6 +138,12 @@ enum GuidanceCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C asks the run or the campaign to stop; what it has is written before it exits.
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
     let result = match cli.command {
         Command::Run {
             vehicle,
@@ -113,7 +155,42 @@ fn main() -> ExitCode {
             out,
             json,
             faults,
-        } => run(vehicle, &fidelity, dt, until, at, seed, out, json, &faults),
+        } => run(
+            vehicle,
+            &fidelity,
+            dt,
+            until,
+            at,
+            seed,
+            out,
+            json,
+            &faults,
+            &interrupted,
+        ),
+        Command::Mc {
+            vehicle,
+            campaign,
+            runs,
+            jobs,
+            seed,
+            fidelity,
+            out,
+            resume,
+            only,
+        } => mc::mc(
+            mc::McArgs {
+                vehicle,
+                campaign,
+                runs,
+                jobs,
+                seed,
+                fidelity,
+                out,
+                resume,
+                only,
+            },
+            interrupted.clone(),
+        ),
         Command::Validate { path } => validate(&path),
         Command::Guidance {
             command: GuidanceCommand::Design { vehicle, out },
@@ -153,6 +230,7 @@ fn run(
     out: Option<PathBuf>,
     as_json: bool,
     faults: &[String],
+    interrupted: &AtomicBool,
 ) -> Result<ExitCode, Error> {
     let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
         rocketsim_core::InputError::new(
@@ -180,6 +258,7 @@ fn run(
         seed,
         sample_at_s: at.clone(),
         faults,
+        ..RunOptions::default()
     };
     // The output directory is checked before the flight, so that a finished flight is not
     // lost to a path that cannot take it.
@@ -197,7 +276,18 @@ fn run(
             source: e,
         })?;
     }
-    let flight = rocketsim_core::simulate(&v, &opts)?;
+    let mut sim = rocketsim_core::Simulation::new(&v, &opts)?;
+    while sim.step() {
+        if interrupted.load(Ordering::SeqCst) {
+            break;
+        }
+    }
+    let stopped_by_user = !sim.is_finished();
+    let mut flight = sim.finish();
+    if stopped_by_user {
+        let t = flight.samples.last().map_or(f64::NAN, |s| s.time_s);
+        flight.outcome = Outcome::Stopped(format!("interrupted by the user at {t:.3} s"));
+    }
     if let Some(dir) = &out {
         flight.write_csv(dir)?;
     }
@@ -227,6 +317,10 @@ fn run(
     }
     Ok(match flight.outcome {
         Outcome::Completed => ExitCode::SUCCESS,
+        Outcome::Stopped(m) if stopped_by_user => {
+            eprintln!("{m}: the record up to then is written");
+            ExitCode::from(130)
+        }
         Outcome::Stopped(m) => {
             eprintln!("error: the flight stopped: {m}");
             ExitCode::from(3)

@@ -9,6 +9,7 @@
 pub use rapier3d_f64::na;
 
 pub mod avionics;
+pub mod campaign;
 pub mod dynamics;
 pub mod env;
 pub mod error;

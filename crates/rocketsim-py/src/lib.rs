@@ -655,6 +655,7 @@ impl Simulation {
             until_s: until,
             seed,
             sample_at_s: at.unwrap_or_else(|| vehicle.sim.characterized_s.clone()),
+            ..RunOptions::default()
         };
         let sim = py
             .detach(|| rocketsim_core::Simulation::new(&vehicle, &opts))
@@ -869,6 +870,7 @@ fn simulate(
         until_s: until,
         seed,
         sample_at_s,
+        ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
     let flight = py

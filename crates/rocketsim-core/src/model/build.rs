@@ -682,7 +682,17 @@ pub(super) fn build(
                 cn_alpha,
                 x_cp,
                 cmq,
+                ca_scale: ap.ca_scale,
+                cn_scale: ap.cn_scale,
             });
+            for (k, v) in [("ca_scale", ap.ca_scale), ("cn_scale", ap.cn_scale)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    cx.err(
+                        &format!("aero.{name}.{k}"),
+                        format!("must be a finite number >= 0 (got {v})"),
+                    );
+                }
+            }
         }
     }
 

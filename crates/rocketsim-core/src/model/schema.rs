@@ -400,6 +400,12 @@ pub struct AeroSpec {
     /// CSV of coefficients against Mach: `mach` and `ca` (or `cd`), and for axisymmetric
     /// vehicles `cn_alpha_per_rad`, `x_cp_m` (in the acting segment's frame), `cmq_per_rad`.
     pub table: String,
+    /// Scale of the axial-force coefficient (1 nominal; what a dispersion varies).
+    #[serde(default = "one")]
+    pub ca_scale: f64,
+    /// Scale of the normal-force slope (1 nominal).
+    #[serde(default = "one")]
+    pub cn_scale: f64,
 }
 
 /// Separation device of a joint.

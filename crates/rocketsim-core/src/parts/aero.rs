@@ -29,6 +29,10 @@ pub struct AeroModel {
     pub x_cp: Option<Table1>,
     /// Pitch damping coefficient against Mach, per rad.
     pub cmq: Option<Table1>,
+    /// Scale of the axial-force coefficient (1 nominal).
+    pub ca_scale: f64,
+    /// Scale of the normal-force slope (1 nominal).
+    pub cn_scale: f64,
 }
 
 /// Coefficients at one Mach number.
@@ -49,8 +53,8 @@ impl AeroModel {
     pub fn coefficients(&self, mach: f64) -> AeroCoefficients {
         let get = |t: &Option<Table1>| t.as_ref().map_or(0.0, |t| t.eval_clamped(mach));
         AeroCoefficients {
-            ca: self.ca.eval_clamped(mach),
-            cn_alpha: get(&self.cn_alpha),
+            ca: self.ca.eval_clamped(mach) * self.ca_scale,
+            cn_alpha: get(&self.cn_alpha) * self.cn_scale,
             x_cp_m: get(&self.x_cp),
             cmq: get(&self.cmq),
         }

@@ -28,6 +28,8 @@ pub struct RunOptions {
     pub sample_at_s: Vec<f64>,
     /// Faults injected into the avionics, on top of the vehicle's own `[[faults]]`.
     pub faults: Vec<FaultDecl>,
+    /// Keep every bus transfer in the record (`Flight::bus`); a campaign turns it off.
+    pub record_bus: bool,
 }
 
 impl Default for RunOptions {
@@ -39,6 +41,7 @@ impl Default for RunOptions {
             seed: 0,
             sample_at_s: Vec::new(),
             faults: Vec::new(),
+            record_bus: true,
         }
     }
 }
@@ -204,7 +207,8 @@ impl Simulation {
             }
         }
         let faults: Vec<FaultDecl> = v.faults.iter().chain(&opts.faults).cloned().collect();
-        let network = Network::new(v.network.as_ref(), &faults, v.imus.len(), v.engines.len());
+        let mut network = Network::new(v.network.as_ref(), &faults, v.imus.len(), v.engines.len());
+        network.set_recording(opts.record_bus);
         let flight = Flight {
             vehicle: v.name.clone(),
             fidelity: opts.fidelity,
@@ -345,7 +349,11 @@ impl Simulation {
     }
 
     /// Ends the run and returns its record.
-    pub fn finish(self) -> Flight {
+    pub fn finish(mut self) -> Flight {
+        if !self.finished {
+            // Stopped from outside before its end: what is kept to the end goes in now.
+            self.close();
+        }
         self.flight
     }
 

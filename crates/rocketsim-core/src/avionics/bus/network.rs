@@ -249,6 +249,7 @@ pub struct Network {
     servo_input: Vec<[f64; 2]>,
     sequence_458: u8,
     notices: Vec<NetworkNotice>,
+    recording: bool,
 }
 
 impl Network {
@@ -294,7 +295,13 @@ impl Network {
             servo_input: vec![[0.0; 2]; n_engines],
             sequence_458: 0,
             notices: Vec::new(),
+            recording: true,
         }
+    }
+
+    /// Keep every transfer (`records`) or only the statistics.
+    pub fn set_recording(&mut self, on: bool) {
+        self.recording = on;
     }
 
     /// Whether a real bus is declared (else the network is ideal).
@@ -378,7 +385,7 @@ impl Network {
         let Some(m) = self.mil() else { return false };
         let t = &m.terminals[i];
         let n = (self.frame.saturating_sub(1) as usize) % m.minor_frames.max(1);
-        n >= t.offset && (n - t.offset) % t.every.max(1) == 0
+        n >= t.offset && (n - t.offset).is_multiple_of(t.every.max(1))
     }
 
     /// An active fault of `kind` on `target` at `t`; one-shot kinds are consumed.
@@ -489,14 +496,16 @@ impl Network {
                 "ok" | "parity-error" | "message-error" => status.encode().ok().map(|w| w.bits),
                 _ => None,
             };
-            self.records.push(BusRecord {
-                time_s: start,
-                bus: if b == 0 { "A".into() } else { "B".into() },
-                command_word: command.encode().map_or(0, |w| w.bits),
-                status_word,
-                data_words: words.clone(),
-                outcome,
-            });
+            if self.recording {
+                self.records.push(BusRecord {
+                    time_s: start,
+                    bus: if b == 0 { "A".into() } else { "B".into() },
+                    command_word: command.encode().map_or(0, |w| w.bits),
+                    status_word,
+                    data_words: words.clone(),
+                    outcome,
+                });
+            }
             let good = outcome == "ok"
                 && received.is_ok()
                 && status_word
@@ -653,8 +662,8 @@ impl Network {
         let h = sc.height.encode(height_m.max(0.0)).map_or(0, |e| e.raw);
         payload.extend_from_slice(&h.to_be_bytes());
         for &e in &l.engines {
-            for a in 0..2 {
-                let r = sc.gimbal.encode(commands[e][a]).map_or(0, |e| e.raw);
+            for &angle in &commands[e] {
+                let r = sc.gimbal.encode(angle).map_or(0, |e| e.raw);
                 payload.extend_from_slice(&r.to_be_bytes());
             }
         }
@@ -693,6 +702,9 @@ impl Network {
                 "crc-error"
             }
         };
+        if !self.recording {
+            return;
+        }
         self.records.push(BusRecord {
             time_s: t,
             bus: l.name.clone(),
@@ -733,7 +745,7 @@ impl Network {
                 .filter(|t| t.role != Role::Sequencer)
                 .chain(m.terminals.iter().filter(|t| t.role == Role::Sequencer));
             for t in order {
-                let due = n >= t.offset && (n - t.offset) % t.every.max(1) == 0;
+                let due = n >= t.offset && (n - t.offset).is_multiple_of(t.every.max(1));
                 let transfers: Vec<(bool, usize)> = match &t.role {
                     Role::Imu(_) => vec![(false, 6)],
                     Role::Servo(e) => vec![(true, 2 * e.len()), (false, 2 * e.len())],
