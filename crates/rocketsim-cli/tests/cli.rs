@@ -292,3 +292,128 @@ fn env_json_gives_us76_and_j2_gravity() {
         stderr(&o)
     );
 }
+
+fn campaign(dir: &std::path::Path, runs: &str, jobs: &str, extra: &[&str]) -> Output {
+    let d = dir.to_str().unwrap();
+    let mut args = vec![
+        "mc",
+        "--runs",
+        runs,
+        "--jobs",
+        jobs,
+        "--seed",
+        "7",
+        "--fidelity",
+        "point-mass",
+        "--out",
+        d,
+    ];
+    args.extend_from_slice(extra);
+    rocketsim(&args)
+}
+
+#[test]
+fn mc_is_reproducible_run_by_run_with_any_jobs_and_resumes_to_the_same_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    let o = campaign(&a, "6", "2", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text_a = std::fs::read_to_string(a.join("runs.csv")).unwrap();
+    let rows: Vec<&str> = text_a.lines().collect();
+    assert_eq!(rows.len(), 7, "{text_a}");
+    assert!(rows[0].starts_with("run,") && rows[0].contains(",engines.core_1.thrust_scale,"));
+    assert!(rows[0].ends_with(",failure"));
+    // Every run completed, with a cut-off and a vacuum impact point.
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for r in &rows[1..] {
+        let cells: Vec<&str> = r.split(',').collect();
+        assert_eq!(cells[col("failure")], "", "{r}");
+        let t: f64 = cells[col("cutoff_time_s")].parse().unwrap();
+        assert!((t - 120.04).abs() < 5.0, "{t}");
+        assert!(cells[col("iip_lat_deg")].parse::<f64>().is_ok());
+    }
+    // The same seed with one job: the same file, byte for byte.
+    let o = campaign(&b, "6", "1", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(b.join("runs.csv")).unwrap(), text_a);
+    // Run 4 alone gives row 4.
+    let o = rocketsim(&[
+        "mc",
+        "--seed",
+        "7",
+        "--fidelity",
+        "point-mass",
+        "--run",
+        "4",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let alone: Vec<String> = stdout(&o).lines().map(String::from).collect();
+    assert_eq!(alone, [rows[0], rows[5]]);
+    // An interrupted campaign (three rows and half a line written) resumed: the same file.
+    std::fs::create_dir_all(&c).unwrap();
+    let cut = format!(
+        "{}\n{}\n{}\n{}\n{}",
+        rows[0],
+        rows[1],
+        rows[2],
+        rows[3],
+        &rows[4][..10]
+    );
+    std::fs::write(c.join("runs.csv"), cut).unwrap();
+    let o = campaign(&c, "6", "2", &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "without --resume it refuses to overwrite"
+    );
+    assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
+    let o = campaign(&c, "6", "2", &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(c.join("runs.csv")).unwrap(), text_a);
+    // The summary: statistics per column and the 3-sigma ellipse of the impact point.
+    let summary = std::fs::read_to_string(a.join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("campaign: 6 runs, 0 stopped or failed"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("3-sigma impact dispersion ellipses"),
+        "{summary}"
+    );
+}
+
+#[test]
+fn mc_refuses_a_bad_campaign_with_the_file_line_and_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("campaign.toml");
+    std::fs::write(
+        &p,
+        "[dispersions.\"engines.core_1.thrust_scale\"]\ndist = \"normal\"\nsigma = 0.01\n\n[dispersions.\"engines.core_9.thrust_scale\"]\ndist = \"normal\"\nsigma = 0.01\n\n[dispersions.\"segments.payload.dry_mass_kg\"]\ndist = \"lognormal\"\nsigma = 1.0\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = rocketsim(&[
+        "mc",
+        "--campaign",
+        p.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("campaign.toml:5") && e.contains("engines.core_9.thrust_scale"),
+        "{e}"
+    );
+    assert!(
+        e.contains("campaign.toml:9") && e.contains("one of normal, uniform, truncated-normal"),
+        "{e}"
+    );
+}

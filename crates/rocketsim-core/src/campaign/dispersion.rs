@@ -204,3 +204,57 @@ pub fn draw(dispersions: &[Dispersion], master: u64, run: u64) -> Vec<f64> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one(distribution: Distribution) -> Vec<Dispersion> {
+        vec![Dispersion {
+            key: "x".into(),
+            centre: 10.0,
+            distribution,
+        }]
+    }
+
+    #[test]
+    fn the_draws_have_the_declared_moments_and_bounds() {
+        let n = 20_000u64;
+        let sample = |d: &[Dispersion]| -> Vec<f64> { (0..n).map(|k| draw(d, 3, k)[0]).collect() };
+        let moments = |x: &[f64]| {
+            let m = x.iter().sum::<f64>() / x.len() as f64;
+            let v = x.iter().map(|y| (y - m) * (y - m)).sum::<f64>() / (x.len() - 1) as f64;
+            (m, v.sqrt())
+        };
+        // Normal: mean within 4 standard errors, σ within 4 of its standard errors (σ/√(2n)).
+        let x = sample(&one(Distribution::Normal { sigma: 2.0 }));
+        let (m, s) = moments(&x);
+        let se = 2.0 / (n as f64).sqrt();
+        assert!((m - 10.0).abs() < 4.0 * se, "{m}");
+        assert!((s - 2.0).abs() < 4.0 * 2.0 / (2.0 * n as f64).sqrt(), "{s}");
+        // Uniform ±1: inside, σ = 1/√3.
+        let x = sample(&one(Distribution::Uniform { half_width: 1.0 }));
+        assert!(x.iter().all(|v| (9.0..=11.0).contains(v)));
+        let (_, s) = moments(&x);
+        assert!((s - 1.0 / 3f64.sqrt()).abs() < 0.01, "{s}");
+        // Truncated at 1σ: inside, and σ of the truncated normal √(1 − 2φ(1)/(2Φ(1) − 1)).
+        let x = sample(&one(Distribution::TruncatedNormal {
+            sigma: 1.0,
+            limit_sigma: 1.0,
+        }));
+        assert!(x.iter().all(|v| (9.0..=11.0).contains(v)));
+        let phi1 = (-0.5f64).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let want = (1.0 - 2.0 * phi1 / 0.682_689_492_137_086).sqrt();
+        let (_, s) = moments(&x);
+        assert!((s - want).abs() < 0.01, "{s} vs {want}");
+    }
+
+    #[test]
+    fn a_run_draws_the_same_values_alone_and_different_runs_differ() {
+        let d = one(Distribution::Normal { sigma: 1.0 });
+        assert_eq!(draw(&d, 11, 17), draw(&d, 11, 17));
+        assert_ne!(draw(&d, 11, 17), draw(&d, 11, 18));
+        assert_ne!(draw(&d, 11, 17), draw(&d, 12, 17));
+        assert_ne!(run_seed(11, 17), run_seed(11, 18));
+    }
+}
