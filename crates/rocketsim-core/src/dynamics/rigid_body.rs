@@ -148,8 +148,7 @@ impl RigidBody {
 
     /// Mass properties of the vehicle proper for the propellant `prop`.
     fn mass(v: &Vehicle, segments: &[usize], prop: &[f64]) -> MassProperties {
-        let clamped: Vec<f64> = prop.iter().map(|p| p.max(0.0)).collect();
-        v.stack_mass_properties(segments, &clamped)
+        v.stack_mass_properties(segments, prop)
     }
 
     /// Forces and moments at (t, state), and the propellant flows into `flows`.
@@ -222,21 +221,24 @@ impl RigidBody {
         let inertia = mp.inertia_kg_m2;
         // İ along the current flows, by a central difference over ±1 ms of draining.
         let eps = 1e-3;
-        let p_plus: Vec<f64> = s
-            .propellant
-            .iter()
-            .zip(flows.iter())
-            .map(|(p, f)| p + f * eps)
-            .collect();
-        let p_minus: Vec<f64> = s
-            .propellant
-            .iter()
-            .zip(flows.iter())
-            .map(|(p, f)| p - f * eps)
-            .collect();
-        let i_dot = (Self::mass(v, body, &p_plus).inertia_kg_m2
-            - Self::mass(v, body, &p_minus).inertia_kg_m2)
-            / (2.0 * eps);
+        // (A per-thread buffer: this runs four times a step, and allocating the shifted
+        // propellant each time was a tenth of a flight's time, measured.)
+        thread_local! {
+            static SHIFTED: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        let inertia_at = |sign: f64| {
+            SHIFTED.with_borrow_mut(|p| {
+                p.clear();
+                p.extend(
+                    s.propellant
+                        .iter()
+                        .zip(flows.iter())
+                        .map(|(p, f)| p + sign * f * eps),
+                );
+                Self::mass(v, body, p).inertia_kg_m2
+            })
+        };
+        let i_dot = (inertia_at(1.0) - inertia_at(-1.0)) / (2.0 * eps);
         let rhs = moment_b - s.w.cross(&(inertia * s.w)) - i_dot * s.w;
         let w_dot = inertia
             .try_inverse()

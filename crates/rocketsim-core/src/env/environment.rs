@@ -110,12 +110,13 @@ impl Environment {
         }
     }
 
-    /// Height above the Earth's surface of r (in L) at time t, m.
-    pub fn altitude(&self, r: &Vector3<f64>, t: f64) -> f64 {
+    /// Height above the Earth's surface of r (in L) at time t, m. (The Earth's turn leaves
+    /// the height unchanged: `t` is there for the callers' symmetry with the other queries.)
+    pub fn altitude(&self, r: &Vector3<f64>, _t: f64) -> f64 {
         match self.earth {
             EarthShape::Flat => self.site.alt_m + r.y,
             EarthShape::Spherical => (self.r0 + r).norm() - WGS84_A_M,
-            EarthShape::Wgs84 => self.frame.geodetic(r, t).alt_m,
+            EarthShape::Wgs84 => self.frame.altitude(r),
         }
     }
 

@@ -330,6 +330,12 @@ impl LaunchFrame {
         self.l_to_ecef(t).transpose() * r_ecef - self.r0
     }
 
+    /// Height above the ellipsoid of the point at `r` (L, m), m. The Earth's turn about its
+    /// axis leaves the height unchanged, so no time is needed (nor the turn's sine and cosine).
+    pub fn altitude(&self, r: &Vector3<f64>) -> f64 {
+        crate::env::wgs84::altitude_of_ecef(&(self.c_l_ecef0 * (self.r0 + r)))
+    }
+
     /// Geodetic coordinates of the point at `r` (L, m) at time `t` (s).
     pub fn geodetic(&self, r: &Vector3<f64>, t: f64) -> Geodetic {
         Geodetic::from_ecef(&self.to_ecef(r, t))

@@ -98,6 +98,25 @@ impl Geodetic {
     }
 }
 
+/// Height above the ellipsoid of an ECEF position, m (negative inside): the distance to the
+/// foot point of [`Geodetic::from_ecef`], without the latitude's and longitude's
+/// trigonometry (it is evaluated several times per integration step).
+pub fn altitude_of_ecef(r: &Vector3<f64>) -> f64 {
+    let p = (r.x * r.x + r.y * r.y).sqrt();
+    let z = r.z.abs();
+    if !(p.is_finite() && z.is_finite()) {
+        return f64::NAN;
+    }
+    let (x0, x1) = nearest_on_meridian_ellipse(p, z);
+    let d = (p - x0).hypot(z - x1);
+    let (a, b) = (WGS84_A_M, WGS84_B_M);
+    if (p / a) * (p / a) + (z / b) * (z / b) >= 1.0 {
+        d
+    } else {
+        -d
+    }
+}
+
 /// Geocentric latitude of a position (angle of r above the equatorial plane), rad.
 ///
 /// `r` must be in axes whose z is the spin axis (ECEF or ECI).
@@ -183,6 +202,27 @@ mod tests {
         if g.lat_rad.abs() < std::f64::consts::FRAC_PI_2 - 1e-9 {
             let dlon = (back.lon_rad - g.lon_rad).sin().abs();
             assert!(dlon < 1e-12, "lon {g:?} -> {back:?}");
+        }
+    }
+
+    #[test]
+    fn the_height_alone_is_the_height_of_the_full_conversion() {
+        for (lat, lon, alt) in [
+            (0.0, 0.0, 0.0),
+            (30.0, 120.0, 7.0),
+            (30.5, 121.0, 119_157.9),
+            (-89.9, 10.0, 5_000.0),
+            (45.0, -60.0, -3_000.0),
+            (89.0, 0.0, 1.0e6),
+        ] {
+            let g = Geodetic {
+                lat_rad: f64::to_radians(lat),
+                lon_rad: f64::to_radians(lon),
+                alt_m: alt,
+            };
+            let r = g.to_ecef();
+            let full = Geodetic::from_ecef(&r).alt_m;
+            assert!((altitude_of_ecef(&r) - full).abs() < 1e-8, "{lat} {alt}");
         }
     }
 

@@ -1,7 +1,7 @@
 //! The resolved vehicle: names turned into indices, tables loaded, units made SI.
 
 use crate::env::{Environment, Epoch, Geodetic};
-use crate::na::Vector3;
+use crate::na::{Matrix3, Vector3};
 use crate::parts::{AeroModel, Engine, MassProperties, Tank};
 use crate::table::Table1;
 
@@ -389,24 +389,44 @@ impl Vehicle {
                 .sum::<f64>()
     }
 
-    /// Mass properties of a set of segments in the stack frame with the given propellant per tank.
+    /// Mass properties of a set of segments in the stack frame with the given propellant per
+    /// tank (a negative amount counts as empty).
+    ///
+    /// Summed as moments about the stack origin (mass, first moment Σm·c, second moment
+    /// Σ[I + m(|c|²1 − c·cᵀ)]), which add without re-centring, and moved to the centre of mass
+    /// once: this runs several times per integration step.
     pub fn stack_mass_properties(
         &self,
         segments: &[usize],
         propellant_kg: &[f64],
     ) -> MassProperties {
-        let mut total = MassProperties::zero();
+        let (mut m, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        let mut add = |p: &MassProperties, origin: &Vector3<f64>| {
+            let c = p.cg_m + origin;
+            m += p.mass_kg;
+            first += c * p.mass_kg;
+            second += p.inertia_kg_m2
+                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * p.mass_kg;
+        };
         for &s in segments {
             let origin = self.segments[s].origin_in_stack_m;
-            total = total.combine(&self.segments[s].dry.translated(&origin));
+            add(&self.segments[s].dry, &origin);
             for (i, tank) in self.tanks.iter().enumerate() {
                 if tank.segment == s {
-                    total =
-                        total.combine(&tank.mass_properties(propellant_kg[i]).translated(&origin));
+                    add(&tank.mass_properties(propellant_kg[i].max(0.0)), &origin);
                 }
             }
         }
-        total
+        if m <= 0.0 {
+            return MassProperties::zero();
+        }
+        let cg = first / m;
+        MassProperties {
+            mass_kg: m,
+            cg_m: cg,
+            inertia_kg_m2: second
+                - (Matrix3::identity() * cg.norm_squared() - cg * cg.transpose()) * m,
+        }
     }
 
     /// A one-paragraph summary for `rocketsim validate`.

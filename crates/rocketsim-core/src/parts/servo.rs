@@ -90,6 +90,8 @@ pub struct Servo {
     v: f64,
     /// The held command, already clipped at ±limit.
     cmd: f64,
+    /// The last interval's transition coefficients (τ, E·C, E·S): the sub-steps repeat τ.
+    coeffs: std::cell::Cell<(f64, f64, f64)>,
 }
 
 impl Servo {
@@ -101,6 +103,7 @@ impl Servo {
             x: 0.0,
             v: 0.0,
             cmd: 0.0,
+            coeffs: std::cell::Cell::new((f64::NAN, 0.0, 0.0)),
         }
     }
 
@@ -144,6 +147,11 @@ impl Servo {
         if !self.valid || !(h > 0.0) || !h.is_finite() {
             return;
         }
+        // At rest on its command it stays there (the exact solution), whatever h: the common
+        // case of a servo whose engine does not burn or does not steer.
+        if self.x == self.cmd && self.v == 0.0 {
+            return;
+        }
         let n = ((self.fastest_pole() * h / MAX_POLE_STEP).ceil()).clamp(1.0, MAX_SUBSTEPS as f64)
             as usize;
         let hs = h / n as f64;
@@ -176,9 +184,30 @@ impl Servo {
     /// Exact solution of the linear mode after τ from (x, v), the command held.
     fn propagate(&self, x: f64, v: f64, tau: f64) -> (f64, f64) {
         let (w, z) = (self.params.natural_frequency_rad_s, self.params.damping);
+        let (ec, es) = self.transition(tau);
+        let e0 = x - self.cmd;
+        let zw = z * w;
+        let e1 = ec * e0 + es * (zw * e0 + v);
+        let v1 = ec * v + es * (-w * w * e0 - zw * v);
+        (self.cmd + e1, v1)
+    }
+
+    /// The coefficients (E·C, E·S) of e^{Aτ}, from the cache when τ repeats.
+    fn transition(&self, tau: f64) -> (f64, f64) {
+        let (t, ec, es) = self.coeffs.get();
+        if t == tau {
+            return (ec, es);
+        }
+        let c = self.compute_transition(tau);
+        self.coeffs.set((tau, c.0, c.1));
+        c
+    }
+
+    fn compute_transition(&self, tau: f64) -> (f64, f64) {
+        let (w, z) = (self.params.natural_frequency_rad_s, self.params.damping);
         // e^{Aτ} = E·(C·I + S·(A − sI)), s = −ζωn, for A = [[0, 1], [−ωn², −2ζωn]];
         // ec = E·C and es = E·S are formed directly so that no factor overflows.
-        let (ec, es) = if z < 1.0 {
+        if z < 1.0 {
             let wd = w * (1.0 - z * z).sqrt();
             let e = (-z * w * tau).exp();
             let s = if wd > 0.0 { (wd * tau).sin() / wd } else { tau };
@@ -192,12 +221,7 @@ impl Servo {
             let slow = (-w / (z + (z * z - 1.0).sqrt()) * tau).exp();
             let fast = (-w * (z + (z * z - 1.0).sqrt()) * tau).exp();
             (0.5 * (slow + fast), 0.5 * (slow - fast) / q)
-        };
-        let e0 = x - self.cmd;
-        let zw = z * w;
-        let e1 = ec * e0 + es * (zw * e0 + v);
-        let v1 = ec * v + es * (-w * w * e0 - zw * v);
-        (self.cmd + e1, v1)
+        }
     }
 
     fn violates(&self, x: f64, v: f64) -> bool {
