@@ -27,8 +27,10 @@ def test_unknown_override_key_names_the_key():
     v = rocketsim.Vehicle.default()
     with pytest.raises(rocketsim.InputError, match="engines.core_9"):
         v.with_overrides({"engines.core_9.thrust_scale": 1.0})
+    # (Since the core's campaign commit a 2 % thrust dispersion is a valid vehicle; 20 % less
+    # thrust burns the tank past the end of the table.)
     with pytest.raises(rocketsim.InputError, match="thrust table ends"):
-        v.with_overrides({"engines.core_1.thrust_scale": 0.98})
+        v.with_overrides({"engines.core_1.thrust_scale": 0.8})
     # A bad value from an override is said to come from it, not only from the file's line.
     with pytest.raises(rocketsim.InputError, match="override `engines.core_1.thrust_scale`"):
         v.with_overrides({"engines.core_1.thrust_scale": float("nan")})
@@ -53,3 +55,31 @@ def test_bad_vehicle_file_names_file_line_and_key(tmp_path):
 def test_missing_file_is_an_input_error(tmp_path):
     with pytest.raises(rocketsim.InputError, match="nope.toml"):
         rocketsim.Vehicle.load(tmp_path / "nope.toml")
+
+
+def test_a_vehicle_pickles_as_its_source_and_overrides(repo):
+    import pickle
+
+    v = rocketsim.Vehicle.default()
+    assert v.source_path is None and v.overrides == []
+    w = pickle.loads(pickle.dumps(v))
+    assert w.name == v.name and w.source_path is None and w.overrides == []
+    # Overrides as (key, value) pairs are applied in order, after those the vehicle has.
+    u = v.with_overrides({"engines.core_1.thrust_scale": 1.01}).with_overrides(
+        [("engines.core_2.thrust_scale", 0.99), ("engines.core_1.thrust_scale", 1.02)]
+    )
+    assert u.overrides == [
+        ("engines.core_1.thrust_scale", 1.01),
+        ("engines.core_2.thrust_scale", 0.99),
+        ("engines.core_1.thrust_scale", 1.02),
+    ]
+    p = pickle.loads(pickle.dumps(u))
+    assert p.overrides == u.overrides
+    a = rocketsim.simulate(u, fidelity="point-mass", until=20.0)
+    b = rocketsim.simulate(p, fidelity="point-mass", until=20.0)
+    assert a.at(20.0) == b.at(20.0)
+    with pytest.raises(TypeError, match="pairs"):
+        v.with_overrides(3)
+    # A file's path is kept absolute, so another working directory loads it again.
+    f = rocketsim.Vehicle.load(repo / "data" / "paper" / "vehicle.toml")
+    assert f.source_path == str(repo / "data" / "paper" / "vehicle.toml")

@@ -11,10 +11,12 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use rocketsim_core::avionics::bus::network::{FaultDecl, parse_fault};
+use rocketsim_core::campaign::{Campaign as CoreCampaign, PAPER_CAMPAIGN, parse_dispersions};
 use rocketsim_core::env::environment::gravity_ned;
 use rocketsim_core::env::{Atmosphere, Geodetic, GravityModel};
 use rocketsim_core::record::{Outcome, Sample};
-use rocketsim_core::{Error, Fidelity, InputErrors, Override, RunOptions};
+use rocketsim_core::{Error, Fidelity, InputErrors, Override, RunOptions, Source};
 
 create_exception!(
     rocketsim,
@@ -44,6 +46,27 @@ fn core_err(e: Error) -> PyErr {
 #[pyclass(module = "rocketsim", frozen)]
 struct Vehicle {
     inner: Arc<rocketsim_core::Vehicle>,
+    /// The vehicle file made absolute when it was loaded (None: the embedded vehicle), so a
+    /// process with another working directory can load it again.
+    path: Option<std::path::PathBuf>,
+}
+
+/// A TOML value as Python has it (the inverse of `toml_value`).
+fn py_value<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(x) => x.into_pyobject(py)?.into_any(),
+        toml::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        toml::Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| py_value(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        other => other.to_string().into_pyobject(py)?.into_any(),
+    })
 }
 
 fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
@@ -84,20 +107,41 @@ impl Vehicle {
     #[staticmethod]
     fn default() -> PyResult<Self> {
         let v = rocketsim_core::Vehicle::paper().map_err(input_err)?;
-        Ok(Self { inner: Arc::new(v) })
+        Ok(Self {
+            inner: Arc::new(v),
+            path: None,
+        })
     }
 
     /// Loads and validates a vehicle file (TOML and the CSV tables it names).
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
         let v = rocketsim_core::Vehicle::load(&path).map_err(input_err)?;
-        Ok(Self { inner: Arc::new(v) })
+        Ok(Self {
+            inner: Arc::new(v),
+            path: std::path::absolute(&path).ok(),
+        })
     }
 
-    /// A copy with declared values replaced, by dotted key: {"engines.core_1.thrust_scale": 0.98}.
-    fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+    /// A copy with declared values replaced, by dotted key: {"engines.core_1.thrust_scale": 0.98}
+    /// (or a sequence of (key, value) pairs, applied in order).
+    fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let pairs: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = match overrides.cast::<PyDict>() {
+            Ok(d) => d.iter().collect(),
+            Err(_) => overrides
+                .try_iter()
+                .and_then(|it| {
+                    it.map(|p| p.and_then(|p| p.extract()))
+                        .collect::<PyResult<_>>()
+                })
+                .map_err(|_| {
+                    PyTypeError::new_err(
+                        "overrides must be a dict or a sequence of (key, value) pairs",
+                    )
+                })?,
+        };
         let mut list = Vec::new();
-        for (k, v) in overrides.iter() {
+        for (k, v) in pairs {
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("override keys must be str"))?;
@@ -105,7 +149,47 @@ impl Vehicle {
             list.push(Override::new(key, value));
         }
         let v = self.inner.with_overrides(&list).map_err(input_err)?;
-        Ok(Self { inner: Arc::new(v) })
+        Ok(Self {
+            inner: Arc::new(v),
+            path: self.path.clone(),
+        })
+    }
+
+    /// The vehicle file it was loaded from, as an absolute path; None for the embedded one.
+    #[getter]
+    fn source_path(&self) -> Option<String> {
+        match &self.inner.source {
+            Source::Embedded => None,
+            Source::Dir { vehicle_file } => Some(
+                self.path
+                    .as_ref()
+                    .unwrap_or(vehicle_file)
+                    .to_string_lossy()
+                    .into_owned(),
+            ),
+        }
+    }
+
+    /// The overrides applied to the file's values, in order: a list of (key, value) pairs.
+    #[getter]
+    fn overrides<'py>(&self, py: Python<'py>) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
+        self.inner
+            .overrides
+            .iter()
+            .map(|o| Ok((o.key.clone(), py_value(py, &o.value)?)))
+            .collect()
+    }
+
+    /// Pickles as its source and overrides: unpickling loads the file again.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py
+            .import("rocketsim.campaign")?
+            .getattr("_vehicle_from_parts")?;
+        let args = (self.source_path(), self.overrides(py)?).into_pyobject(py)?;
+        Ok((f, args))
     }
 
     /// The vehicle's declared name.
@@ -393,6 +477,64 @@ impl Flight {
         self.inner.diagnostics.iter().cloned().collect()
     }
 
+    /// Every transfer on the avionics buses, in the order they were tried: a dict of
+    /// "time_s" (start on the wire, s; float64), "bus" ("A", "B" or the 458 link's name;
+    /// list of str), "command_word" (uint16: the 1553B command word, or source << 8 |
+    /// destination on the 458 link), "status_word" (int32, -1 where none came back),
+    /// "data_words" (list of lists of int: 1553B data words or 458 payload bytes) and
+    /// "outcome" (list of str: ok, no-response, parity-error, message-error, bus-lost,
+    /// crc-error). Empty arrays for a vehicle without `[buses]`.
+    #[getter]
+    fn bus_log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let b = &self.inner.bus;
+        let d = PyDict::new(py);
+        d.set_item(
+            "time_s",
+            PyArray1::from_vec(py, b.iter().map(|r| r.time_s).collect()),
+        )?;
+        d.set_item("bus", b.iter().map(|r| r.bus.as_str()).collect::<Vec<_>>())?;
+        d.set_item(
+            "command_word",
+            PyArray1::from_vec(py, b.iter().map(|r| r.command_word).collect()),
+        )?;
+        d.set_item(
+            "status_word",
+            PyArray1::from_vec(
+                py,
+                b.iter()
+                    .map(|r| r.status_word.map_or(-1, i32::from))
+                    .collect(),
+            ),
+        )?;
+        d.set_item(
+            "data_words",
+            b.iter().map(|r| r.data_words.clone()).collect::<Vec<_>>(),
+        )?;
+        d.set_item("outcome", b.iter().map(|r| r.outcome).collect::<Vec<_>>())?;
+        Ok(d)
+    }
+
+    /// Per bus, the load summary: dicts with bus, transfers, errors, retries (on the other
+    /// bus, counted on the bus retried on), mean_load and peak_load (fractions of a minor
+    /// frame). Empty for a vehicle without `[buses]` and for a run not yet finished.
+    #[getter]
+    fn bus_stats<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .bus_stats
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("bus", &s.bus)?;
+                d.set_item("transfers", s.transfers)?;
+                d.set_item("errors", s.errors)?;
+                d.set_item("retries", s.retries)?;
+                d.set_item("mean_load", s.mean_load)?;
+                d.set_item("peak_load", s.peak_load)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
     /// Per-body flights by name (the vehicle proper first, then separated bodies).
     #[getter]
     fn bodies(&self, py: Python<'_>) -> PyResult<Py<PyDict>> {
@@ -561,6 +703,27 @@ fn parse_seed(seed: &Bound<'_, PyAny>) -> PyResult<u64> {
     seed.extract::<u64>().map_err(|_| bad())
 }
 
+/// `faults`: None, one "TERMINAL:KIND@TIME_S" string, or a sequence of them.
+fn parse_faults(faults: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<FaultDecl>> {
+    let Some(f) = faults else {
+        return Ok(Vec::new());
+    };
+    let texts: Vec<String> = if f.is_instance_of::<PyString>() {
+        vec![f.extract()?]
+    } else {
+        f.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "faults must be a list of \"TERMINAL:KIND@TIME_S\" strings (got {})",
+                f.get_type().name().map_or("?".into(), |n| n.to_string())
+            ))
+        })?
+    };
+    texts
+        .iter()
+        .map(|t| parse_fault(t).map_err(|e| InputError::new_err(format!("faults: {e}"))))
+        .collect()
+}
+
 /// The time of a run: once it has ended, that of its last sample (the core's clock stays at
 /// the last whole step when `until` ends the run inside a step).
 fn sim_time(sim: &rocketsim_core::Simulation) -> f64 {
@@ -621,9 +784,10 @@ fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
 impl Simulation {
     #[new]
     #[pyo3(
-        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None)"
+        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None, faults=None)"
     )]
-    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None))]
+    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None, faults = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         vehicle: Option<&Bound<'_, PyAny>>,
@@ -632,7 +796,9 @@ impl Simulation {
         until: Option<f64>,
         seed: Option<&Bound<'_, PyAny>>,
         at: Option<Vec<f64>>,
+        faults: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let faults = parse_faults(faults)?;
         let vehicle = match vehicle {
             None => Arc::new(rocketsim_core::Vehicle::paper().map_err(input_err)?),
             Some(v) => match v.cast::<Vehicle>() {
@@ -655,6 +821,7 @@ impl Simulation {
             until_s: until,
             seed,
             sample_at_s: at.unwrap_or_else(|| vehicle.sim.characterized_s.clone()),
+            faults,
             ..RunOptions::default()
         };
         let sim = py
@@ -745,7 +912,7 @@ impl Simulation {
             .ok_or_else(|| SimulationError::new_err("the run has no body to sample"))?;
         s.body = 0;
         let d = Flight::sample_dict(py, &s, &flight.bodies)?;
-        if !flight.gimbals.is_empty() {
+        if sim.has_computer() {
             let first = Flight::col("pitch_error_deg");
             for name in &Sample::COLUMNS[first..] {
                 d.set_item(*name, f64::NAN)?;
@@ -800,6 +967,12 @@ impl Simulation {
     /// The record so far, as a `Flight` (a copy: it does not grow as the run goes on).
     fn flight(&self) -> PyResult<Flight> {
         let inner = match &*self.lock()? {
+            SimState::Running(sim) if !sim.is_finished() => {
+                // The core puts the bus transfers into the record when the run ends.
+                let mut f = sim.flight().clone();
+                f.bus = sim.bus_records().to_vec();
+                Arc::new(f)
+            }
             SimState::Running(sim) => Arc::new(sim.flight().clone()),
             SimState::Finished { flight, .. } => flight.clone(),
         };
@@ -852,7 +1025,8 @@ impl Simulation {
 
 /// Flies a vehicle; see `rocketsim.simulate` for the documented signature.
 #[pyfunction]
-#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at))]
+#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None))]
+#[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
     vehicle: &Vehicle,
@@ -861,8 +1035,10 @@ fn simulate(
     until: Option<f64>,
     seed: u64,
     at: Option<Vec<f64>>,
+    faults: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Flight> {
     let fidelity = parse_fidelity(fidelity)?;
+    let faults = parse_faults(faults)?;
     let sample_at_s = at.unwrap_or_else(|| vehicle.inner.sim.characterized_s.clone());
     let opts = RunOptions {
         fidelity,
@@ -870,6 +1046,7 @@ fn simulate(
         until_s: until,
         seed,
         sample_at_s,
+        faults,
         ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
@@ -880,6 +1057,73 @@ fn simulate(
         inner: Arc::new(flight),
         body: 0,
     })
+}
+
+/// The name the embedded campaign goes by in messages.
+const PAPER_CAMPAIGN_NAME: &str = "<embedded>/paper/campaign.toml";
+
+/// One run's row: (run, drawn values, results, failure).
+type RowTuple = (u64, Vec<f64>, Vec<f64>, String);
+
+fn row_tuple(r: rocketsim_core::campaign::Row) -> RowTuple {
+    (r.run, r.values, r.results, r.failure)
+}
+
+/// A Monte Carlo campaign (see `rocketsim.montecarlo`): the vehicle, its dispersions read
+/// from a campaign file's text, a granularity and a master seed.
+#[pyclass(module = "rocketsim", frozen, name = "_Campaign")]
+struct Campaign {
+    inner: Arc<CoreCampaign>,
+}
+
+#[pymethods]
+impl Campaign {
+    /// `text` None: the paper vehicle's campaign (`name` is then ignored).
+    #[new]
+    #[pyo3(signature = (vehicle, name, text, fidelity, seed))]
+    fn new(
+        py: Python<'_>,
+        vehicle: &Vehicle,
+        name: &str,
+        text: Option<&str>,
+        fidelity: &str,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let fidelity = parse_fidelity(fidelity)?;
+        let (name, text) = match text {
+            Some(t) => (name, t),
+            None => (PAPER_CAMPAIGN_NAME, PAPER_CAMPAIGN),
+        };
+        let v = vehicle.inner.clone();
+        let c = py.detach(|| -> PyResult<CoreCampaign> {
+            let d = parse_dispersions(name, text, &v).map_err(input_err)?;
+            Ok(CoreCampaign::new((*v).clone(), d, fidelity, seed))
+        })?;
+        Ok(Self { inner: Arc::new(c) })
+    }
+
+    /// Every column of a row, in order: run, the dispersed keys, the results, failure.
+    fn header(&self) -> Vec<String> {
+        self.inner.header()
+    }
+
+    /// Flies run `k` (GIL released) and returns its row.
+    fn run(&self, py: Python<'_>, k: u64) -> RowTuple {
+        let c = self.inner.clone();
+        py.detach(move || row_tuple(c.run(k)))
+    }
+
+    /// Flies runs `0..n` on every core (GIL released); the rows in run order.
+    fn run_all(&self, py: Python<'_>, n: u64) -> Vec<RowTuple> {
+        use rayon::prelude::*;
+        let c = self.inner.clone();
+        py.detach(move || {
+            (0..n)
+                .into_par_iter()
+                .map(|k| row_tuple(c.run(k)))
+                .collect()
+        })
+    }
 }
 
 /// US76 atmosphere at each altitude (m): four arrays T (K), p (Pa), ρ (kg/m³), a (m/s).
@@ -966,6 +1210,7 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Vehicle>()?;
     m.add_class::<Flight>()?;
     m.add_class::<Simulation>()?;
+    m.add_class::<Campaign>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(atmosphere_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(gravity_array, m)?)?;
