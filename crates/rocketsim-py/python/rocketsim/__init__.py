@@ -13,6 +13,13 @@ The physics runs in Rust (rocketsim-core); this module gives it a numpy face::
     sim.run_until(20.0); sim.state["alt_m"]
     flight = sim.finish()
 
+    flight = rocketsim.simulate(faults=["imu1:no-response@40"])   # avionics faults
+    flight.bus_log["command_word"][:4], flight.bus_stats           # every bus transfer
+
+    rows = rocketsim.montecarlo(runs=100, fidelity="point-mass")  # a dispersed campaign
+    rows["cutoff_time_s"].std(), rows["iip_lat_deg"].mean()
+    rocketsim.montecarlo(runs=100, executor=client.get_executor())  # ... on a Dask cluster
+
 ``rocketsim.plots`` draws the paper's Figures 11–14 and prints its Table 2 (needs matplotlib).
 
 Units are SI (m, s, kg, N, Pa, K); angles are degrees in results and arguments unless a name
@@ -28,6 +35,7 @@ import numpy as np
 
 from . import _rocketsim
 from ._rocketsim import Flight, InputError, Simulation, SimulationError, Vehicle, column_names, fidelities
+from .campaign import montecarlo
 
 __all__ = [
     "Flight",
@@ -39,6 +47,7 @@ __all__ = [
     "column_names",
     "fidelities",
     "gravity",
+    "montecarlo",
     "simulate",
 ]
 
@@ -52,6 +61,7 @@ def simulate(
     until: Optional[float] = None,
     seed: int = 0,
     at: Optional[Sequence[float]] = None,
+    faults: Optional[Sequence[str]] = None,
 ) -> Flight:
     """Fly a vehicle and return its record.
 
@@ -74,6 +84,15 @@ def simulate(
     at:
         Times (s) at which a sample must exist exactly; by default the vehicle's characterized
         points.
+    faults:
+        Avionics faults injected on top of the vehicle's own ``[[faults]]``, each
+        ``"TERMINAL:KIND@TIME_S"``: TERMINAL a 1553B terminal (``imu1``, ``sequencer`` …),
+        ``bus-a``/``bus-b`` or the 458 link's name; KIND ``no-response``, ``parity``,
+        ``message-error`` (terminals), ``lost`` (buses) or ``corrupt`` (the 458 link); from
+        TIME_S s on, e.g. ``["imu1:no-response@40"]``. A string that does not parse, or names
+        nothing the vehicle declares, raises :class:`InputError` (a ``ValueError``) saying what
+        is valid. The transfers are in ``flight.bus_log``, the load summary in
+        ``flight.bus_stats``.
 
     The GIL is released while the flight runs. A run that a guard stops still returns its
     record: ``flight.outcome`` says why it stopped. To step a run and command it from Python
@@ -93,6 +112,7 @@ def simulate(
         None if until is None else float(until),
         int(seed),
         at_list,
+        faults,
     )
 
 

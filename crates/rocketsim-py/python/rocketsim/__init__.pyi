@@ -5,7 +5,9 @@ Positions and velocities are in the launch-inertial frame L (x downrange along t
 y up along the site's ellipsoid normal, z completing the right-handed set).
 """
 
-from typing import TYPE_CHECKING, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+import concurrent.futures
+import os
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -31,9 +33,20 @@ class Vehicle:
     @staticmethod
     def load(path: str) -> "Vehicle":
         """Loads and validates a vehicle file (TOML and the CSV tables it names)."""
-    def with_overrides(self, overrides: Mapping[str, object]) -> "Vehicle":
+    def with_overrides(
+        self, overrides: Union[Mapping[str, object], Iterable[Tuple[str, object]]]
+    ) -> "Vehicle":
         """A copy with declared values replaced by dotted key, e.g.
-        ``{"engines.core_1.thrust_scale": 1.02}``."""
+        ``{"engines.core_1.thrust_scale": 1.02}`` (or (key, value) pairs, applied in order),
+        on top of the overrides it already has."""
+    @property
+    def source_path(self) -> Optional[str]:
+        """The vehicle file it was loaded from (absolute), or None for the embedded vehicle."""
+    @property
+    def overrides(self) -> List[Tuple[str, object]]:
+        """The overrides applied to the file's values, in order, as (key, value) pairs.
+        ``Vehicle.load(v.source_path).with_overrides(v.overrides)`` is ``v`` again, and that
+        is how a Vehicle pickles."""
     @property
     def name(self) -> str:
         """The vehicle's declared name."""
@@ -91,6 +104,18 @@ class Flight:
     def loads(self) -> Dict[str, npt.NDArray[np.float64]]:
         """"time" and, per joint, N×3 axial force N, shear N, bending N·m (NaN once let go)."""
     @property
+    def bus_log(self) -> Dict[str, Any]:
+        """Every avionics bus transfer, in order: "time_s" (float64, start on the wire, s),
+        "bus" (list of str: "A", "B" or the 458 link's name), "command_word" (uint16: the
+        1553B command word, or source << 8 | destination on the 458 link), "status_word"
+        (int32, -1 where none came back), "data_words" (list of lists of int: data words or
+        458 payload bytes), "outcome" (list of str: ok, no-response, parity-error,
+        message-error, bus-lost, crc-error)."""
+    @property
+    def bus_stats(self) -> List[Dict[str, object]]:
+        """Per bus: bus, transfers, errors, retries, mean_load, peak_load (fractions of a
+        minor frame). Empty without ``[buses]``."""
+    @property
     def diagnostics(self) -> Dict[str, float]:
         """Numbers the granularity measured about itself (e.g. ``max_joint_drift_m``)."""
     @property
@@ -137,6 +162,7 @@ class Simulation:
         until: Optional[float] = None,
         seed: int = 0,
         at: Optional[Sequence[float]] = None,
+        faults: Optional[Sequence[str]] = None,
     ) -> None:
         """Prepares the run (fires the events due at the start, records its first sample)."""
     def step(self, n: int = 1) -> bool:
@@ -166,7 +192,8 @@ class Simulation:
     def clear_gimbal(self, engine: str) -> None:
         """Gives the engine back to the flight computer's allocation."""
     def flight(self) -> Flight:
-        """The record so far (a copy that does not grow as the run goes on)."""
+        """The record so far (a copy that does not grow as the run goes on); its
+        ``bus_log`` holds the transfers so far, its ``bus_stats`` are empty until the end."""
     def finish(self) -> Flight:
         """Runs to the end and returns the record; afterwards stepping does nothing and the
         overrides raise :class:`SimulationError`."""
@@ -178,10 +205,53 @@ def simulate(
     until: Optional[float] = None,
     seed: int = 0,
     at: Optional[Sequence[float]] = None,
+    faults: Optional[Sequence[str]] = None,
 ) -> Flight:
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
-    "multibody") and return its record. The GIL is released while it runs; to step a run and
-    command it between steps, use :class:`Simulation`."""
+    "multibody") and return its record. ``faults`` are avionics faults
+    ``"TERMINAL:KIND@TIME_S"`` (e.g. ``"imu1:no-response@40"``, ``"bus-a:lost@0"``; KIND
+    one of no-response, parity, message-error, lost, corrupt); a bad one raises
+    :class:`InputError`. The GIL is released while it runs; to step a run and command it
+    between steps, use :class:`Simulation`."""
+
+@overload
+def montecarlo(
+    vehicle: Optional[Vehicle] = None,
+    runs: int = 100,
+    seed: int = 0,
+    fidelity: str = "rigid-body",
+    campaign: Union[str, "os.PathLike[str]", None] = None,
+    executor: Optional[concurrent.futures.Executor] = None,
+    as_pandas: Literal[False] = False,
+) -> Dict[str, Union[npt.NDArray[np.float64], npt.NDArray[np.int64], List[str]]]: ...
+@overload
+def montecarlo(
+    vehicle: Optional[Vehicle] = None,
+    runs: int = 100,
+    seed: int = 0,
+    fidelity: str = "rigid-body",
+    campaign: Union[str, "os.PathLike[str]", None] = None,
+    executor: Optional[concurrent.futures.Executor] = None,
+    *,
+    as_pandas: Literal[True],
+) -> "pandas.DataFrame": ...
+def montecarlo(
+    vehicle: Optional[Vehicle] = None,
+    runs: int = 100,
+    seed: int = 0,
+    fidelity: str = "rigid-body",
+    campaign: Union[str, "os.PathLike[str]", None] = None,
+    executor: Optional[concurrent.futures.Executor] = None,
+    as_pandas: bool = False,
+) -> Any:
+    """A Monte Carlo campaign: ``runs`` dispersed flights (runs 0 .. runs-1), run k drawn
+    from ``seed`` and k alone. ``campaign`` is a campaign TOML path or its text (default:
+    the paper's, for the paper vehicle; another vehicle needs one). Without ``executor`` the
+    runs fly in Rust on every core, the GIL released; with one (any
+    ``concurrent.futures.Executor``, e.g. Dask's ``client.get_executor()``) one task per run
+    is submitted. Returns a dict keyed by the ``runs.csv`` columns, rows in run order:
+    ``run`` (int64), the dispersed keys and results (float64, NaN when not reached),
+    ``failure`` (list of str); a DataFrame with ``as_pandas=True`` (needs pandas)."""
 
 def atmosphere(alt_m: ArrayLike) -> Dict[str, Union[float, npt.NDArray[np.float64]]]:
     """US Standard Atmosphere 1976 at geometric altitude (m): temperature_k, pressure_pa,
