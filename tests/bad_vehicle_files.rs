@@ -581,3 +581,15 @@ fn a_fault_in_the_vehicle_file_on_something_that_is_not_there() {
         "unknown fault target `imu7`",
     );
 }
+
+#[test]
+fn a_limit_that_is_not_a_positive_number() {
+    let (t, e) = paper_errors("max_rate_deg_s = 10.0", "max_rate_deg_s = -10.0");
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "max_rate_deg_s"),
+        "limits.max_rate_deg_s",
+        "positive",
+    );
+}

@@ -122,3 +122,34 @@ fn the_multibody_flight_of_the_paper_vehicle() {
     println!("largest fixed-joint drift: {:.3} mm", drift * 1e3);
     assert!(drift < 1e-2);
 }
+
+#[test]
+fn a_run_step_finer_than_the_declared_one_still_solves_the_joints() {
+    // Regression: the multibody world kept the vehicle's declared 10 ms as its step, so at a
+    // run step of 2 ms every step counted as a sliver (< dt/4) and the joints were never
+    // solved: the stack fell apart within seconds.
+    let v = Vehicle::paper().unwrap();
+    let opts = rocketsim::RunOptions {
+        fidelity: Fidelity::Multibody,
+        dt_s: Some(0.002),
+        until_s: Some(10.0),
+        ..rocketsim::RunOptions::default()
+    };
+    let f = rocketsim::simulate(&v, &opts).unwrap();
+    assert_eq!(f.outcome, rocketsim::record::Outcome::Completed);
+    let drift = f
+        .diagnostics
+        .iter()
+        .find(|(n, _)| n == "max_joint_drift_m")
+        .unwrap()
+        .1;
+    assert!(drift < 1e-3, "{drift}");
+    // And it flies as the 10 ms run does (to a few centimetres at 10 s).
+    let g = fly_as(&v, Fidelity::Multibody, None, &[10.0]);
+    let (a, b) = (f.at(0, 10.0).unwrap(), g.at(0, 10.0).unwrap());
+    assert!(
+        (a.position_m - b.position_m).norm() < 0.5,
+        "{:?}",
+        a.position_m - b.position_m
+    );
+}

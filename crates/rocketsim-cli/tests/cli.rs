@@ -417,3 +417,102 @@ fn mc_refuses_a_bad_campaign_with_the_file_line_and_key() {
         "{e}"
     );
 }
+
+#[test]
+fn the_same_run_writes_byte_identical_files_in_separate_processes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for name in ["a", "b"] {
+        let d = tmp.path().join(name);
+        let o = rocketsim(&[
+            "run",
+            "--fidelity",
+            "rigid-body",
+            "--seed",
+            "3",
+            "--until",
+            "70",
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        outs.push(d);
+    }
+    for f in ["trajectory.csv", "events.csv", "gimbals.csv", "bus.csv"] {
+        let a = std::fs::read(outs[0].join(f)).unwrap();
+        let b = std::fs::read(outs[1].join(f)).unwrap();
+        assert!(!a.is_empty() && a == b, "{f} differs");
+    }
+    let json = |seed: &str| {
+        stdout(&rocketsim(&[
+            "run",
+            "--fidelity",
+            "rigid-body",
+            "--seed",
+            seed,
+            "--until",
+            "30",
+            "--json",
+        ]))
+    };
+    assert_eq!(json("3"), json("3"));
+    assert_ne!(json("3"), json("4"), "the seed drives the IMU noise");
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_run_and_writes_what_it_has() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("out");
+    // A 0.5 ms step makes the rigid-body flight last seconds: long enough to interrupt.
+    let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args([
+            "run",
+            "--fidelity",
+            "rigid-body",
+            "--dt",
+            "0.0005",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interrupted by the user"),
+        "{}",
+        stderr(&o)
+    );
+    // The files are whole: every line ends, the trajectory stops where the run was stopped.
+    let traj = std::fs::read_to_string(d.join("trajectory.csv")).unwrap();
+    assert!(traj.ends_with('\n') && traj.lines().count() > 2);
+    let last_t: f64 = traj
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(last_t > -1.0 && last_t < 900.0, "{last_t}");
+    let events = std::fs::read_to_string(d.join("events.csv")).unwrap();
+    assert!(events.contains("liftoff"));
+    let names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(
+        names.iter().all(|n| n.ends_with(".csv")),
+        "no temporary file is left: {names:?}"
+    );
+}

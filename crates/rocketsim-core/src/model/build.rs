@@ -344,7 +344,29 @@ pub(super) fn build(
         record_interval_s: s.record_interval_s,
         characterized_s: s.characterized_s.clone(),
         computer_cycle_s: cycle,
+        max_alpha: None,
+        max_rate_rad_s: None,
     };
+    let mut sim = sim;
+    if let Some(l) = &f.limits {
+        if let Some(a) = l.max_alpha_deg {
+            cx.positive("limits.max_alpha_deg", a);
+            let q = l.alpha_above_q_pa.unwrap_or(1000.0);
+            if !(q.is_finite() && q >= 0.0) {
+                cx.err(
+                    "limits.alpha_above_q_pa",
+                    format!("must be a finite number >= 0, Pa (got {q})"),
+                );
+            }
+            sim.max_alpha = Some((a.to_radians(), q));
+        } else if l.alpha_above_q_pa.is_some() {
+            cx.err("limits.alpha_above_q_pa", "belongs with `max_alpha_deg`");
+        }
+        if let Some(r) = l.max_rate_deg_s {
+            cx.positive("limits.max_rate_deg_s", r);
+            sim.max_rate_rad_s = Some(r.to_radians());
+        }
+    }
 
     // --- segments
     let seg_names: Vec<String> = f.segments.keys().cloned().collect();

@@ -55,6 +55,9 @@ pub struct VehicleFile {
     /// Avionics buses.
     #[serde(default)]
     pub buses: Named<BusSpec>,
+    /// Limits of the flight: beyond them the run stops with an error event.
+    #[serde(default)]
+    pub limits: Option<LimitsSpec>,
     /// Fixed-point scaling of the quantities on the buses.
     #[serde(default)]
     pub scaling: Option<ScalingSpec>,
@@ -728,6 +731,23 @@ pub struct TerminalSpec {
     /// First minor frame it is polled in (default 0).
     #[serde(default)]
     pub offset: Option<usize>,
+}
+
+/// `[limits]`: the envelope of the vehicle proper; leaving it stops the run with an error
+/// event naming the time, the body and the quantity.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Largest total angle of attack, degrees, checked where the dynamic pressure is above
+    /// `alpha_above_q_pa`.
+    #[serde(default)]
+    pub max_alpha_deg: Option<f64>,
+    /// Dynamic pressure above which the angle of attack is checked, Pa (default 1000).
+    #[serde(default)]
+    pub alpha_above_q_pa: Option<f64>,
+    /// Largest body rate magnitude, degrees/s.
+    #[serde(default)]
+    pub max_rate_deg_s: Option<f64>,
 }
 
 /// `[scaling]`: the fixed-point scaling of each quantity on the buses, declared once.

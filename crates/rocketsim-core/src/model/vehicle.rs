@@ -300,6 +300,11 @@ pub struct SimSettings {
     pub characterized_s: Vec<f64>,
     /// Computer cycle, s.
     pub computer_cycle_s: f64,
+    /// Largest total angle of attack, rad, where the dynamic pressure is above the second
+    /// value (Pa).
+    pub max_alpha: Option<(f64, f64)>,
+    /// Largest body rate magnitude, rad/s.
+    pub max_rate_rad_s: Option<f64>,
 }
 
 /// One point of a published trajectory.

@@ -107,8 +107,13 @@ impl Simulation {
             .with_key("fidelity")
             .into());
         }
-        let v = vehicle.clone();
+        let mut v = vehicle.clone();
         let dt = opts.dt_s.unwrap_or(v.sim.dt_s);
+        // The run's step is the vehicle's for everything that flies it (the multibody world
+        // takes its integration step and its sliver threshold from it: left at the declared
+        // 10 ms under `--dt 0.002`, every step counted as a sliver and the joints were never
+        // solved, measured).
+        v.sim.dt_s = dt;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(InputError::new(
                 "<option>",
@@ -407,6 +412,11 @@ impl Simulation {
         if self.tick % self.cycle_ticks == 0 {
             self.computer_cycle(t);
         }
+        if !self.finished
+            && let Some((name, msg)) = self.guards(t)
+        {
+            self.stop(t, name, msg);
+        }
         if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
@@ -433,6 +443,84 @@ impl Simulation {
             self.close();
         }
         !self.finished
+    }
+
+    /// The guards of the flight at `t`: a tank below empty (a segment below its dry mass), the
+    /// vehicle proper below the ground, or beyond its declared angle-of-attack or rate limit.
+    /// (A non-finite state is refused by each granularity's step.)
+    fn guards(&self, t: f64) -> Option<(&'static str, String)> {
+        let v = &self.vehicle;
+        for (i, p) in self.dynamics.propellant().iter().enumerate() {
+            if !(*p >= -1e-6) {
+                let seg = v.tanks[i].segment;
+                let body = self
+                    .cfg
+                    .bodies
+                    .iter()
+                    .position(|b| b.contains(&seg))
+                    .map_or("?", |b| self.cfg.body_names[b].as_str());
+                return Some((
+                    "guard_mass",
+                    format!(
+                        "body `{body}` at t = {t:.3} s: tank `{}` holds {p:.3} kg, below empty (segment `{}` below its dry mass)",
+                        v.tanks[i].name, v.segments[seg].name
+                    ),
+                ));
+            }
+        }
+        if self.cfg.held_down {
+            return None;
+        }
+        // The ground is the pad's height for a vehicle that starts on one, the ellipsoid
+        // otherwise; a metre of slack, because the reference point may start on the ground.
+        let ground = match v.initial.kind {
+            crate::model::schema::InitialKind::LaunchSite => v.initial.site.alt_m,
+            crate::model::schema::InitialKind::Free => 0.0,
+        };
+        let (r, _) = self.dynamics.position_velocity();
+        let alt = v.environment.altitude(&r, t);
+        if alt < ground - 1.0 {
+            return Some((
+                "guard_ground",
+                format!(
+                    "body `vehicle` at t = {t:.3} s: altitude {alt:.2} m, below the ground ({ground:.1} m)"
+                ),
+            ));
+        }
+        if v.sim.max_alpha.is_none() && v.sim.max_rate_rad_s.is_none() {
+            return None;
+        }
+        let mut out = Vec::new();
+        self.dynamics.samples(v, &self.cfg, t, &mut out);
+        let s = out.first()?;
+        if let Some((limit, above_q)) = v.sim.max_alpha {
+            let total = s.alpha_rad.hypot(s.beta_rad);
+            if s.dynamic_pressure_pa > above_q && total > limit {
+                return Some((
+                    "guard_alpha",
+                    format!(
+                        "body `vehicle` at t = {t:.3} s: angle of attack {:.2}° beyond the limit {:.2}° (dynamic pressure {:.0} Pa)",
+                        total.to_degrees(),
+                        limit.to_degrees(),
+                        s.dynamic_pressure_pa
+                    ),
+                ));
+            }
+        }
+        if let Some(limit) = v.sim.max_rate_rad_s {
+            let w = s.body_rates_rad_s.norm();
+            if w > limit {
+                return Some((
+                    "guard_rate",
+                    format!(
+                        "body `vehicle` at t = {t:.3} s: body rate {:.2}°/s beyond the limit {:.2}°/s",
+                        w.to_degrees(),
+                        limit.to_degrees()
+                    ),
+                ));
+            }
+        }
+        None
     }
 
     /// The run has ended: what is kept to the end goes into the record.
