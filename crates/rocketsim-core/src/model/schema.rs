@@ -734,7 +734,8 @@ pub struct TerminalSpec {
 }
 
 /// `[limits]`: the envelope of the vehicle proper; leaving it stops the run with an error
-/// event naming the time, the body and the quantity.
+/// event naming the time, the body and the quantity. Checked on every recorded sample (at the
+/// record interval and at every event).
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {

@@ -85,6 +85,8 @@ pub struct Simulation {
     network: Network,
     /// The run ended inside a step (`until` off the step grid), the state at this time, s.
     ended_off_grid: Option<f64>,
+    /// An envelope guard tripped on the last recorded sample.
+    guard_tripped: Option<(&'static str, String)>,
 }
 
 impl Simulation {
@@ -250,6 +252,7 @@ impl Simulation {
             ending: false,
             network,
             ended_off_grid: None,
+            guard_tripped: None,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -420,6 +423,11 @@ impl Simulation {
         if !self.finished && (self.tick % self.record_every == 0 || self.stops.contains(&t)) {
             self.record(t);
         }
+        if !self.finished
+            && let Some((name, msg)) = self.guard_tripped.take()
+        {
+            self.stop(t, name, msg);
+        }
         for (tn, name, cause) in self.dynamics.take_notices() {
             self.flight.events.push(EventRecord {
                 time_s: tn,
@@ -487,12 +495,17 @@ impl Simulation {
                 ),
             ));
         }
-        if v.sim.max_alpha.is_none() && v.sim.max_rate_rad_s.is_none() {
+        None
+    }
+
+    /// The envelope guards on a recorded sample of the vehicle proper (so they cost nothing
+    /// between samples: they are checked at the record interval and at every event).
+    fn envelope(&self, s: &Sample) -> Option<(&'static str, String)> {
+        let v = &self.vehicle;
+        if self.cfg.held_down {
             return None;
         }
-        let mut out = Vec::new();
-        self.dynamics.samples(v, &self.cfg, t, &mut out);
-        let s = out.first()?;
+        let t = s.time_s;
         if let Some((limit, above_q)) = v.sim.max_alpha {
             let total = s.alpha_rad.hypot(s.beta_rad);
             if s.dynamic_pressure_pa > above_q && total > limit {
@@ -883,6 +896,11 @@ impl Simulation {
         self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
         if let Some(s) = out.first_mut() {
             s.gnc = self.gnc_sample();
+        }
+        if self.guard_tripped.is_none()
+            && let Some(s) = out.first()
+        {
+            self.guard_tripped = self.envelope(s);
         }
         let loads = self.dynamics.joint_loads();
         if !loads.is_empty() {

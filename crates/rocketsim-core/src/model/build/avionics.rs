@@ -145,8 +145,15 @@ pub(super) fn computer(
             .iter()
             .filter_map(|e| cx.lookup(&format!("{key}.engines"), e, "engine", engine_names))
             .collect();
-        if idx.len() == a.engines.len() {
-            let limits = idx.iter().map(|&i| engines[i].gimbal_limit_rad).collect();
+        // An engine that could not be built (its own error is reported) has a name but no
+        // entry among the built engines: its allocation cannot be checked.
+        let limits: Option<Vec<f64>> = idx
+            .iter()
+            .map(|&i| engines.get(i).map(|e| e.gimbal_limit_rad))
+            .collect();
+        if idx.len() == a.engines.len()
+            && let Some(limits) = limits
+        {
             if let Err(m) = Allocation::new(idx.clone(), a.matrix.clone(), limits) {
                 cx.err(&format!("{key}.matrix"), m);
             }
