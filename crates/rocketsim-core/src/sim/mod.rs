@@ -453,9 +453,10 @@ impl Simulation {
         !self.finished
     }
 
-    /// The guards of the flight at `t`: a tank below empty (a segment below its dry mass), the
-    /// vehicle proper below the ground, or beyond its declared angle-of-attack or rate limit.
-    /// (A non-finite state is refused by each granularity's step.)
+    /// The guards checked every step at `t`: a tank below empty (a segment below its dry
+    /// mass) and the vehicle proper below the ground. (The envelope's limits are checked on
+    /// the recorded samples, [`Simulation::envelope`]; a non-finite state is refused by each
+    /// granularity's step.)
     fn guards(&self, t: f64) -> Option<(&'static str, String)> {
         let v = &self.vehicle;
         for (i, p) in self.dynamics.propellant().iter().enumerate() {
