@@ -401,6 +401,8 @@ impl Table2 {
     }
 
     /// Interpolated value at (x, y); outside the grid it holds the edges or errs, as declared.
+    /// A NaN argument gives NaN when the table holds its edges (as [`Table1::eval_clamped`]
+    /// does), and an error when it refuses values outside its axes.
     pub fn eval(&self, x: f64, y: f64) -> Result<f64, OutOfRange> {
         if self.outside == Outside::Error {
             for (v, axis) in [(x, &self.x), (y, &self.y)] {
@@ -415,6 +417,9 @@ impl Table2 {
                 }
             }
         }
+        if x.is_nan() || y.is_nan() {
+            return Ok(f64::NAN);
+        }
         let (i, s) = bracket(&self.x, x);
         let (j, t) = bracket(&self.y, y);
         let ny = self.y.len();
@@ -428,7 +433,7 @@ impl Table2 {
     }
 }
 
-/// Index of the interval holding v (clamped) and the fraction within it.
+/// Index of the interval holding v (clamped) and the fraction within it; `v` is not NaN.
 fn bracket(axis: &[f64], v: f64) -> (usize, f64) {
     let n = axis.len();
     if n == 1 || v <= axis[0] {
@@ -507,6 +512,22 @@ mod tests {
         }
         // Held at the edges.
         assert!((t.eval(5.0, 0.0).unwrap() - f(2.5, 0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn nan_into_a_2d_table_gives_nan_or_an_error_not_a_panic() {
+        // Found by the csv_table fuzz target: a NaN argument to a clamping 2-D table fell
+        // through every comparison of `bracket`, whose partition point 0 then underflowed
+        // (`index out of bounds: the len is 2 but the index is 18446744073709551615`).
+        let csv = CsvTable::parse("c.csv", "m,a,c\n0,0,1\n0,1,2\n1,0,3\n1,1,4\n").unwrap();
+        let t = Table2::from_long(&csv, "m", "a", "c", Outside::Clamp).unwrap();
+        assert!(t.eval(f64::NAN, 0.5).unwrap().is_nan());
+        assert!(t.eval(0.5, f64::NAN).unwrap().is_nan());
+        assert!(t.eval(f64::NAN, f64::NAN).unwrap().is_nan());
+        assert_eq!(t.eval(0.5, 0.5).unwrap(), 2.5);
+        let t = Table2::from_long(&csv, "m", "a", "c", Outside::Error).unwrap();
+        assert!(t.eval(f64::NAN, 0.5).is_err());
+        assert!(t.eval(0.5, f64::NAN).is_err());
     }
 
     #[test]
