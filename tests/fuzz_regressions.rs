@@ -25,10 +25,9 @@ fn refused(toml: &str) -> Vec<rocketsim::InputError> {
 /// allocation naming an engine declared after it indexes past the end of the engines:
 /// `index out of bounds: the len is 1 but the index is 1` at
 /// crates/rocketsim-core/src/model/build/avionics.rs:149 (`engines[i].gimbal_limit_rad`).
-/// The fix belongs in model/build/avionics.rs (or in how model/build.rs pairs `engines` with
-/// `engine_names`), outside the files of the fuzzing task: ignored until it is made.
+/// Fixed in model/build/avionics.rs: an allocation over an engine that was not built is not
+/// checked (the engine's own error is reported).
 #[test]
-#[ignore = "panics: model/build/avionics.rs:149 indexes engines by a name index (fix pending)"]
 fn allocation_naming_an_engine_after_a_broken_one_is_refused_without_a_panic() {
     let toml = r#"[vehicle]
 name = "v"
