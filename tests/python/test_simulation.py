@@ -76,8 +76,14 @@ def test_an_attitude_override_that_holds_pitch_at_90_flies_vertically():
     assert np.all(np.abs(f.attitude[f.time > 1.0, 0] - 90.0) < 0.05)
     # The guidance program would have pitched over by kilometres downrange.
     assert drift(nominal)[-1, 0] > 3e3
-    # Cleared, the program takes over again: the vehicle pitches over.
-    sim = rocketsim.Simulation(until=40.0)
+    # Cleared, the program takes over again: the vehicle pitches over. (The step back onto
+    # the program is a 10° slew at 10 s, beyond the paper's envelope: faster than its 10°/s
+    # rate guard, and it flies at 37° of incidence through 20 kPa. The guards, which would
+    # rightly stop it, are lifted for this part.)
+    free = rocketsim.Vehicle.default().with_overrides(
+        {"limits.max_rate_deg_s": 1000.0, "limits.max_alpha_deg": 90.0}
+    )
+    sim = rocketsim.Simulation(free, until=40.0)
     sim.set_attitude(90.0, 0.0, 0.0)
     sim.run_until(10.0)
     sim.clear_attitude()
