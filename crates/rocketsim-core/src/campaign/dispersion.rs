@@ -63,10 +63,10 @@ struct DispersionSpec {
     limit_sigma: Option<f64>,
 }
 
-/// The vehicle's nominal value at `key` (a number, or an element `[i]` of an array).
-fn nominal(v: &Vehicle, key: &str) -> Option<f64> {
-    let root = toml::Value::try_from(&v.spec).ok()?;
-    let mut at = &root;
+/// The nominal value at `key` (a number, or an element `[i]` of an array) in the vehicle's
+/// declaration `root` (serialised with its defaults).
+fn nominal(root: &toml::Value, key: &str) -> Option<f64> {
+    let mut at = root;
     for part in key.split('.') {
         let (name, index) = match part.split_once('[') {
             Some((n, rest)) => (n, rest.strip_suffix(']')?.parse::<usize>().ok()),
@@ -111,6 +111,7 @@ pub fn parse_dispersions(
     })?;
     let mut out = Vec::new();
     let mut errors = Vec::new();
+    let spec = toml::Value::try_from(&v.spec).ok();
     for (key, d) in &file.dispersions {
         let k = format!("dispersions.\"{key}\"");
         let mut err = |msg: String| {
@@ -120,7 +121,7 @@ pub fn parse_dispersions(
             }
             errors.push(e);
         };
-        let Some(nom) = nominal(v, key) else {
+        let Some(nom) = spec.as_ref().and_then(|root| nominal(root, key)) else {
             err(format!(
                 "`{key}` is not a number of vehicle `{}`: a dispersion names a declared value by its dotted key (e.g. engines.core_1.thrust_scale, segments.payload.dry_mass_kg, sequence.stage1_separation.at_s)",
                 v.name

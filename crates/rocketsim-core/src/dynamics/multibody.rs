@@ -346,19 +346,10 @@ impl Multibody {
             // each engine with its segment's micro-radian deflection put a roll torque of a few
             // N·m on the four-booster stack, measured).
             let q_mid = turn * q_root;
-            let mid_pose =
-                |this: &Self, k: usize| -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>) {
-                    let b = &this.world.bodies[this.handles[k]];
-                    (
-                        from_r(b.center_of_mass()),
-                        q_mid,
-                        from_r(b.local_center_of_mass()),
-                    )
-                };
             // The point of segment `k` at `p` (its own frame) at mid-step, in L.
             let mid_point = |this: &Self, k: usize, p: &Vector3<f64>| -> Vector3<f64> {
-                let (com, q, local_com) = mid_pose(this, k);
-                com + q * (p - local_com)
+                let b = &this.world.bodies[this.handles[k]];
+                from_r(b.center_of_mass()) + q_mid * (p - from_r(b.local_center_of_mass()))
             };
             let mut add = |this: &mut Self, k: usize, f: Vector3<f64>, at: Option<Vector3<f64>>| {
                 if let Some(b) = this.world.bodies.get_mut(this.handles[k]) {
@@ -383,9 +374,8 @@ impl Multibody {
                 flows[e.tank] -= out.mass_flow_kg_s;
                 let [dy, dz] = cfg.gimbal_rad[i];
                 let d = thrust_direction(dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]);
-                let (_, q_seg, _) = mid_pose(self, e.segment);
                 let at = mid_point(self, e.segment, &e.gimbal_point_m);
-                add(self, e.segment, q_seg * d * out.thrust_n, Some(at));
+                add(self, e.segment, q_mid * d * out.thrust_n, Some(at));
             }
             // Aerodynamics of this configuration.
             let v_rel = env.air_velocity(&cg, &v_cg, t, alt);
@@ -407,7 +397,7 @@ impl Multibody {
                     }
                     AeroKind::Axisymmetric => {
                         let on = a.acts_on.unwrap_or(root);
-                        let (_, q_on, _) = mid_pose(self, on);
+                        let q_on = q_mid;
                         let (alpha, beta) = super::aero_angles(&(q_on.inverse() * v_rel));
                         let f_b = Vector3::new(
                             -qs * c.ca,
@@ -445,9 +435,8 @@ impl Multibody {
                         continue;
                     }
                     let f = r.thrust.eval_clamped(t - ts);
-                    let (_, qc, _) = mid_pose(self, on);
                     let at = mid_point(self, on, &r.at_m);
-                    add(self, on, qc * r.direction * f, Some(at));
+                    add(self, on, q_mid * r.direction * f, Some(at));
                 }
             }
             // Reaction control on the vehicle proper.

@@ -73,6 +73,13 @@ pub struct TerminalDecl {
     pub offset: usize,
 }
 
+impl TerminalDecl {
+    /// Whether the bus controller polls it in minor frame `n` of the major frame.
+    pub fn due_in(&self, n: usize) -> bool {
+        n >= self.offset && (n - self.offset).is_multiple_of(self.every.max(1))
+    }
+}
+
 /// What a terminal carries.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Role {
@@ -228,7 +235,9 @@ pub struct NetworkNotice {
 /// The network's running state.
 #[derive(Debug, Clone)]
 pub struct Network {
-    decl: Option<NetworkDecl>,
+    /// Shared, so that a transfer can hold the declaration while it updates the state (a
+    /// deep copy per transfer was a string-cloning allocation in every minor frame).
+    decl: Option<std::sync::Arc<NetworkDecl>>,
     faults: Vec<(FaultDecl, bool)>,
     /// Minor frames started.
     frame: u64,
@@ -267,7 +276,7 @@ impl Network {
             .and_then(|d| d.link458.as_ref())
             .map_or("458".to_string(), |l| l.name.clone());
         Network {
-            decl: decl.cloned(),
+            decl: decl.cloned().map(std::sync::Arc::new),
             faults: faults.iter().map(|f| (f.clone(), false)).collect(),
             frame: 0,
             frame_start: f64::NAN,
@@ -385,7 +394,7 @@ impl Network {
         let Some(m) = self.mil() else { return false };
         let t = &m.terminals[i];
         let n = (self.frame.saturating_sub(1) as usize) % m.minor_frames.max(1);
-        n >= t.offset && (n - t.offset).is_multiple_of(t.every.max(1))
+        t.due_in(n)
     }
 
     /// An active fault of `kind` on `target` at `t`; one-shot kinds are consumed.
@@ -414,7 +423,8 @@ impl Network {
         data_out: Option<&[u16]>,
         rt_words: &[u16],
     ) -> Option<Vec<u16>> {
-        let m = self.mil()?.clone();
+        let decl = self.decl.clone()?;
+        let m = decl.mil1553.as_ref()?;
         let term = &m.terminals[i];
         let name = term.name.clone();
         let n = data_out.map_or(rt_words.len(), |d| d.len()).clamp(1, 32) as u8;
@@ -745,7 +755,7 @@ impl Network {
                 .filter(|t| t.role != Role::Sequencer)
                 .chain(m.terminals.iter().filter(|t| t.role == Role::Sequencer));
             for t in order {
-                let due = n >= t.offset && (n - t.offset).is_multiple_of(t.every.max(1));
+                let due = t.due_in(n);
                 let transfers: Vec<(bool, usize)> = match &t.role {
                     Role::Imu(_) => vec![(false, 6)],
                     Role::Servo(e) => vec![(true, 2 * e.len()), (false, 2 * e.len())],
