@@ -1,0 +1,97 @@
+"""Side-by-side speed of rocketsim and JSBSim on this machine (issue [J]).
+
+Run by `scripts/bench-vs-jsbsim`, which sets up its environment. JSBSim's J246 launcher (one
+rigid body at 120 Hz, its script J2461.xml, from the jsbsim wheel) runs in-process, its model
+load excluded; rocketsim runs as the whole CLI process, start-up included: the comparison is
+deliberately hard on rocketsim. Each figure is the median of --repeat runs, interleaved so
+that a slow spell of the machine falls on every figure alike.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def jsbsim_once():
+    import jsbsim
+
+    root = jsbsim.get_default_root_dir()
+    fdm = jsbsim.FGFDMExec(root)
+    fdm.set_debug_level(0)
+    fdm.load_script(os.path.join("scripts", "J2461.xml"))
+    fdm.run_ic()
+    # The script prints notices to stdout; they are silenced so the terminal is not timed.
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    saved = os.dup(1)
+    os.dup2(devnull, 1)
+    try:
+        t0 = time.perf_counter()
+        while fdm.run():
+            pass
+        wall = time.perf_counter() - t0
+    finally:
+        os.dup2(saved, 1)
+        os.close(devnull)
+        os.close(saved)
+    return wall, fdm.get_sim_time()
+
+
+def process_once(cmd):
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rocketsim", required=True, help="path of the rocketsim executable")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--mc-runs", type=int, default=100)
+    args = ap.parse_args()
+
+    until = 121.0  # s of flight from the run's start (−1 s): ignition to just past cut-off
+    span = until + 1.0
+    flights = {
+        f: [args.rocketsim, "run", "--fidelity", f, "--until", str(until), "--json"]
+        for f in ("point-mass", "rigid-body", "multibody")
+    }
+    startup = [args.rocketsim, "run", "--until", "0.01", "--json"]
+    times = {k: [] for k in ["jsbsim", "startup", *flights, "mc"]}
+    jsb_sim_s = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(args.repeat):
+            wall, jsb_sim_s = jsbsim_once()
+            times["jsbsim"].append(wall / jsb_sim_s)
+            times["startup"].append(process_once(startup))
+            for f, cmd in flights.items():
+                times[f].append(process_once(cmd) / span)
+            out = os.path.join(tmp, f"mc{i}")
+            mc = [args.rocketsim, "mc", "--runs", str(args.mc_runs), "--jobs", "2",
+                  "--fidelity", "rigid-body", "--out", out]
+            times["mc"].append(process_once(mc))
+            print(f"  round {i + 1}/{args.repeat} done", file=sys.stderr)
+
+    med = {k: statistics.median(v) for k, v in times.items()}
+    jsb = med["jsbsim"]
+    print(f"JSBSim {__import__('jsbsim').__version__} J246 (J2461.xml, {jsb_sim_s:.0f} s, 120 Hz), "
+          f"in-process: {jsb * 1e3:.3f} ms per simulated second")
+    print(f"rocketsim start-up (run --until 0.01): {med['startup'] * 1e3:.1f} ms")
+    print()
+    print("| granularity | rocketsim, ms per simulated s | vs JSBSim |")
+    print("|---|---:|---:|")
+    for f in flights:
+        ratio = jsb / med[f]
+        word = "faster" if ratio >= 1 else "as fast"
+        print(f"| {f} | {med[f] * 1e3:.3f} | {ratio:.2f}× {word} |")
+    print(f"| `mc --runs {args.mc_runs} --jobs 2 --fidelity rigid-body` | {med['mc']:.2f} s wall | |")
+    print()
+    print(f"(median of {args.repeat}; spread per figure, min–max: " + ", ".join(
+        f"{k} {min(v) / med[k]:.2f}–{max(v) / med[k]:.2f}" for k, v in times.items()) + ")")
+
+
+if __name__ == "__main__":
+    main()
