@@ -196,10 +196,13 @@ pub trait Dynamics: Send {
 }
 
 /// A value computed from the present state when first asked for, and kept until the state or
-/// the configuration changes (its buffers are reused: no allocation per step).
+/// the configuration changes (its buffers are reused: no allocation per step). It is kept for
+/// the time it was computed at, so that asking at another time computes it afresh: the
+/// integrators take it as their first stage.
 #[derive(Debug, Default)]
 pub struct Kept<T> {
-    valid: Cell<bool>,
+    /// The time of the kept value; `None` when it is stale.
+    at: Cell<Option<f64>>,
     value: RefCell<T>,
 }
 
@@ -207,31 +210,40 @@ impl<T> Kept<T> {
     /// Kept around `value` (not yet valid).
     pub fn new(value: T) -> Kept<T> {
         Kept {
-            valid: Cell::new(false),
+            at: Cell::new(None),
             value: RefCell::new(value),
         }
     }
 
-    /// The kept value, computed into its buffers by `compute` if it is stale.
-    pub fn get(&self, compute: impl FnOnce(&mut T)) -> Ref<'_, T> {
-        if !self.valid.get() {
+    /// The value at time `t`, computed into its buffers by `compute` if it is stale or was
+    /// kept for another time.
+    pub fn get(&self, t: f64, compute: impl FnOnce(&mut T)) -> Ref<'_, T> {
+        if self.at.get() != Some(t) {
             compute(&mut self.value.borrow_mut());
-            self.valid.set(true);
+            self.at.set(Some(t));
         }
         self.value.borrow()
     }
 
     /// The state or the configuration changed.
     pub fn invalidate(&self) {
-        self.valid.set(false);
+        self.at.set(None);
     }
 }
 
 impl<T: Clone> Clone for Kept<T> {
     fn clone(&self) -> Self {
         Kept {
-            valid: Cell::new(self.valid.get()),
+            at: Cell::new(self.at.get()),
             value: RefCell::new(self.value.borrow().clone()),
         }
+    }
+}
+
+/// Copies `state` into the checkpoint `saved`, reusing its buffers (a step allocates nothing).
+pub(crate) fn save<T: Clone>(saved: &mut Option<T>, state: &T) {
+    match saved {
+        Some(s) => s.clone_from(state),
+        None => *saved = Some(state.clone()),
     }
 }

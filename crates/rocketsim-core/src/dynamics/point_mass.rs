@@ -19,7 +19,7 @@ use crate::na::{UnitQuaternion, Vector3};
 use crate::record::Sample;
 
 /// The integrated state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct PointMassState {
     /// Position in L, m.
     pub r: Vector3<f64>,
@@ -27,6 +27,23 @@ pub struct PointMassState {
     pub v: Vector3<f64>,
     /// Propellant per tank, kg.
     pub propellant: Vec<f64>,
+}
+
+impl Clone for PointMassState {
+    fn clone(&self) -> Self {
+        PointMassState {
+            r: self.r,
+            v: self.v,
+            propellant: self.propellant.clone(),
+        }
+    }
+
+    // Field by field, so that a checkpoint reuses the propellant's buffer.
+    fn clone_from(&mut self, source: &Self) {
+        self.r = source.r;
+        self.v = source.v;
+        self.propellant.clone_from(&source.propellant);
+    }
 }
 
 /// The forces at one instant and what they give.
@@ -47,6 +64,9 @@ pub struct PointMass {
     kept: Kept<Eval>,
     /// Scratch for the integration stages.
     scratch: Eval,
+    /// The stages' propellant and flows, kept so that a step allocates nothing.
+    stage_propellant: Vec<f64>,
+    stage_flows: [Vec<f64>; 4],
 }
 
 impl PointMass {
@@ -72,6 +92,8 @@ impl PointMass {
             saved: None,
             kept: Kept::default(),
             scratch: Eval::default(),
+            stage_propellant: Vec::new(),
+            stage_flows: Default::default(),
         }
     }
 
@@ -150,13 +172,13 @@ impl PointMass {
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, Eval> {
         let s = &self.state;
         self.kept
-            .get(|e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e))
+            .get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e))
     }
 }
 
 impl Dynamics for PointMass {
     fn checkpoint(&mut self) {
-        self.saved = Some(self.state.clone());
+        super::save(&mut self.saved, &self.state);
     }
 
     fn rollback(&mut self) {
@@ -171,42 +193,46 @@ impl Dynamics for PointMass {
     }
 
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
-        let n = self.state.propellant.len();
-        let s = &self.state;
-        let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let PointMass {
+            state: s,
+            kept,
+            scratch,
+            stage_propellant: p,
+            stage_flows: k,
+            ..
+        } = self;
+        let n = s.propellant.len();
+        for f in k.iter_mut() {
+            f.resize(n, 0.0);
+        }
+        p.clone_from(&s.propellant);
         let (r0, v0) = (s.r, s.v);
-        let mut p = s.propellant.clone();
         let mut kr = [Vector3::zeros(); 4];
         let mut kv = [Vector3::zeros(); 4];
         let fr = [0.0, 0.5, 0.5, 1.0];
         for stage in 0..4 {
-            let (r, vel) = if stage == 0 {
-                (r0, v0)
-            } else {
-                (
-                    r0 + kr[stage - 1] * (h * fr[stage]),
-                    v0 + kv[stage - 1] * (h * fr[stage]),
-                )
-            };
-            for j in 0..n {
-                p[j] = s.propellant[j]
-                    + if stage == 0 {
-                        0.0
-                    } else {
-                        k[stage - 1][j] * h * fr[stage]
-                    };
+            if stage == 0 {
+                // The first stage is the present state's sum, kept for the events and the
+                // record: it is taken, not recomputed (a fifth of a step's evaluations).
+                let e = kept.get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e));
+                kr[0] = v0;
+                kv[0] = e.accel;
+                k[0].copy_from_slice(&e.sum.flows);
+                continue;
             }
-            let e = &mut self.scratch;
-            Self::eval(v, cfg, t + fr[stage] * h, &r, &vel, &p, e);
+            let a = h * fr[stage];
+            let (r, vel) = (r0 + kr[stage - 1] * a, v0 + kv[stage - 1] * a);
+            for j in 0..n {
+                p[j] = s.propellant[j] + k[stage - 1][j] * h * fr[stage];
+            }
+            Self::eval(v, cfg, t + a, &r, &vel, p, scratch);
             kr[stage] = vel;
-            kv[stage] = e.accel;
-            k[stage].copy_from_slice(&e.sum.flows);
+            kv[stage] = scratch.accel;
+            k[stage].copy_from_slice(&scratch.sum.flows);
         }
-        let prop: Vec<f64> = (0..n)
-            .map(|j| {
-                s.propellant[j] + h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j])
-            })
-            .collect();
+        for j in 0..n {
+            p[j] = s.propellant[j] + h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
         let (r, vel) = if cfg.held_down {
             // On the pad the vehicle moves with the Earth; only its propellant is integrated.
             v.environment.pad_state(t + h)
@@ -216,20 +242,16 @@ impl Dynamics for PointMass {
                 v0 + (kv[0] + kv[1] * 2.0 + kv[2] * 2.0 + kv[3]) * (h / 6.0),
             )
         };
-        if !(r.iter().chain(vel.iter()).all(|x| x.is_finite())
-            && prop.iter().all(|x| x.is_finite()))
-        {
+        if !(r.iter().chain(vel.iter()).all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
             return Err(format!(
                 "body `vehicle`: non-finite position or velocity at t = {:.6} s",
                 t + h
             ));
         }
-        self.state = PointMassState {
-            r,
-            v: vel,
-            propellant: prop,
-        };
-        self.kept.invalidate();
+        s.r = r;
+        s.v = vel;
+        std::mem::swap(&mut s.propellant, p);
+        kept.invalidate();
         Ok(())
     }
 

@@ -31,7 +31,7 @@ use crate::na::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use crate::record::Sample;
 
 /// The integrated state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct RigidBodyState {
     /// Position in L of the reference point R (a point of the structure, see `reference_m`), m.
     pub r: Vector3<f64>,
@@ -47,6 +47,24 @@ pub struct RigidBodyState {
     pub reference_m: Vector3<f64>,
 }
 
+impl Clone for RigidBodyState {
+    fn clone(&self) -> Self {
+        let mut c = RigidBodyState {
+            propellant: Vec::new(),
+            ..*self
+        };
+        c.propellant.clone_from(&self.propellant);
+        c
+    }
+
+    // Field by field, so that a checkpoint reuses the propellant's buffer.
+    fn clone_from(&mut self, source: &Self) {
+        (self.r, self.v, self.q, self.w) = (source.r, source.v, source.q, source.w);
+        self.reference_m = source.reference_m;
+        self.propellant.clone_from(&source.propellant);
+    }
+}
+
 /// Rigid-body dynamics of the vehicle proper. Separated segments leave the body (they fly on
 /// only in the multibody granularity).
 #[derive(Debug, Clone)]
@@ -59,6 +77,9 @@ pub struct RigidBody {
     kept: Kept<RigidEval>,
     /// Scratch for the integration stages.
     scratch: RigidEval,
+    /// The stages' state and propellant flows, kept so that a step allocates nothing.
+    stage: RigidBodyState,
+    stage_flows: [Vec<f64>; 4],
 }
 
 /// The forces at one instant and what they give.
@@ -122,6 +143,15 @@ impl RigidBody {
             pad_q: standing,
             kept: Kept::default(),
             scratch: RigidEval::default(),
+            stage: RigidBodyState {
+                r,
+                v: vel,
+                q,
+                w,
+                propellant: Vec::new(),
+                reference_m,
+            },
+            stage_flows: Default::default(),
         }
     }
 
@@ -166,7 +196,7 @@ impl RigidBody {
     }
 
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, RigidEval> {
-        self.kept.get(|e| Self::eval(v, cfg, t, &self.state, e))
+        self.kept.get(t, |e| Self::eval(v, cfg, t, &self.state, e))
     }
 
     /// Pinned to the pad: position, velocity, attitude and rates of a point fixed to the Earth.
@@ -190,7 +220,7 @@ impl RigidBody {
 
 impl Dynamics for RigidBody {
     fn checkpoint(&mut self) {
-        self.saved = Some(self.state.clone());
+        super::save(&mut self.saved, &self.state);
     }
 
     fn rollback(&mut self) {
@@ -205,17 +235,34 @@ impl Dynamics for RigidBody {
     }
 
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
-        let n = self.state.propellant.len();
-        let s0 = self.state.clone();
+        let pad = cfg.held_down.then(|| self.pad(v, t + h));
+        let RigidBody {
+            state: s0,
+            kept,
+            scratch,
+            stage: s,
+            stage_flows: kp,
+            ..
+        } = self;
+        let n = s0.propellant.len();
+        for k in kp.iter_mut() {
+            k.resize(n, 0.0);
+        }
+        s.clone_from(s0);
         let fr = [0.0, 0.5, 0.5, 1.0];
         let mut kr = [Vector3::zeros(); 4];
         let mut kv = [Vector3::zeros(); 4];
         let mut kq = [Quaternion::identity(); 4];
         let mut kw = [Vector3::zeros(); 4];
-        let mut kp = vec![vec![0.0; n]; 4];
-        let mut s = s0.clone();
         for stage in 0..4 {
-            if stage > 0 {
+            if stage == 0 {
+                // The first stage is the present state's sum, kept for the computer's sensing,
+                // the events and the record: taken, not recomputed.
+                let e = kept.get(t, |e| Self::eval(v, cfg, t, s0, e));
+                kv[0] = e.accel;
+                kw[0] = e.w_dot;
+                kp[0].copy_from_slice(&e.sum.flows);
+            } else {
                 let a = h * fr[stage];
                 s.r = s0.r + kr[stage - 1] * a;
                 s.v = s0.v + kv[stage - 1] * a;
@@ -229,58 +276,43 @@ impl Dynamics for RigidBody {
                 {
                     *p = p0 + k * a;
                 }
+                Self::eval(v, cfg, t + fr[stage] * h, s, scratch);
+                kv[stage] = scratch.accel;
+                kw[stage] = scratch.w_dot;
+                kp[stage].copy_from_slice(&scratch.sum.flows);
             }
-            let e = &mut self.scratch;
-            Self::eval(v, cfg, t + fr[stage] * h, &s, e);
             kr[stage] = s.v;
-            kv[stage] = e.accel;
             kq[stage] = q_dot(s.q.quaternion(), &s.w);
-            kw[stage] = e.w_dot;
-            kp[stage].copy_from_slice(&e.sum.flows);
         }
         let sum_v = |k: &[Vector3<f64>; 4]| (k[0] + k[1] * 2.0 + k[2] * 2.0 + k[3]) * (h / 6.0);
-        let propellant: Vec<f64> = (0..n)
-            .map(|j| {
-                s0.propellant[j] + h / 6.0 * (kp[0][j] + 2.0 * kp[1][j] + 2.0 * kp[2][j] + kp[3][j])
-            })
-            .collect();
-        let next = if cfg.held_down {
-            let (r, vel, q, w) = self.pad(v, t + h);
-            RigidBodyState {
-                r,
-                v: vel,
-                q,
-                w,
-                propellant,
-                reference_m: s0.reference_m,
-            }
+        for (j, p) in s.propellant.iter_mut().enumerate() {
+            *p = s0.propellant[j]
+                + h / 6.0 * (kp[0][j] + 2.0 * kp[1][j] + 2.0 * kp[2][j] + kp[3][j]);
+        }
+        if let Some((r, vel, q, w)) = pad {
+            (s.r, s.v, s.q, s.w) = (r, vel, q, w);
         } else {
             let dq = (kq[0] + kq[1] * 2.0 + kq[2] * 2.0 + kq[3]) * (h / 6.0);
-            RigidBodyState {
-                r: s0.r + sum_v(&kr),
-                v: s0.v + sum_v(&kv),
-                q: UnitQuaternion::new_normalize(s0.q.into_inner() + dq),
-                w: s0.w + sum_v(&kw),
-                propellant,
-                reference_m: s0.reference_m,
-            }
-        };
-        let finite = next
-            .r
-            .iter()
-            .chain(next.v.iter())
-            .chain(next.w.iter())
-            .all(|x| x.is_finite())
-            && next.q.coords.iter().all(|x| x.is_finite())
-            && next.propellant.iter().all(|x| x.is_finite());
+            s.r = s0.r + sum_v(&kr);
+            s.v = s0.v + sum_v(&kv);
+            s.q = UnitQuaternion::new_normalize(s0.q.into_inner() + dq);
+            s.w = s0.w + sum_v(&kw);
+        }
+        let finite =
+            s.r.iter()
+                .chain(s.v.iter())
+                .chain(s.w.iter())
+                .all(|x| x.is_finite())
+                && s.q.coords.iter().all(|x| x.is_finite())
+                && s.propellant.iter().all(|x| x.is_finite());
         if !finite {
             return Err(format!(
                 "body `vehicle`: non-finite position, velocity, attitude or rate at t = {:.6} s",
                 t + h
             ));
         }
-        self.state = next;
-        self.kept.invalidate();
+        std::mem::swap(s0, s);
+        kept.invalidate();
         Ok(())
     }
 

@@ -237,7 +237,7 @@ impl Multibody {
     /// The force sums of the present state, per body (None for a body that has no mass or
     /// has landed).
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, Vec<Option<ForceSum>>> {
-        self.kept.get(|sums| {
+        self.kept.get(t, |sums| {
             sums.resize(cfg.bodies.len(), None);
             sums.truncate(cfg.bodies.len());
             for (bi, set) in cfg.bodies.iter().enumerate() {
