@@ -173,9 +173,13 @@ impl Environment {
         alt_m: f64,
     ) -> Vector3<f64> {
         let earth = v - self.omega.cross(&(self.r0 + r));
-        match self.wind {
-            crate::env::Wind::None => earth,
-            _ => earth - self.ned_at(r, t) * self.wind.at(alt_m),
+        let wind_ned = self.wind.at(alt_m);
+        // Calm air (a declared wind of speed 0 among them) needs no local north: the NED
+        // frame was a tenth of a flight's cost for a wind of zero (callgrind).
+        if wind_ned == Vector3::zeros() {
+            earth
+        } else {
+            earth - self.ned_at(r, t) * wind_ned
         }
     }
 

@@ -126,6 +126,8 @@ pub struct ForceSum {
     /// frame, m/s (found with the inertia rate; zero when the body does not turn, where no
     /// granularity needs it).
     pub cg_rate_m_s: Vector3<f64>,
+    /// The engines' last thrust directions (not part of the sum's value).
+    directions: propulsion::DirectionCache,
 }
 
 impl ForceSum {

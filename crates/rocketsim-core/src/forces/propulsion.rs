@@ -47,7 +47,9 @@ pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut
     for (i, output) in burning(v, cfg, body.segments, t, out.air.pressure_pa) {
         let e = &v.engines[i];
         let [dy, dz] = cfg.gimbal_rad[i];
-        let d = thrust_direction(dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]);
+        let d = out
+            .directions
+            .of(i, [dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]]);
         out.flows[e.tank] -= output.mass_flow_kg_s;
         out.thrust_n += output.thrust_n;
         out.forces.push(PointForce {
@@ -56,5 +58,35 @@ pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut
             at_m: v.segments[e.segment].origin_in_stack_m + e.gimbal_point_m,
             force_b: d * output.thrust_n,
         });
+    }
+}
+
+/// The thrust directions last computed for each engine, by their angles: the swing angles
+/// are held over a step, so its integration stages (and the kept sum) take them from here
+/// instead of computing the same trigonometry again (a twentieth of a rigid-body flight).
+#[derive(Debug, Clone, Default)]
+pub struct DirectionCache(Vec<Option<([f64; 2], Vector3<f64>)>>);
+
+impl DirectionCache {
+    /// The direction of engine `i` swung by `angles` (δy, δz, rad), see [`thrust_direction`].
+    pub fn of(&mut self, i: usize, angles: [f64; 2]) -> Vector3<f64> {
+        if self.0.len() <= i {
+            self.0.resize(i + 1, None);
+        }
+        match self.0[i] {
+            Some((a, d)) if a == angles => d,
+            _ => {
+                let d = thrust_direction(angles[0], angles[1]);
+                self.0[i] = Some((angles, d));
+                d
+            }
+        }
+    }
+}
+
+/// A cache holds no part of the sum's value.
+impl PartialEq for DirectionCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
     }
 }
