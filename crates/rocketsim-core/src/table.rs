@@ -175,6 +175,7 @@ impl CsvTable {
             x: x.to_vec(),
             y: y.to_vec(),
             outside,
+            hint: Bracket::default(),
         })
     }
 }
@@ -241,6 +242,37 @@ pub struct Table1 {
     x: Vec<f64>,
     y: Vec<f64>,
     outside: Outside,
+    /// The interval of the last lookup: a flight asks for nearby abscissae in turn.
+    hint: Bracket,
+}
+
+/// The index `i` of the last interval [x[i−1], x[i]) found, where the next search starts. An
+/// atomic (relaxed) rather than a `Cell`, so that a vehicle can be shared between threads; the
+/// interval found does not depend on it, only the time it takes.
+#[derive(Debug, Default)]
+struct Bracket(std::sync::atomic::AtomicUsize);
+
+impl Bracket {
+    fn get(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn set(&self, i: usize) {
+        self.0.store(i, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl Clone for Bracket {
+    fn clone(&self) -> Self {
+        Bracket(std::sync::atomic::AtomicUsize::new(self.get()))
+    }
+}
+
+/// A search hint holds no part of the table's value.
+impl PartialEq for Bracket {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Table1 {
@@ -273,6 +305,7 @@ impl Table1 {
             x,
             y,
             outside,
+            hint: Bracket::default(),
         })
     }
 
@@ -283,6 +316,7 @@ impl Table1 {
             x: vec![0.0],
             y: vec![value],
             outside: Outside::Clamp,
+            hint: Bracket::default(),
         }
     }
 
@@ -327,8 +361,21 @@ impl Table1 {
         if x >= self.x[n - 1] {
             return self.y[n - 1];
         }
-        // partition_point gives the first node strictly beyond x: the interval is [i-1, i].
-        let i = self.x.partition_point(|&xi| xi <= x);
+        // The interval [i-1, i] with x[i-1] <= x < x[i] (the axis increases strictly, so it is
+        // unique): the last one or its successor, else partition_point's first node strictly
+        // beyond x.
+        let h = self.hint.get();
+        let within = |i: usize| i >= 1 && i < n && self.x[i - 1] <= x && x < self.x[i];
+        let i = if within(h) {
+            h
+        } else if within(h + 1) {
+            h + 1
+        } else {
+            self.x.partition_point(|&xi| xi <= x)
+        };
+        if i != h {
+            self.hint.set(i);
+        }
         let (x0, x1) = (self.x[i - 1], self.x[i]);
         let s = (x - x0) / (x1 - x0);
         self.y[i - 1] + s * (self.y[i] - self.y[i - 1])
@@ -551,5 +598,28 @@ mod tests {
         let csv = CsvTable::parse("c.csv", "m,a,c\n0,0,1\n0,1,1\n1,0,1\n").unwrap();
         let e = Table2::from_long(&csv, "m", "a", "c", Outside::Clamp).unwrap_err();
         assert!(e.message.contains("incomplete"), "{e}");
+    }
+
+    #[test]
+    fn the_kept_bracket_finds_the_interval_a_fresh_search_finds() {
+        // Lookups forward, backward, on nodes, by jumps and outside the axis, each against the
+        // same table never searched before (its hint at the start): the kept interval may only
+        // change the time a lookup takes, never its value.
+        let x: Vec<f64> = (0..40).map(|i| (i as f64).powf(1.3)).collect();
+        let y: Vec<f64> = x.iter().map(|v| (v * 0.37).sin()).collect();
+        let t = Table1::new("t", x.clone(), y, Outside::Clamp).unwrap();
+        let mut probes: Vec<f64> = (0..400).map(|k| k as f64 * 0.31 - 3.0).collect();
+        probes.extend(x.iter().copied());
+        probes.extend((0..400).rev().map(|k| k as f64 * 0.29 - 2.0));
+        probes.extend([120.0, 0.5, 100.0, 1.0, 60.0, 60.0, 61.0, -1.0, 1e9]);
+        for p in probes {
+            let fresh = t.clone();
+            fresh.hint.set(0);
+            assert_eq!(
+                t.eval_clamped(p).to_bits(),
+                fresh.eval_clamped(p).to_bits(),
+                "x = {p}"
+            );
+        }
     }
 }
