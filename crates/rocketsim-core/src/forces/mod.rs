@@ -227,9 +227,9 @@ pub fn sum(
 }
 
 /// −İ·ω about the body's centre of mass, body axes, N·m, and the rate of the centre of mass
-/// in the stack frame, m/s: both along the current flows by a central difference over ±1 ms of
-/// draining (the parallel-axis part of İ, as the centre of mass moves through the stack, is
-/// in it). `None` when nothing drains or nothing turns.
+/// in the stack frame, m/s, along the current flows, in closed form
+/// ([`Vehicle::stack_mass_rates`]; the parallel-axis part of İ, as the centre of mass moves
+/// through the stack, is in it). `None` when nothing drains or nothing turns.
 fn inertia_rate(
     v: &Vehicle,
     body: &BodyState,
@@ -244,28 +244,6 @@ fn inertia_rate(
     {
         return None;
     }
-    let eps = 1e-3;
-    // A per-thread buffer: this runs at every force evaluation, and allocating the shifted
-    // propellant each time was a tenth of a rigid-body flight's time (measured).
-    thread_local! {
-        static SHIFTED: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
-    }
-    let at = |sign: f64| {
-        SHIFTED.with_borrow_mut(|p| {
-            p.clear();
-            p.extend(
-                body.propellant
-                    .iter()
-                    .zip(flows)
-                    .map(|(p, f)| p + sign * f * eps),
-            );
-            v.stack_mass_properties(body.segments, p)
-        })
-    };
-    let (ahead, behind) = (at(1.0), at(-1.0));
-    let i_dot = (ahead.inertia_kg_m2 - behind.inertia_kg_m2) / (2.0 * eps);
-    Some((
-        -(i_dot * body.w_b),
-        (ahead.cg_m - behind.cg_m) / (2.0 * eps),
-    ))
+    let (i_dot, cg_rate) = v.stack_mass_rates(body.segments, body.propellant, flows)?;
+    Some((-(i_dot * body.w_b), cg_rate))
 }

@@ -485,6 +485,52 @@ impl Vehicle {
         }
     }
 
+    /// How fast the inertia about the centre of mass (body axes, kg·m²/s) and the centre of
+    /// mass itself (stack frame, m/s) of a set of segments change as its tanks drain at
+    /// `flows_kg_s` (per tank, negative: draining), in closed form: with M, F = Σm·c and
+    /// S = Σ[I + m·P(c)] the stack's moments (P(c) = |c|²1 − c·cᵀ), I_cg = S − P(F)/M, so
+    /// İ_cg = Ṡ − [2(c·Ḟ)1 − (Ḟ·cᵀ + c·Ḟᵀ)] + P(c)·Ṁ and ċ = (Ḟ − c·Ṁ)/M, c = F/M.
+    /// Only the tanks that flow are differentiated; the rest of the stack enters through M and
+    /// c. `None` for a set without mass.
+    pub fn stack_mass_rates(
+        &self,
+        segments: &[usize],
+        propellant_kg: &[f64],
+        flows_kg_s: &[f64],
+    ) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        let (mut m, mut first) = (0.0, Vector3::zeros());
+        let (mut m_dot, mut first_dot, mut second_dot) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        for &s in segments {
+            let origin = self.segments[s].origin_in_stack_m;
+            let dry = &self.segments[s].dry;
+            m += dry.mass_kg;
+            first += (dry.cg_m + origin) * dry.mass_kg;
+            for (i, tank) in self.tanks.iter().enumerate() {
+                if tank.segment != s {
+                    continue;
+                }
+                let p = tank.mass_properties(propellant_kg[i].max(0.0));
+                m += p.mass_kg;
+                first += (p.cg_m + origin) * p.mass_kg;
+                let f = flows_kg_s.get(i).copied().unwrap_or(0.0);
+                if f != 0.0 && propellant_kg[i] > 0.0 {
+                    let (d_first, d_second) = tank.moment_derivatives(propellant_kg[i], &origin);
+                    m_dot += f;
+                    first_dot += d_first * f;
+                    second_dot += d_second * f;
+                }
+            }
+        }
+        if m <= 0.0 {
+            return None;
+        }
+        let c = first / m;
+        let p = Matrix3::identity() * c.norm_squared() - c * c.transpose();
+        let d_pf = Matrix3::identity() * (2.0 * c.dot(&first_dot))
+            - (first_dot * c.transpose() + c * first_dot.transpose());
+        Some((second_dot - d_pf + p * m_dot, (first_dot - c * m_dot) / m))
+    }
+
     /// A one-paragraph summary for `rocketsim validate`.
     pub fn summary(&self) -> String {
         use std::fmt::Write;
@@ -543,5 +589,64 @@ impl Vehicle {
             self.sim.dt_s, self.sim.record_interval_s, self.sim.start_s
         );
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stack's inertia and centre of mass along the flows by a central difference of
+    /// `stack_mass_properties` over ±eps seconds of draining: an independent route to the rates.
+    fn differenced(
+        v: &Vehicle,
+        segments: &[usize],
+        p: &[f64],
+        flows: &[f64],
+        eps: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let at = |sign: f64| {
+            let q: Vec<f64> = p
+                .iter()
+                .zip(flows)
+                .map(|(p, f)| p + sign * f * eps)
+                .collect();
+            v.stack_mass_properties(segments, &q)
+        };
+        let (a, b) = (at(1.0), at(-1.0));
+        (
+            (a.inertia_kg_m2 - b.inertia_kg_m2) / (2.0 * eps),
+            (a.cg_m - b.cg_m) / (2.0 * eps),
+        )
+    }
+
+    #[test]
+    fn closed_form_mass_rates_are_the_differenced_stack() {
+        // The paper's stack on the pad, every tank draining at its own rate, and the upper
+        // stack alone with one tank half full: the slug's moments are polynomials of degree 3
+        // in its mass, so a central difference over ±1 ms errs by ε²·f'''/6 ≈ 1e-10 relative,
+        // far below the 1e-7 asked; round-off of the difference is ~1e-16·|I|/ε.
+        let v = Vehicle::paper().unwrap();
+        let all: Vec<usize> = (0..v.segments.len()).collect();
+        let p: Vec<f64> = v.tanks.iter().map(|t| t.initial_propellant_kg).collect();
+        let flows: Vec<f64> = (0..v.tanks.len())
+            .map(|i| -300.0 - 70.0 * i as f64)
+            .collect();
+        let upper: Vec<usize> = ["stage2", "payload"]
+            .iter()
+            .map(|n| v.segments.iter().position(|s| s.name == *n).unwrap())
+            .collect();
+        let half: Vec<f64> = p.iter().map(|p| p * 0.5).collect();
+        for (segments, p) in [(&all[..], &p), (&upper[..], &half)] {
+            let (i_dot, c_dot) = v.stack_mass_rates(segments, p, &flows).unwrap();
+            let (i_ref, c_ref) = differenced(&v, segments, p, &flows, 1e-3);
+            let scale = i_ref.norm();
+            assert!(scale > 1e3, "{i_ref}");
+            assert!((i_dot - i_ref).norm() < 1e-7 * scale, "{i_dot} vs {i_ref}");
+            assert!(
+                (c_dot - c_ref).norm() < 1e-7 * c_ref.norm() + 1e-12,
+                "{c_dot} vs {c_ref}"
+            );
+        }
     }
 }

@@ -46,6 +46,38 @@ impl Tank {
         self.level_sensor_m.map(|h| h * self.mass_per_height())
     }
 
+    /// How the slug's moments about a point change with its mass: d(m·c)/dm and
+    /// d(I + m·(|c|²1 − c·cᵀ))/dm, with c its centre of mass measured from that point, which
+    /// is `offset_m` from the segment frame's origin (the stack origin: the segment's origin in
+    /// the stack). The slug drains from the top: h = m/k, c = bottom + h/2·x, I = diag(m·r²/2,
+    /// m·(r²/4 + h²/12), ·). Zero for an empty tank (nothing is left to drain).
+    pub fn moment_derivatives(
+        &self,
+        propellant_kg: f64,
+        offset_m: &Vector3<f64>,
+    ) -> (Vector3<f64>, Matrix3<f64>) {
+        if propellant_kg <= 0.0 {
+            return (Vector3::zeros(), Matrix3::zeros());
+        }
+        let h = self.fill_height(propellant_kg);
+        let r2 = self.radius_m * self.radius_m;
+        let x = Vector3::x();
+        let c = offset_m + self.bottom_m + x * (h / 2.0);
+        // d(m·c)/dm = c + m·dc/dm, with dc/dm = x/(2k) and m/k = h.
+        let first = c + x * (h / 2.0);
+        // The slug's own inertia: d(m·r²/2)/dm and d(m·(r²/4 + h²/12))/dm = r²/4 + h²/4.
+        let own = Matrix3::from_diagonal(&Vector3::new(
+            r2 / 2.0,
+            r2 / 4.0 + h * h / 4.0,
+            r2 / 4.0 + h * h / 4.0,
+        ));
+        // d(m·P(c))/dm = P(c) + m·dP, dP = 2(c·dc)1 − (dc·cᵀ + c·dcᵀ), m·dc = h/2·x.
+        let p = Matrix3::identity() * c.norm_squared() - c * c.transpose();
+        let m_dp = (Matrix3::identity() * (2.0 * c.x) - (x * c.transpose() + c * x.transpose()))
+            * (h / 2.0);
+        (first, own + p + m_dp)
+    }
+
     /// Mass properties of the slug in the segment frame (the tank's axis is the segment's x).
     pub fn mass_properties(&self, propellant_kg: f64) -> MassProperties {
         let m = propellant_kg.max(0.0);
