@@ -152,12 +152,30 @@ impl Servo {
         if self.x == self.cmd && self.v == 0.0 {
             return;
         }
-        let n = ((self.fastest_pole() * h / MAX_POLE_STEP).ceil()).clamp(1.0, MAX_SUBSTEPS as f64)
-            as usize;
+        let n = if self.within_limits_throughout() {
+            1
+        } else {
+            ((self.fastest_pole() * h / MAX_POLE_STEP).ceil()).clamp(1.0, MAX_SUBSTEPS as f64)
+                as usize
+        };
         let hs = h / n as f64;
         for _ in 0..n {
             self.advance(hs);
         }
+    }
+
+    /// Whether the linear mode cannot reach a limit whatever the step, so that the step needs
+    /// no sub-steps to catch an excursion: V = ẋ² + ωn²·(x − c)² never grows
+    /// (dV/dt = −4ζωn·ẋ² ≤ 0), so |ẋ| ≤ √V and |x| ≤ |c| + √V/ωn for as long as the command
+    /// is held. Most steps of a flight are such (the sub-steps were a tenth of its time).
+    fn within_limits_throughout(&self) -> bool {
+        let w = self.params.natural_frequency_rad_s;
+        let (r, l) = (self.params.rate_limit_rad_s, self.params.limit_rad);
+        let e = self.x - self.cmd;
+        let bound = (self.v * self.v + w * w * e * e).sqrt();
+        // A margin well above rounding, so that the check at the step's end cannot trip.
+        let margin = 1.0 - 1e-9;
+        bound < r * margin && self.cmd.abs() + bound / w < l * margin
     }
 
     fn clip(&self, v: f64) -> f64 {
@@ -606,5 +624,57 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_step_taken_whole_when_no_limit_can_be_reached_is_the_sub_stepped_one() {
+        // Where the bound says no limit can be reached, the step is taken in one exact
+        // interval; the trajectory sampled densely over long horizons never leaves the limits
+        // (the bound holds), and the whole step equals four sub-steps to rounding (both are
+        // the exact solution).
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut whole = 0;
+        for _ in 0..300 {
+            let p = params(
+                5.0 + 60.0 * rnd(),
+                1.5 * rnd(),
+                0.1 + rnd(),
+                0.05 + 0.2 * rnd(),
+            );
+            let mut s = Servo::new(p);
+            s.set((rnd() - 0.5) * p.limit_rad);
+            s.cmd = (rnd() - 0.5) * 0.6 * p.limit_rad;
+            s.v = (rnd() - 0.5) * 0.6 * p.rate_limit_rad_s;
+            if !s.within_limits_throughout() {
+                continue;
+            }
+            whole += 1;
+            for k in 1..=400 {
+                let (x, v) = s.propagate(s.x, s.v, k as f64 * 0.005);
+                assert!(
+                    x.abs() < p.limit_rad && v.abs() < p.rate_limit_rad_s,
+                    "{p:?}"
+                );
+            }
+            let mut sub = s.clone();
+            s.step(s.cmd, 0.02);
+            for _ in 0..4 {
+                sub.advance(0.005);
+            }
+            assert!(
+                (s.x - sub.x).abs() < 1e-14 * p.limit_rad,
+                "{} {}",
+                s.x,
+                sub.x
+            );
+            assert!((s.v - sub.v).abs() < 1e-13 * p.rate_limit_rad_s);
+        }
+        assert!(whole > 50, "only {whole} cases inside the bound");
     }
 }
