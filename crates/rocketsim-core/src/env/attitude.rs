@@ -65,8 +65,12 @@ pub fn c_bl_from_ned(yaw: f64, pitch: f64, roll: f64, ned_in_l: &Matrix3<f64>) -
 pub fn rates_between(c0: &Matrix3<f64>, c1: &Matrix3<f64>, h: f64) -> Vector3<f64> {
     // C_BL(t+h) C_BL(t)ᵀ = exp(−[ω×] h) in body axes.
     // Through the quaternion: its log stays accurate for the tiny angles of one step, where
-    // the rotation-matrix trace loses them.
-    let d = UnitQuaternion::from_matrix(&(c1 * c0.transpose()));
+    // the rotation-matrix trace loses them. The product of two rotations is one, so the
+    // closed form (Shepperd's, its vector part from the antisymmetric differences) serves;
+    // nalgebra's iterative `from_matrix` for any matrix was 5 % of a rigid-body flight.
+    let d = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+        c1 * c0.transpose(),
+    ));
     -d.scaled_axis() / h
 }
 
@@ -121,6 +125,25 @@ mod tests {
         let c1 = c_bl(1.0 + 0.02 * 0.01, 0.0, 0.0);
         let w = rates_between(&c0, &c1, 0.01);
         assert!((w - Vector3::new(0.0, 0.0, 0.02)).norm() < 1e-12, "{w}");
+    }
+
+    #[test]
+    fn rates_of_a_tiny_turn_about_every_axis_keep_their_digits() {
+        // C_BL(t+h) = exp(−[ω×]h)·C_BL(t), ω in body axes: over a millisecond the turn is a
+        // few µrad, where a trace-based angle would keep three digits; the quaternion's
+        // vector part keeps ten.
+        let c0 = c_bl(0.9, -0.2, 0.4);
+        for w in [
+            Vector3::new(1e-3, -2e-3, 5e-4),
+            Vector3::new(0.3, 0.1, -0.2),
+            Vector3::new(0.0, 0.0, 1e-6),
+        ] {
+            let h = 1e-3;
+            let c1 = Rotation3::new(-w * h).matrix() * c0;
+            let got = rates_between(&c0, &c1, h);
+            // Beyond the ten digits, the rounding of C_BL's entries (~2e-16) over h.
+            assert!((got - w).norm() < 1e-9 * w.norm() + 1e-12, "{got} vs {w}");
+        }
     }
 
     #[test]
