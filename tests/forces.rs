@@ -305,6 +305,7 @@ fn separation_rockets_push_the_segment_that_carries_them_for_their_burn() {
         q: rocketsim::na::UnitQuaternion::identity(),
         w_b: Vector3::zeros(),
         cg_m: Vector3::zeros(),
+        mass_kg: 0.0,
         propellant: &prop,
     };
     let rockets = |t: f64| {

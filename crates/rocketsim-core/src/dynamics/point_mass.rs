@@ -162,6 +162,7 @@ impl PointMass {
             // No rotation: the −İω term is zero, and moments are not taken.
             w_b: Vector3::zeros(),
             cg_m: Vector3::zeros(),
+            mass_kg: 0.0,
             propellant: prop,
         };
         forces::sum(v, cfg, &body, t, AeroLoads::DragOnly, &mut out.sum);

@@ -175,6 +175,7 @@ impl RigidBody {
             q: s.q,
             w_b: s.w,
             cg_m: cg,
+            mass_kg: mp.mass_kg,
             propellant: &s.propellant,
         };
         forces::sum(v, cfg, &body, t, AeroLoads::Full, &mut out.sum);

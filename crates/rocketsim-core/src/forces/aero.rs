@@ -156,6 +156,7 @@ mod tests {
             q: UnitQuaternion::identity(),
             w_b: Vector3::zeros(),
             cg_m: Vector3::zeros(),
+            mass_kg: 0.0,
             propellant: &[],
         };
         let [dx, dy, dz] = equivalent_deflections(&v, &cfg, &body, 70.0);

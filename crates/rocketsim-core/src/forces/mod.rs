@@ -94,6 +94,8 @@ pub struct BodyState<'a> {
     /// Centre of mass in the stack frame, m (where the drag of a tumbling body acts; a
     /// granularity without rotation, which takes only the resultant force, may give any point).
     pub cg_m: Vector3<f64>,
+    /// Mass, kg (for the inertia rate, with `cg_m`; a granularity without rotation may give 0).
+    pub mass_kg: f64,
     /// Propellant per tank, kg (for the inertia rate).
     pub propellant: &'a [f64],
 }
@@ -244,6 +246,12 @@ fn inertia_rate(
     {
         return None;
     }
-    let (i_dot, cg_rate) = v.stack_mass_rates(body.segments, body.propellant, flows)?;
+    let (i_dot, cg_rate) = v.stack_mass_rates(
+        body.segments,
+        body.propellant,
+        flows,
+        body.mass_kg,
+        &body.cg_m,
+    )?;
     Some((-(i_dot * body.w_b), cg_rate))
 }

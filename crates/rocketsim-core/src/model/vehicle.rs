@@ -486,49 +486,74 @@ impl Vehicle {
     }
 
     /// How fast the inertia about the centre of mass (body axes, kg·m²/s) and the centre of
-    /// mass itself (stack frame, m/s) of a set of segments change as its tanks drain at
-    /// `flows_kg_s` (per tank, negative: draining), in closed form: with M, F = Σm·c and
-    /// S = Σ[I + m·P(c)] the stack's moments (P(c) = |c|²1 − c·cᵀ), I_cg = S − P(F)/M, so
-    /// İ_cg = Ṡ − [2(c·Ḟ)1 − (Ḟ·cᵀ + c·Ḟᵀ)] + P(c)·Ṁ and ċ = (Ḟ − c·Ṁ)/M, c = F/M.
-    /// Only the tanks that flow are differentiated; the rest of the stack enters through M and
-    /// c. `None` for a set without mass.
+    /// mass itself (stack frame, m/s) of a set of segments of mass `mass_kg` with its centre of
+    /// mass at `cg_m` change as its tanks drain at `flows_kg_s` (per tank, negative: draining),
+    /// in closed form: with M, F = Σm·c and S = Σ[I + m·P(c)] the stack's moments
+    /// (P(c) = |c|²1 − c·cᵀ), I_cg = S − P(F)/M, so İ_cg = Ṡ − [2(c·Ḟ)1 − (Ḟ·cᵀ + c·Ḟᵀ)] + P(c)·Ṁ
+    /// and ċ = (Ḟ − c·Ṁ)/M, c = F/M. Only the tanks that flow enter; the rest of the stack is
+    /// in M and c. `None` for a set without mass.
     pub fn stack_mass_rates(
         &self,
         segments: &[usize],
         propellant_kg: &[f64],
         flows_kg_s: &[f64],
+        mass_kg: f64,
+        cg_m: &Vector3<f64>,
     ) -> Option<(Matrix3<f64>, Vector3<f64>)> {
-        let (mut m, mut first) = (0.0, Vector3::zeros());
-        let (mut m_dot, mut first_dot, mut second_dot) = (0.0, Vector3::zeros(), Matrix3::zeros());
-        for &s in segments {
-            let origin = self.segments[s].origin_in_stack_m;
-            let dry = &self.segments[s].dry;
-            m += dry.mass_kg;
-            first += (dry.cg_m + origin) * dry.mass_kg;
-            for (i, tank) in self.tanks.iter().enumerate() {
-                if tank.segment != s {
-                    continue;
-                }
-                let p = tank.mass_properties(propellant_kg[i].max(0.0));
-                m += p.mass_kg;
-                first += (p.cg_m + origin) * p.mass_kg;
-                let f = flows_kg_s.get(i).copied().unwrap_or(0.0);
-                if f != 0.0 && propellant_kg[i] > 0.0 {
-                    let (d_first, d_second) = tank.moment_derivatives(propellant_kg[i], &origin);
-                    m_dot += f;
-                    first_dot += d_first * f;
-                    second_dot += d_second * f;
-                }
-            }
-        }
-        if m <= 0.0 {
+        if !(mass_kg > 0.0) {
             return None;
         }
-        let c = first / m;
+        let (mut m_dot, mut first_dot, mut second_dot) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        for (i, tank) in self.tanks.iter().enumerate() {
+            let f = flows_kg_s.get(i).copied().unwrap_or(0.0);
+            if f == 0.0 || !(propellant_kg[i] > 0.0) || !segments.contains(&tank.segment) {
+                continue;
+            }
+            let origin = self.segments[tank.segment].origin_in_stack_m;
+            let (d_first, d_second) = tank.moment_derivatives(propellant_kg[i], &origin);
+            m_dot += f;
+            first_dot += d_first * f;
+            second_dot += d_second * f;
+        }
+        let c = cg_m;
         let p = Matrix3::identity() * c.norm_squared() - c * c.transpose();
         let d_pf = Matrix3::identity() * (2.0 * c.dot(&first_dot))
             - (first_dot * c.transpose() + c * first_dot.transpose());
-        Some((second_dot - d_pf + p * m_dot, (first_dot - c * m_dot) / m))
+        Some((
+            second_dot - d_pf + p * m_dot,
+            (first_dot - c * m_dot) / mass_kg,
+        ))
+    }
+
+    /// Mass (kg) and centre of mass (stack frame, m) of a set of segments with the given
+    /// propellant per tank: [`Vehicle::stack_mass_properties`] without the inertia.
+    pub fn stack_mass_center(
+        &self,
+        segments: &[usize],
+        propellant_kg: &[f64],
+    ) -> (f64, Vector3<f64>) {
+        let (mut m, mut first) = (0.0, Vector3::zeros());
+        for &s in segments {
+            let dry = &self.segments[s].dry;
+            m += dry.mass_kg;
+            first += (dry.cg_m + self.segments[s].origin_in_stack_m) * dry.mass_kg;
+        }
+        for (i, tank) in self.tanks.iter().enumerate() {
+            if segments.contains(&tank.segment) {
+                let p = propellant_kg[i].max(0.0);
+                let h = tank.fill_height(p);
+                let c = self.segments[tank.segment].origin_in_stack_m
+                    + tank.bottom_m
+                    + Vector3::new(h / 2.0, 0.0, 0.0);
+                m += p;
+                first += c * p;
+            }
+        }
+        if m > 0.0 {
+            (m, first / m)
+        } else {
+            (0.0, Vector3::zeros())
+        }
     }
 
     /// A one-paragraph summary for `rocketsim validate`.
@@ -638,7 +663,12 @@ mod tests {
             .collect();
         let half: Vec<f64> = p.iter().map(|p| p * 0.5).collect();
         for (segments, p) in [(&all[..], &p), (&upper[..], &half)] {
-            let (i_dot, c_dot) = v.stack_mass_rates(segments, p, &flows).unwrap();
+            let mp = v.stack_mass_properties(segments, p);
+            let (m, c) = v.stack_mass_center(segments, p);
+            assert!((m - mp.mass_kg).abs() < 1e-9 * m && (c - mp.cg_m).norm() < 1e-12);
+            let (i_dot, c_dot) = v
+                .stack_mass_rates(segments, p, &flows, mp.mass_kg, &mp.cg_m)
+                .unwrap();
             let (i_ref, c_ref) = differenced(&v, segments, p, &flows, 1e-3);
             let scale = i_ref.norm();
             assert!(scale > 1e3, "{i_ref}");

@@ -33,6 +33,7 @@ impl Multibody {
             / m;
         let v_cg = p / m;
         let root = v.root_of(set);
+        let (mass_kg, cg_m) = v.stack_mass_center(set, propellant);
         let w = from_r(self.world.bodies[self.handles[root]].angvel())
             + self.last_accel[root][1] * ahead;
         Some(BodyState {
@@ -43,7 +44,8 @@ impl Multibody {
             v_cg: v_cg + accel * ahead,
             q,
             w_b: q.inverse_transform_vector(&w),
-            cg_m: v.stack_mass_properties(set, propellant).cg_m,
+            cg_m,
+            mass_kg,
             propellant,
         })
     }
