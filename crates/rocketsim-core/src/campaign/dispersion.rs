@@ -112,6 +112,18 @@ pub fn parse_dispersions(
     let mut out = Vec::new();
     let mut errors = Vec::new();
     let spec = toml::Value::try_from(&v.spec).ok();
+    // The values the keys hold must also be ones the loader takes back: all of them in one
+    // build, and key by key (to name the one refused) only if that fails. A build per key was
+    // a quarter of a second at every campaign's start.
+    let nominals: Vec<Override> = file
+        .dispersions
+        .keys()
+        .filter_map(|key| {
+            let nom = spec.as_ref().and_then(|root| nominal(root, key))?;
+            Some(Override::new(key.as_str(), nom))
+        })
+        .collect();
+    let all_take_back = v.with_overrides(&nominals).is_ok();
     for (key, d) in &file.dispersions {
         let k = format!("dispersions.\"{key}\"");
         let mut err = |msg: String| {
@@ -128,8 +140,9 @@ pub fn parse_dispersions(
             ));
             continue;
         };
-        // The value the key holds must also be one the loader takes back.
-        if let Err(e) = v.with_overrides(&[Override::new(key.as_str(), nom)]) {
+        if !all_take_back
+            && let Err(e) = v.with_overrides(&[Override::new(key.as_str(), nom)])
+        {
             err(format!("`{key}` cannot be overridden: {e}"));
             continue;
         }

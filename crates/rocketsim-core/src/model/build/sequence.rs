@@ -284,22 +284,24 @@ pub(super) fn check_burn_coverage(
                 _ => None,
             })
         };
-        let Some(t0) = fed.iter().filter_map(|e| ign(e)).reduce(f64::min) else {
+        // Found once: the search per engine and per tick was most of a vehicle's build.
+        let ignitions: Vec<(&Engine, Option<f64>)> = fed.iter().map(|e| (*e, ign(e))).collect();
+        let Some(t0) = ignitions.iter().filter_map(|(_, ti)| *ti).reduce(f64::min) else {
             continue;
         };
         // Integrate the fed engines' flow at full throttle until the usable propellant is gone.
         let dt = 0.01;
         let mut used = 0.0;
         let mut t = t0;
-        let t_end = fed
+        let t_end = ignitions
             .iter()
-            .filter_map(|e| ign(e).map(|ti| ti + e.table_end_s()))
+            .filter_map(|(e, ti)| ti.map(|ti| ti + e.table_end_s()))
             .fold(f64::INFINITY, f64::min);
         while used < usable && t < t_end + 1e3 {
-            let flow: f64 = fed
+            let flow: f64 = ignitions
                 .iter()
-                .map(|e| {
-                    ign(e).map_or(0.0, |ti| e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s)
+                .map(|(e, ti)| {
+                    ti.map_or(0.0, |ti| e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s)
                 })
                 .sum();
             if flow <= 0.0 && t > t_end {
