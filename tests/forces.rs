@@ -332,3 +332,50 @@ fn separation_rockets_push_the_segment_that_carries_them_for_their_burn() {
     }
     assert!(rockets(66.0).is_empty(), "burnt out");
 }
+
+#[test]
+fn identical_engines_evaluated_once_push_as_each_evaluated_alone() {
+    // The engines of one type share its curve, and one evaluated output serves its twins lit
+    // at the same time. Against the same vehicle whose engines each own a copy of the curve
+    // (no twins: every engine evaluated on its own), the sum is the same to the bit; an engine
+    // of the type with another thrust scale (a dispersed one) is no twin and pushes its own.
+    let v = Vehicle::paper().unwrap();
+    let mut alone = v.clone();
+    for e in &mut alone.engines {
+        e.curve = std::sync::Arc::new((*e.curve).clone());
+        e.throttle = e
+            .throttle
+            .as_ref()
+            .map(|t| std::sync::Arc::new((**t).clone()));
+    }
+    let mut cfg = Config::initial(&v);
+    cfg.held_down = false;
+    for e in cfg.engines.iter_mut().take(6) {
+        e.ignited_at = Some(-1.0);
+    }
+    let t = 20.0;
+    let rb = RigidBody::new(&v, &cfg, t);
+    let (mut a, mut b) = (RigidEval::default(), RigidEval::default());
+    RigidBody::eval(&v, &cfg, t, rb.state(), &mut a);
+    RigidBody::eval(&alone, &cfg, t, rb.state(), &mut b);
+    assert!(v.engines[2].same_output_as(&v.engines[3]));
+    assert!(!alone.engines[2].same_output_as(&alone.engines[3]));
+    assert_eq!(a.sum.forces, b.sum.forces);
+    assert_eq!(a.sum.flows, b.sum.flows);
+
+    let mut dispersed = v.clone();
+    dispersed.engines[3].thrust_scale = 1.01;
+    let mut c = RigidEval::default();
+    RigidBody::eval(&dispersed, &cfg, t, rb.state(), &mut c);
+    let thrust = |e: &RigidEval, i: usize| {
+        e.sum
+            .forces
+            .iter()
+            .find(|f| f.source == Source::Engine(i))
+            .unwrap()
+            .force_b
+            .norm()
+    };
+    assert_eq!(thrust(&c, 2), thrust(&a, 2));
+    assert!((thrust(&c, 3) / thrust(&a, 3) - 1.01).abs() < 1e-12);
+}

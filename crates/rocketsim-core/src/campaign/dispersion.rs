@@ -140,9 +140,7 @@ pub fn parse_dispersions(
             ));
             continue;
         };
-        if !all_take_back
-            && let Err(e) = v.with_overrides(&[Override::new(key.as_str(), nom)])
-        {
+        if !all_take_back && let Err(e) = v.with_overrides(&[Override::new(key.as_str(), nom)]) {
             err(format!("`{key}` cannot be overridden: {e}"));
             continue;
         }

@@ -44,8 +44,32 @@ pub fn burning<'a>(
 
 /// Adds the thrust of every burning engine of `body` and its tank's flow.
 pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
-    for (i, output) in burning(v, cfg, body.segments, t, out.air.pressure_pa) {
-        let e = &v.engines[i];
+    // (engine, burn time, output) of the engines evaluated so far: an identical engine lit at
+    // the same time takes its twin's output instead of the same table lookups again (the same
+    // rule as `burning`, which the other readers of the engines use).
+    let mut evaluated = [(usize::MAX, 0.0, EngineOutput::default()); 8];
+    let mut n = 0;
+    for (i, e) in v.engines.iter().enumerate() {
+        if !body.segments.contains(&e.segment) {
+            continue;
+        }
+        let Some(tb) = cfg.burn_time(i, t) else {
+            continue;
+        };
+        let twin = evaluated[..n]
+            .iter()
+            .find(|(j, tj, _)| *tj == tb && e.same_output_as(&v.engines[*j]));
+        let output = match twin {
+            Some(&(_, _, o)) => o,
+            None => {
+                let o = e.output(tb, t, out.air.pressure_pa);
+                if n < evaluated.len() {
+                    evaluated[n] = (i, tb, o);
+                    n += 1;
+                }
+                o
+            }
+        };
         let [dy, dz] = cfg.gimbal_rad[i];
         let d = out
             .directions

@@ -1,6 +1,8 @@
 //! Liquid engines: thrust and mass flow from test-stand tables or rated values, throttle,
 //! altitude compensation, gimbal geometry.
 
+use std::sync::Arc;
+
 use crate::na::Vector3;
 use crate::table::Table1;
 
@@ -45,10 +47,10 @@ pub struct Engine {
     pub segment: usize,
     /// Index of the tank that feeds it.
     pub tank: usize,
-    /// Thrust data.
-    pub curve: ThrustCurve,
-    /// Throttle against flight time (fraction of rated thrust), if any.
-    pub throttle: Option<Table1>,
+    /// Thrust data (shared by the engines of one type).
+    pub curve: Arc<ThrustCurve>,
+    /// Throttle against flight time (fraction of rated thrust), if any (shared likewise).
+    pub throttle: Option<Arc<Table1>>,
     /// Nozzle exit area, m².
     pub exit_area_m2: f64,
     /// Gimbal point in the segment frame, m.
@@ -76,7 +78,7 @@ impl Engine {
             return EngineOutput::default();
         }
         let k = self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s));
-        let (f_vac, mdot, fraction) = match &self.curve {
+        let (f_vac, mdot, fraction) = match &*self.curve {
             ThrustCurve::Table {
                 thrust_vac_n,
                 mass_flow_kg_s,
@@ -111,9 +113,26 @@ impl Engine {
         }
     }
 
+    /// Whether `other` gives the same output as this engine at the same burn time, flight
+    /// time and pressure: the same shared curve and throttle (one engine type), nozzle and
+    /// scales. Identical engines (the paper's four boosters, its two core engines) are then
+    /// evaluated once. Shared data is compared by identity: changing one engine's curve
+    /// (through `Arc::make_mut`) parts it from its twins.
+    pub fn same_output_as(&self, other: &Engine) -> bool {
+        Arc::ptr_eq(&self.curve, &other.curve)
+            && match (&self.throttle, &other.throttle) {
+                (None, None) => true,
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                _ => false,
+            }
+            && self.exit_area_m2 == other.exit_area_m2
+            && self.thrust_scale == other.thrust_scale
+            && self.isp_scale == other.isp_scale
+    }
+
     /// Last burn time covered by the thrust table (infinite for rated engines), s.
     pub fn table_end_s(&self) -> f64 {
-        match &self.curve {
+        match &*self.curve {
             ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.range().1,
             ThrustCurve::Rated { .. } => f64::INFINITY,
         }
@@ -121,7 +140,7 @@ impl Engine {
 
     /// Burn-time nodes of the thrust data inside (a, b): kinks of the thrust curve, s.
     pub fn curve_nodes(&self) -> Vec<f64> {
-        match &self.curve {
+        match &*self.curve {
             ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.axis().to_vec(),
             ThrustCurve::Rated {
                 start_transient_s, ..
@@ -140,14 +159,14 @@ mod tests {
             name: "e".into(),
             segment: 0,
             tank: 0,
-            curve: ThrustCurve::Rated {
+            curve: Arc::new(ThrustCurve::Rated {
                 thrust_vac_n: 964975.38,
                 mass_flow_kg_s: 287.719,
                 start_transient_s: 1.0,
-            },
-            throttle: Some(
+            }),
+            throttle: Some(Arc::new(
                 Table1::new("k", vec![65.0, 79.666], vec![0.49169, 1.0], Outside::Clamp).unwrap(),
-            ),
+            )),
             exit_area_m2: 0.9524,
             gimbal_point_m: Vector3::zeros(),
             gimbal_limit_rad: 0.07,
@@ -178,11 +197,11 @@ mod tests {
     fn sea_level_thrust_of_the_stage1_engine() {
         // T_vac − A_e p_SL = 1 033 095 N for the reference stage-1 engine.
         let mut e = rated();
-        e.curve = ThrustCurve::Rated {
+        e.curve = Arc::new(ThrustCurve::Rated {
             thrust_vac_n: 1107447.4605391521,
             mass_flow_kg_s: 333.6585,
             start_transient_s: 0.0,
-        };
+        });
         e.throttle = None;
         e.exit_area_m2 = 0.733798246417672;
         let out = e.output(10.0, 10.0, 101325.0);

@@ -11,7 +11,12 @@ use crate::table::{Outside, Table1};
 
 /// A resolved engine type: thrust curve, throttle table, nozzle exit area (m²) and gimbal
 /// limit (rad).
-type EngineType = (ThrustCurve, Option<Table1>, f64, f64);
+type EngineType = (
+    std::sync::Arc<ThrustCurve>,
+    Option<std::sync::Arc<Table1>>,
+    f64,
+    f64,
+);
 
 /// The engine types that resolve, by name.
 fn engine_types(cx: &mut Ctx, f: &VehicleFile) -> HashMap<String, EngineType> {
@@ -110,8 +115,8 @@ fn engine_types(cx: &mut Ctx, f: &VehicleFile) -> HashMap<String, EngineType> {
             types.insert(
                 name.clone(),
                 (
-                    curve,
-                    throttle,
+                    std::sync::Arc::new(curve),
+                    throttle.map(std::sync::Arc::new),
                     et.nozzle_exit_area_m2,
                     et.gimbal_limit_deg.to_radians(),
                 ),
