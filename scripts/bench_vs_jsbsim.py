@@ -49,45 +49,60 @@ def process_once(cmd):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rocketsim", required=True, help="path of the rocketsim executable")
+    ap.add_argument("--baseline", help="another rocketsim executable (e.g. an earlier build), timed in the same rounds")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--mc-runs", type=int, default=100)
     args = ap.parse_args()
 
     until = 121.0  # s of flight from the run's start (−1 s): ignition to just past cut-off
     span = until + 1.0
-    flights = {
-        f: [args.rocketsim, "run", "--fidelity", f, "--until", str(until), "--json"]
-        for f in ("point-mass", "rigid-body", "multibody")
-    }
-    startup = [args.rocketsim, "run", "--until", "0.01", "--json"]
-    times = {k: [] for k in ["jsbsim", "startup", *flights, "mc"]}
+    fidelities = ("point-mass", "rigid-body", "multibody")
+    builds = {"rocketsim": args.rocketsim}
+    if args.baseline:
+        builds["baseline"] = args.baseline
+    times = {"jsbsim": []}
+    for b in builds:
+        for k in ["startup", *fidelities, "mc"]:
+            times[f"{b}:{k}"] = []
     jsb_sim_s = None
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
             wall, jsb_sim_s = jsbsim_once()
             times["jsbsim"].append(wall / jsb_sim_s)
-            times["startup"].append(process_once(startup))
-            for f, cmd in flights.items():
-                times[f].append(process_once(cmd) / span)
-            out = os.path.join(tmp, f"mc{i}")
-            mc = [args.rocketsim, "mc", "--runs", str(args.mc_runs), "--jobs", "2",
-                  "--fidelity", "rigid-body", "--out", out]
-            times["mc"].append(process_once(mc))
+            for b, exe in builds.items():
+                times[f"{b}:startup"].append(process_once([exe, "run", "--until", "0.01", "--json"]))
+                for f in fidelities:
+                    cmd = [exe, "run", "--fidelity", f, "--until", str(until), "--json"]
+                    times[f"{b}:{f}"].append(process_once(cmd) / span)
+                out = os.path.join(tmp, f"{b}-mc{i}")
+                mc = [exe, "mc", "--runs", str(args.mc_runs), "--jobs", "2",
+                      "--fidelity", "rigid-body", "--out", out]
+                times[f"{b}:mc"].append(process_once(mc))
             print(f"  round {i + 1}/{args.repeat} done", file=sys.stderr)
 
     med = {k: statistics.median(v) for k, v in times.items()}
     jsb = med["jsbsim"]
     print(f"JSBSim {__import__('jsbsim').__version__} J246 (J2461.xml, {jsb_sim_s:.0f} s, 120 Hz), "
           f"in-process: {jsb * 1e3:.3f} ms per simulated second")
-    print(f"rocketsim start-up (run --until 0.01): {med['startup'] * 1e3:.1f} ms")
     print()
-    print("| granularity | rocketsim, ms per simulated s | vs JSBSim |")
-    print("|---|---:|---:|")
-    for f in flights:
-        ratio = jsb / med[f]
-        word = "faster" if ratio >= 1 else "as fast"
-        print(f"| {f} | {med[f] * 1e3:.3f} | {ratio:.2f}× {word} |")
-    print(f"| `mc --runs {args.mc_runs} --jobs 2 --fidelity rigid-body` | {med['mc']:.2f} s wall | |")
+    header = "| granularity |" + "".join(f" {b}, ms per simulated s | vs JSBSim |" for b in builds)
+    print(header)
+    print("|---|" + "---:|---:|" * len(builds))
+    for f in fidelities:
+        row = f"| {f} |"
+        for b in builds:
+            m = med[f"{b}:{f}"]
+            ratio = jsb / m
+            row += f" {m * 1e3:.3f} | {ratio:.2f}× {'faster' if ratio >= 1 else 'as fast'} |"
+        print(row)
+    row = f"| `mc --runs {args.mc_runs} --jobs 2 --fidelity rigid-body`, s |"
+    for b in builds:
+        row += f" {med[f'{b}:mc']:.2f} | |"
+    print(row)
+    row = "| start-up (`run --until 0.01`), ms |"
+    for b in builds:
+        row += f" {med[f'{b}:startup'] * 1e3:.1f} | |"
+    print(row)
     print()
     print(f"(median of {args.repeat}; spread per figure, min–max: " + ", ".join(
         f"{k} {min(v) / med[k]:.2f}–{max(v) / med[k]:.2f}" for k, v in times.items()) + ")")
