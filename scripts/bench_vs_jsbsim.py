@@ -19,16 +19,18 @@ import time
 def jsbsim_once():
     import jsbsim
 
-    root = jsbsim.get_default_root_dir()
-    fdm = jsbsim.FGFDMExec(root)
-    fdm.set_debug_level(0)
-    fdm.load_script(os.path.join("scripts", "J2461.xml"))
-    fdm.run_ic()
-    # The script prints notices to stdout; they are silenced so the terminal is not timed.
+    # JSBSim prints its banner and the script's notices to stdout: silenced, so that neither
+    # the terminal is timed nor the table below is buried.
+    sys.stdout.flush()
     devnull = os.open(os.devnull, os.O_WRONLY)
     saved = os.dup(1)
     os.dup2(devnull, 1)
     try:
+        root = jsbsim.get_default_root_dir()
+        fdm = jsbsim.FGFDMExec(root)
+        fdm.set_debug_level(0)
+        fdm.load_script(os.path.join("scripts", "J2461.xml"))
+        fdm.run_ic()
         t0 = time.perf_counter()
         while fdm.run():
             pass
