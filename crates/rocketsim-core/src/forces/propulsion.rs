@@ -23,6 +23,10 @@ pub fn thrust_direction(delta_y: f64, delta_z: f64) -> Vector3<f64> {
 /// The burning engines of the segments `segments` at time `t` under ambient pressure
 /// `pressure_pa`: (engine index, its output).
 ///
+/// An engine identical to one already evaluated ([`crate::parts::Engine::same_output_as`]) and
+/// lit at the same time takes its twin's output instead of the same table lookups again: the
+/// paper's four boosters and its two core engines are each evaluated once.
+///
 /// No engine is gated on an empty tank here: the `<tank>_depleted` event cuts the engines off
 /// at the located crossing. Gating inside an integration step would make the step that runs
 /// the tank dry end with propellant left, and the crossing would be found late.
@@ -33,36 +37,22 @@ pub fn burning<'a>(
     t: f64,
     pressure_pa: f64,
 ) -> impl Iterator<Item = (usize, EngineOutput)> + 'a {
+    // (engine, burn time, output) of the engines evaluated so far; a vehicle with more
+    // distinct engines than this evaluates the rest each on its own.
+    let mut evaluated = [(usize::MAX, 0.0, EngineOutput::default()); 8];
+    let mut n = 0;
     v.engines.iter().enumerate().filter_map(move |(i, e)| {
         if !segments.contains(&e.segment) {
             return None;
         }
         let tb = cfg.burn_time(i, t)?;
-        Some((i, e.output(tb, t, pressure_pa)))
-    })
-}
-
-/// Adds the thrust of every burning engine of `body` and its tank's flow.
-pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
-    // (engine, burn time, output) of the engines evaluated so far: an identical engine lit at
-    // the same time takes its twin's output instead of the same table lookups again (the same
-    // rule as `burning`, which the other readers of the engines use).
-    let mut evaluated = [(usize::MAX, 0.0, EngineOutput::default()); 8];
-    let mut n = 0;
-    for (i, e) in v.engines.iter().enumerate() {
-        if !body.segments.contains(&e.segment) {
-            continue;
-        }
-        let Some(tb) = cfg.burn_time(i, t) else {
-            continue;
-        };
         let twin = evaluated[..n]
             .iter()
             .find(|(j, tj, _)| *tj == tb && e.same_output_as(&v.engines[*j]));
         let output = match twin {
             Some(&(_, _, o)) => o,
             None => {
-                let o = e.output(tb, t, out.air.pressure_pa);
+                let o = e.output(tb, t, pressure_pa);
                 if n < evaluated.len() {
                     evaluated[n] = (i, tb, o);
                     n += 1;
@@ -70,6 +60,14 @@ pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut
                 o
             }
         };
+        Some((i, output))
+    })
+}
+
+/// Adds the thrust of every burning engine of `body` and its tank's flow.
+pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
+    for (i, output) in burning(v, cfg, body.segments, t, out.air.pressure_pa) {
+        let e = &v.engines[i];
         let [dy, dz] = cfg.gimbal_rad[i];
         let d = out
             .directions
