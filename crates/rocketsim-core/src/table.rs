@@ -78,13 +78,18 @@ impl CsvTable {
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
         let mut texts: Vec<Vec<String>> = vec![Vec::new(); text_columns.len()];
         let mut lines = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
+        // One record reused for every row (an allocation per row was a fifth of start-up).
+        let mut record = csv::StringRecord::new();
+        loop {
+            let more = reader.read_record(&mut record).map_err(|e| {
                 let line = e.position().map(|p| p.line() as usize);
                 let mut err = InputError::new(file, format!("malformed CSV: {e}"));
                 err.line = line;
                 err
             })?;
+            if !more {
+                break;
+            }
             let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
             if record.len() != headers.len() {
                 return Err(InputError::new(
