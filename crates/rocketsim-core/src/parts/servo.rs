@@ -338,6 +338,16 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
+    /// Uniform numbers in [0, 1) from an xorshift64 stream (reproducible, no dependency).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn params(w: f64, z: f64, rate: f64, limit: f64) -> ServoParams {
         ServoParams {
             natural_frequency_rad_s: w,
@@ -600,13 +610,7 @@ mod tests {
         // A logical invariant of the hybrid integration: whatever the parameters (under- and
         // over-damped), the commands (mostly beyond the limit) and the step lengths, the
         // position never leaves ±limit, the rate never leaves ±rate_limit, nothing is NaN.
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         for _ in 0..200 {
             let p = params(
                 5.0 + 200.0 * rnd(),
@@ -632,13 +636,7 @@ mod tests {
         // interval; the trajectory sampled densely over long horizons never leaves the limits
         // (the bound holds), and the whole step equals four sub-steps to rounding (both are
         // the exact solution).
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         let mut whole = 0;
         for _ in 0..300 {
             let p = params(
