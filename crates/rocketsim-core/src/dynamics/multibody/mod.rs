@@ -132,6 +132,10 @@ pub struct Multibody {
     /// Per segment: the acceleration of its centre of mass and its angular acceleration over
     /// the last step (L frame), to predict the mid-step state the forces are evaluated at.
     last_accel: Vec<[Vector3<f64>; 2]>,
+    /// Per segment: whether its body holds the mass properties of `mass_propellant`.
+    mass_set: Vec<bool>,
+    /// Per tank: the propellant its segment's body was last given its mass with, kg.
+    mass_propellant: Vec<f64>,
     /// Per segment: the external torque about its centre of mass over the last step (L frame,
     /// N·m): the moments of the force layer's forces and its torques, without the gyroscopic
     /// term and the inertia transform of the torque rapier is handed (see `apply_forces`).
@@ -224,6 +228,8 @@ impl Multibody {
             saved: None,
             applied: ForceSum::default(),
             last_accel: vec![[Vector3::zeros(); 2]; n],
+            mass_set: vec![false; n],
+            mass_propellant: vec![0.0; v.tanks.len()],
             external_torque: vec![Vector3::zeros(); n],
             kept: Kept::default(),
         };
@@ -325,6 +331,8 @@ impl Dynamics for Multibody {
             self.window_end = s.window_end;
             self.notices = s.notices;
             self.last_accel = s.last_accel;
+            // The restored bodies carry the mass properties of the checkpoint: given afresh.
+            self.mass_set.iter_mut().for_each(|m| *m = false);
         }
         self.kept.invalidate();
     }

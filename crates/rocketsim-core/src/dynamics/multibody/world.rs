@@ -69,7 +69,25 @@ impl Multibody {
     }
 
     /// Puts segment `k`'s current mass properties into its body and makes them take effect now.
+    /// A segment whose tanks hold what they held when its body was last given its mass keeps
+    /// it: rapier's recomputation (an eigen-decomposition of the inertia) was 7 % of a
+    /// multibody flight, mostly for segments that do not burn.
     pub(super) fn update_mass(&mut self, v: &Vehicle, k: usize) {
+        let unchanged = self.mass_set[k]
+            && v.tanks
+                .iter()
+                .enumerate()
+                .filter(|(_, tank)| tank.segment == k)
+                .all(|(i, _)| self.mass_propellant[i] == self.propellant[i]);
+        if unchanged {
+            return;
+        }
+        for (i, tank) in v.tanks.iter().enumerate() {
+            if tank.segment == k {
+                self.mass_propellant[i] = self.propellant[i];
+            }
+        }
+        self.mass_set[k] = true;
         let mp = Self::segment_mass(v, k, &self.propellant);
         let colliders = &self.world.colliders;
         if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
