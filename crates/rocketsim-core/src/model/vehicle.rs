@@ -541,10 +541,9 @@ impl Vehicle {
         for (i, tank) in self.tanks.iter().enumerate() {
             if segments.contains(&tank.segment) {
                 let p = propellant_kg[i].max(0.0);
-                let h = tank.fill_height(p);
-                let c = self.segments[tank.segment].origin_in_stack_m
-                    + tank.bottom_m
-                    + Vector3::new(h / 2.0, 0.0, 0.0);
+                // As `stack_mass_properties` places it: the slug in its segment, then the
+                // segment in the stack.
+                let c = tank.slug_cg_m(p) + self.segments[tank.segment].origin_in_stack_m;
                 m += p;
                 first += c * p;
             }

@@ -46,6 +46,12 @@ impl Tank {
         self.level_sensor_m.map(|h| h * self.mass_per_height())
     }
 
+    /// Centre of mass of the slug of `propellant_kg` in the segment frame, m: half-way up its
+    /// fill height from the tank's bottom, on the tank's axis (the segment's x).
+    pub fn slug_cg_m(&self, propellant_kg: f64) -> Vector3<f64> {
+        self.bottom_m + Vector3::new(self.fill_height(propellant_kg) / 2.0, 0.0, 0.0)
+    }
+
     /// How the slug's moments about a point change with its mass: d(m·c)/dm and
     /// d(I + m·(|c|²1 − c·cᵀ))/dm, with c its centre of mass measured from that point, which
     /// is `offset_m` from the segment frame's origin (the stack origin: the segment's origin in
@@ -62,7 +68,7 @@ impl Tank {
         let h = self.fill_height(propellant_kg);
         let r2 = self.radius_m * self.radius_m;
         let x = Vector3::x();
-        let c = offset_m + self.bottom_m + x * (h / 2.0);
+        let c = self.slug_cg_m(propellant_kg) + offset_m;
         // d(m·c)/dm = c + m·dc/dm, with dc/dm = x/(2k) and m/k = h.
         let first = c + x * (h / 2.0);
         // The slug's own inertia: d(m·r²/2)/dm and d(m·(r²/4 + h²/12))/dm = r²/4 + h²/4.
@@ -87,7 +93,7 @@ impl Tank {
         let iyy = m * (r2 / 4.0 + h * h / 12.0);
         MassProperties::new(
             m,
-            self.bottom_m + Vector3::new(h / 2.0, 0.0, 0.0),
+            self.slug_cg_m(m),
             Matrix3::from_diagonal(&Vector3::new(ixx, iyy, iyy)),
         )
     }
