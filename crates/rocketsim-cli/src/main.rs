@@ -9,10 +9,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
+mod fmu;
 mod mc;
 use rocketsim_core::avionics::bus::network::parse_fault;
 use rocketsim_core::{
-    Error, Fidelity, Flight, RunOptions, Source, Vehicle,
+    Error, Fidelity, Flight, Override, RunOptions, Source, Vehicle,
     env::{Atmosphere, Geodetic, GravityModel, environment::gravity_ned},
     record::Outcome,
 };
@@ -61,6 +62,10 @@ enum Command {
         /// bus-a:lost@0.
         #[arg(long = "fault", value_name = "TERMINAL:KIND@TIME_S")]
         faults: Vec<String>,
+        /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
+        /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// A Monte Carlo campaign: dispersed flights on every core, rows streamed to
     /// DIR/runs.csv in run order, a summary at the end. Ctrl-C stops it with the rows
@@ -93,11 +98,32 @@ enum Command {
         /// Fly run K alone and print its row (the same row the campaign writes).
         #[arg(long = "run", value_name = "K")]
         only: Option<u64>,
+        /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
+        /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Check a vehicle file: a summary and exit 0, or every error found and exit 1.
     Validate {
         /// Vehicle file (TOML).
         path: PathBuf,
+        /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
+        /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Write an FMI 2.0 co-simulation FMU of a vehicle (default: the embedded paper vehicle),
+    /// for Modelica, Simulink or any FMI importer. Its library must be built beside this
+    /// executable (`cargo build --release -p rocketsim-fmu`).
+    Fmu {
+        /// Vehicle file (TOML); without it, the paper's two-stage rocket with four boosters.
+        vehicle: Option<PathBuf>,
+        /// Granularity the FMU flies: point-mass, rigid-body or multibody.
+        #[arg(long, default_value = "rigid-body")]
+        fidelity: String,
+        /// The FMU to write (FILE.fmu).
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Guidance tools.
     Guidance {
@@ -155,18 +181,21 @@ fn main() -> ExitCode {
             out,
             json,
             faults,
-        } => run(
-            vehicle,
-            &fidelity,
-            dt,
-            until,
-            at,
-            seed,
-            out,
-            json,
-            &faults,
-            &interrupted,
-        ),
+            set,
+        } => parse_sets(&set).and_then(|set| {
+            run(
+                load(vehicle, &set)?,
+                &fidelity,
+                dt,
+                until,
+                at,
+                seed,
+                out,
+                json,
+                &faults,
+                &interrupted,
+            )
+        }),
         Command::Mc {
             vehicle,
             campaign,
@@ -177,21 +206,34 @@ fn main() -> ExitCode {
             out,
             resume,
             only,
-        } => mc::mc(
-            mc::McArgs {
-                vehicle,
-                campaign,
-                runs,
-                jobs,
-                seed,
-                fidelity,
-                out,
-                resume,
-                only,
-            },
-            interrupted.clone(),
-        ),
-        Command::Validate { path } => validate(&path),
+            set,
+        } => parse_sets(&set).and_then(|set| {
+            mc::mc(
+                mc::McArgs {
+                    vehicle,
+                    campaign,
+                    runs,
+                    jobs,
+                    seed,
+                    fidelity,
+                    out,
+                    resume,
+                    only,
+                    set,
+                },
+                interrupted.clone(),
+            )
+        }),
+        Command::Validate { path, set } => parse_sets(&set).and_then(|set| validate(&path, &set)),
+        Command::Fmu {
+            vehicle,
+            fidelity,
+            out,
+        } => parse_fidelity(&fidelity).and_then(|f| {
+            let v = load(vehicle, &[])?;
+            println!("{}", fmu::write_fmu(&v, f, &out)?);
+            Ok(ExitCode::SUCCESS)
+        }),
         Command::Guidance {
             command: GuidanceCommand::Design { vehicle, out },
         } => guidance_design(vehicle, out),
@@ -211,17 +253,43 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(vehicle: Option<PathBuf>) -> Result<Vehicle, Error> {
+fn load(vehicle: Option<PathBuf>, overrides: &[Override]) -> Result<Vehicle, Error> {
     let source = match vehicle {
         Some(p) => Source::file(p),
         None => Source::Embedded,
     };
-    Ok(Vehicle::from_source(&source, &[])?)
+    Ok(Vehicle::from_source(&source, overrides)?)
+}
+
+/// The `--set KEY=VALUE` options, by the parser campaign files and the FMU use.
+fn parse_sets(set: &[String]) -> Result<Vec<Override>, Error> {
+    set.iter()
+        .map(|a| {
+            Override::parse(a).map_err(|e| {
+                rocketsim_core::InputError::new("<option>", e)
+                    .with_key("--set")
+                    .into()
+            })
+        })
+        .collect()
+}
+
+fn parse_fidelity(fidelity: &str) -> Result<Fidelity, Error> {
+    Ok(Fidelity::parse(fidelity).ok_or_else(|| {
+        rocketsim_core::InputError::new(
+            "<option>",
+            format!(
+                "unknown fidelity `{fidelity}` (one of: {})",
+                Fidelity::NAMES.join(", ")
+            ),
+        )
+        .with_key("--fidelity")
+    })?)
 }
 
 #[allow(clippy::too_many_arguments)]
 fn run(
-    vehicle: Option<PathBuf>,
+    v: Vehicle,
     fidelity: &str,
     dt: Option<f64>,
     until: Option<f64>,
@@ -232,17 +300,7 @@ fn run(
     faults: &[String],
     interrupted: &AtomicBool,
 ) -> Result<ExitCode, Error> {
-    let fidelity = Fidelity::parse(fidelity).ok_or_else(|| {
-        rocketsim_core::InputError::new(
-            "<option>",
-            format!(
-                "unknown fidelity `{fidelity}` (one of: {})",
-                Fidelity::NAMES.join(", ")
-            ),
-        )
-        .with_key("--fidelity")
-    })?;
-    let v = load(vehicle)?;
+    let fidelity = parse_fidelity(fidelity)?;
     let at = at.unwrap_or_else(|| v.sim.characterized_s.clone());
     let faults = faults
         .iter()
@@ -542,8 +600,8 @@ fn print_gnc(f: &Flight) {
     println!("  largest swing angle {worst:.3}° ({who} at {at:.2} s)");
 }
 
-fn validate(path: &std::path::Path) -> Result<ExitCode, Error> {
-    match Vehicle::load(path) {
+fn validate(path: &std::path::Path, overrides: &[Override]) -> Result<ExitCode, Error> {
+    match Vehicle::from_source(&Source::file(path), overrides) {
         Ok(v) => {
             println!("{}", v.summary());
             println!("ok");

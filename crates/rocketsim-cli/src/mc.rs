@@ -24,6 +24,8 @@ pub struct McArgs {
     pub out: Option<PathBuf>,
     pub resume: bool,
     pub only: Option<u64>,
+    /// `--set` overrides, applied before the dispersions.
+    pub set: Vec<rocketsim_core::Override>,
 }
 
 fn option_err(key: &str, msg: impl Into<String>) -> Error {
@@ -53,7 +55,7 @@ fn campaign(a: &McArgs) -> Result<Campaign, Error> {
         Some(p) => Source::file(p),
         None => Source::Embedded,
     };
-    let v = Vehicle::from_source(&source, &[])?;
+    let v = Vehicle::from_source(&source, &a.set)?;
     let (name, text) = match (&a.campaign, &a.vehicle) {
         (Some(p), _) => (
             p.display().to_string(),

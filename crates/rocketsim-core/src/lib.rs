@@ -10,6 +10,7 @@ pub use rapier3d_f64::na;
 
 pub mod avionics;
 pub mod campaign;
+pub mod cosim;
 pub mod dynamics;
 pub mod env;
 pub mod error;

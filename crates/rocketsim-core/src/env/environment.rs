@@ -19,6 +19,9 @@ pub struct Environment {
     pub atmosphere: Atmosphere,
     /// Wind.
     pub wind: Wind,
+    /// Wind added to the declared one from outside the vehicle file (an FMU's inputs), local
+    /// north-east-down, m/s; zero unless set with [`Environment::set_added_wind`].
+    added_wind_ned: Vector3<f64>,
     /// Radius of the spherical Earth, m (the WGS84 equatorial radius unless declared).
     radius_m: f64,
     site: Geodetic,
@@ -62,6 +65,7 @@ impl Environment {
             gravity,
             atmosphere,
             wind,
+            added_wind_ned: Vector3::zeros(),
             radius_m: WGS84_A_M,
             site,
             azimuth_rad,
@@ -159,6 +163,17 @@ impl Environment {
         }
     }
 
+    /// Adds a horizontal wind, the velocity the air moves with (north and east, m/s, toward
+    /// where it goes), to the declared wind at every altitude. Replaces an earlier one.
+    pub fn set_added_wind(&mut self, north_m_s: f64, east_m_s: f64) {
+        self.added_wind_ned = Vector3::new(north_m_s, east_m_s, 0.0);
+    }
+
+    /// The wind added with [`Environment::set_added_wind`]: (north, east, down = 0), m/s.
+    pub fn added_wind(&self) -> Vector3<f64> {
+        self.added_wind_ned
+    }
+
     /// Air at altitude h, m.
     pub fn air(&self, alt_m: f64) -> AtmosphereState {
         self.atmosphere.at(alt_m)
@@ -173,7 +188,7 @@ impl Environment {
         alt_m: f64,
     ) -> Vector3<f64> {
         let earth = v - self.omega.cross(&(self.r0 + r));
-        let wind_ned = self.wind.at(alt_m);
+        let wind_ned = self.wind.at(alt_m) + self.added_wind_ned;
         // Calm air (a declared wind of speed 0 among them) needs no local north: the NED
         // frame was a tenth of a flight's cost for a wind of zero (callgrind).
         if wind_ned == Vector3::zeros() {
@@ -275,5 +290,43 @@ mod tests {
             assert!(env.air_velocity(&r, &v, t, 0.0).norm() < 1e-9);
             assert!(env.altitude(&r, t).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn an_added_wind_is_the_declared_constant_wind_of_the_same_components() {
+        let env = |wind| {
+            Environment::new(
+                EarthShape::Wgs84,
+                Geodetic::from_deg(30.0, 120.0, 0.0),
+                0.9,
+                Epoch::parse("2008-06-01 12:00:00").expect("epoch"),
+                true,
+                GravityModel::wgs84_j2(),
+                Atmosphere::Us76,
+                wind,
+            )
+        };
+        let declared = env(Wind::Constant {
+            north_m_s: 7.0,
+            east_m_s: -3.0,
+        });
+        let mut added = env(Wind::None);
+        added.set_added_wind(7.0, -3.0);
+        let mut both = env(Wind::Constant {
+            north_m_s: 4.0,
+            east_m_s: -1.0,
+        });
+        both.set_added_wind(3.0, -2.0);
+        let (r, v) = declared.pad_state(20.0);
+        let r = r + Vector3::new(1e3, 2e4, -3e3);
+        let a = declared.air_velocity(&r, &v, 20.0, 2e4);
+        for e in [&added, &both] {
+            let b = e.air_velocity(&r, &v, 20.0, 2e4);
+            assert!((a - b).norm() < 1e-12, "{a} vs {b}");
+        }
+        // On the pad the air moves with the added wind: v_rel = −wind, 7.6 m/s of it.
+        let (r0, v0) = added.pad_state(0.0);
+        let rel = added.air_velocity(&r0, &v0, 0.0, 0.0);
+        assert!((rel.norm() - 58f64.sqrt()).abs() < 1e-9, "{rel}");
     }
 }

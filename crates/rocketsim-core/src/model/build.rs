@@ -182,10 +182,15 @@ pub(super) fn build(
     if !cx.errors.is_empty() {
         return Err(InputErrors(cx.errors));
     }
+    let mut files: Vec<String> = cx.tables.keys().cloned().collect();
+    files.extend(f.reference.as_ref().map(|r| r.table.clone()));
+    files.sort();
+    files.dedup();
     Ok(Vehicle {
         name: f.vehicle.name.clone(),
         description: f.vehicle.description.clone(),
         source: source.clone(),
+        files,
         overrides,
         spec: f.clone(),
         environment,

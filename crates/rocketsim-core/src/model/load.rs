@@ -27,6 +27,63 @@ impl Override {
             value: value.into(),
         }
     }
+
+    /// One `KEY=VALUE` assignment, as the command line's `--set` and an FMU's `overrides`
+    /// parameter write it. The value is TOML (`12.5`, `true`, `[1.0, 2.0]`, `"text"`); a bare
+    /// word that is not TOML (`wgs84`) is taken as a string.
+    pub fn parse(assignment: &str) -> Result<Override, String> {
+        let Some((key, value)) = assignment.split_once('=') else {
+            return Err(format!(
+                "`{}` is not an assignment: write KEY=VALUE, e.g. `engines.core_1.thrust_scale=1.02`",
+                assignment.trim()
+            ));
+        };
+        let (key, value) = (key.trim(), value.trim());
+        if key.is_empty() {
+            return Err(format!("`{}` names no key before `=`", assignment.trim()));
+        }
+        if value.is_empty() {
+            return Err(format!("`{key}=` gives no value"));
+        }
+        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"));
+        let bare_word = value
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.+".contains(c))
+            && value.starts_with(|c: char| c.is_ascii_alphabetic());
+        match parsed {
+            Some(v) => Ok(Override::new(key, v)),
+            None if bare_word => Ok(Override::new(key, value)),
+            None => Err(format!(
+                "`{key}={value}`: the value is not a number, true/false, a \"string\" or an [array]"
+            )),
+        }
+    }
+
+    /// Assignments separated by `;` (`a.b=1; c.d="x"`), as an FMU's `overrides` parameter
+    /// holds them; a `;` inside quotes belongs to its string. Blank entries are skipped.
+    pub fn parse_list(text: &str) -> Result<Vec<Override>, String> {
+        let mut parts = Vec::new();
+        let (mut start, mut quote) = (0, None);
+        for (i, c) in text.char_indices() {
+            match (quote, c) {
+                (None, '"' | '\'') => quote = Some(c),
+                (Some(q), _) if c == q => quote = None,
+                (None, ';') => {
+                    parts.push(&text[start..i]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        parts.push(&text[start..]);
+        parts
+            .into_iter()
+            .filter(|p| !p.trim().is_empty())
+            .map(Override::parse)
+            .collect()
+    }
 }
 
 /// A parsed vehicle file with what is needed to point at its lines.
@@ -202,6 +259,45 @@ dry_mass_kg = 10.0
 dry_cg_m = [0.0, 0.0, 0.0]
 dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
 "#;
+
+    #[test]
+    fn assignments_parse_as_toml_values_and_bare_words_as_strings() {
+        let o = Override::parse(" segments.body.dry_mass_kg = 12.5 ").unwrap();
+        assert_eq!(o, Override::new("segments.body.dry_mass_kg", 12.5));
+        assert_eq!(
+            Override::parse("a.b=3").unwrap().value,
+            toml::Value::Integer(3)
+        );
+        assert_eq!(
+            Override::parse("a=true").unwrap().value,
+            toml::Value::Boolean(true)
+        );
+        assert_eq!(
+            Override::parse("environment.earth=wgs84").unwrap().value,
+            toml::Value::String("wgs84".into())
+        );
+        assert_eq!(
+            Override::parse("a=[1.0, 2.0]").unwrap().value,
+            toml::Value::Array(vec![1.0.into(), 2.0.into()])
+        );
+        let list = Override::parse_list(r#"a=1; b="x;y" ;; c=2.5"#).unwrap();
+        let keys: Vec<&str> = list.iter().map(|o| o.key.as_str()).collect();
+        assert_eq!(keys, ["a", "b", "c"]);
+        assert_eq!(list[1].value, toml::Value::String("x;y".into()));
+        assert!(Override::parse_list("  ").unwrap().is_empty());
+        for bad in ["a", "=3", "a=", "a=[1, 2", "a=1 2"] {
+            let e = Override::parse(bad).unwrap_err();
+            assert!(e.contains('`'), "{bad}: {e}");
+        }
+        // Applied, a parsed assignment is the same override as one built in code.
+        let parsed = parse_text(
+            "v.toml",
+            MINI,
+            &Override::parse_list("segments.body.dry_mass_kg=12.5").unwrap(),
+        )
+        .unwrap();
+        assert_eq!(parsed.file.segments["body"].dry_mass_kg, 12.5);
+    }
 
     #[test]
     fn unknown_key_names_its_line() {

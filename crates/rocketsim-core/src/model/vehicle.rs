@@ -381,6 +381,9 @@ pub struct Vehicle {
     pub description: String,
     /// Where it was read from.
     pub source: Source,
+    /// Every file the vehicle file names and was read for it (tables, the reference),
+    /// relative to the vehicle file as written there, sorted.
+    pub files: Vec<String>,
     /// Overrides applied.
     pub overrides: Vec<Override>,
     /// The declaration as read (after overrides).

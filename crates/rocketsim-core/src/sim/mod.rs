@@ -261,6 +261,27 @@ impl Simulation {
         self.dynamics.reconfigured();
     }
 
+    /// Adds a horizontal wind (north, east, m/s: where the air goes) to the declared wind at
+    /// every altitude, from now on, until set again (0, 0 removes it). An error if a component
+    /// is not finite.
+    pub fn set_added_wind(&mut self, north_m_s: f64, east_m_s: f64) -> Result<(), String> {
+        if !(north_m_s.is_finite() && east_m_s.is_finite()) {
+            return Err(format!(
+                "the added wind must be finite (got north {north_m_s} m/s, east {east_m_s} m/s)"
+            ));
+        }
+        self.vehicle.environment.set_added_wind(north_m_s, east_m_s);
+        // The kept force sum is the next step's first RK stage: it must see the new air.
+        self.dynamics.reconfigured();
+        Ok(())
+    }
+
+    /// The step grid in nanoseconds: (its origin, the vehicle's start; the physics step).
+    /// Every step ends at `start + k·step`, and [`Simulation::time`] is such a time in seconds.
+    pub fn step_grid_ns(&self) -> (i64, i64) {
+        (self.start_ns, self.dt_ns)
+    }
+
     /// Replaces the flight computer's swing-angle command (δy, δz, rad) of the engine named
     /// `engine` until cleared with `None`. An error if the engine is unknown or this run has
     /// no flight computer (the point mass, or a vehicle without `[computer]`).
