@@ -35,7 +35,11 @@ fn step_to(c: &mut CoSimulation, h: f64, t_end: f64) {
 #[test]
 fn left_alone_the_fmu_flies_the_cli_flight_at_every_granularity() {
     let v = Vehicle::paper().unwrap();
-    for fidelity in [Fidelity::PointMass, Fidelity::RigidBody] {
+    for fidelity in [
+        Fidelity::PointMass,
+        Fidelity::RigidBody,
+        Fidelity::Multibody,
+    ] {
         let flight = simulate(
             &v,
             &RunOptions {

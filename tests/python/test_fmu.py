@@ -184,3 +184,20 @@ def test_the_gimbal_inputs_swing_the_engines_the_same_in_both_axes(fmu):
     # Switched off again, the inputs are ignored: the flight is the free one.
     off = fly(use_external_gimbals=False, gimbal_core_1_y_deg=2.0)
     assert off == free
+
+
+def test_the_readme_fmpy_example_runs(fmu, tmp_path, monkeypatch, capsys):
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## The FMU"):]
+    start = section.index("```python\n") + len("```python\n")
+    code = section[start:section.index("```", start)]
+    assert len(code.strip().splitlines()) <= 12
+    import shutil
+
+    shutil.copy(fmu, tmp_path / "paper.fmu")
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out.strip().splitlines()
+    # The last line: height and latitude after 60 s straight up, over the pad (30 deg N).
+    alt, lat = (float(x) for x in out[-1].split())
+    assert alt > 5e3 and abs(lat - 30.0) < 0.05

@@ -516,3 +516,190 @@ fn ctrl_c_stops_a_run_and_writes_what_it_has() {
         "no temporary file is left: {names:?}"
     );
 }
+
+fn mass_at(args: &[&str], t: f64) -> f64 {
+    let mut all = vec!["run", "--json", "--until", "5", "--at", "0"];
+    all.extend_from_slice(args);
+    let o = rocketsim(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["time_s"].as_f64() == Some(t))
+        .unwrap()["mass_kg"]
+        .as_f64()
+        .unwrap()
+}
+
+#[test]
+fn set_changes_a_declared_value_by_its_key_and_a_bad_one_says_which() {
+    // 100 kg more payload is 100 kg more vehicle at lift-off.
+    let a = mass_at(&["--set", "segments.payload.dry_mass_kg=1500"], 0.0);
+    let b = mass_at(&["--set", "segments.payload.dry_mass_kg = 1600.0"], 0.0);
+    assert!((b - a - 100.0).abs() < 1e-9, "{a} {b}");
+    let o = rocketsim(&["run", "--set", "segments.payload.dry_mass_kg"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--set") && stderr(&o).contains("KEY=VALUE"),
+        "{}",
+        stderr(&o)
+    );
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let o = rocketsim(&["validate", good, "--set", "segments.payload.dry_mas_kg=3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("unknown field `dry_mas_kg`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = rocketsim(&["validate", good, "--set", "segments.payload.dry_mass_kg=3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // mc: the --set value is under every run (a key the campaign does not disperse).
+    let row = |extra: &[&str]| {
+        let mut args = vec!["mc", "--run", "0", "--fidelity", "point-mass"];
+        args.extend_from_slice(extra);
+        let o = rocketsim(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    assert_ne!(row(&[]), row(&["--set", "segments.core.dry_mass_kg=4000"]));
+}
+
+/// A copy of the rocketsim executable in a directory of its own, with (or without) a stand-in
+/// for the FMU library beside it.
+fn lone_rocketsim(lib: Option<&[u8]>) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = dir.path().join("rocketsim");
+    std::fs::copy(env!("CARGO_BIN_EXE_rocketsim"), &exe).unwrap();
+    if let Some(bytes) = lib {
+        std::fs::write(dir.path().join("librocketsim_fmu.so"), bytes).unwrap();
+    }
+    (dir, exe)
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn fmu_packs_the_description_the_vehicle_its_tables_and_the_library() {
+    let (dir, exe) = lone_rocketsim(None);
+    let out = dir.path().join("paper.fmu");
+    let o = Command::new(&exe)
+        .args(["fmu", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cargo build -p rocketsim-fmu"),
+        "the one command that builds it:\n{}",
+        stderr(&o)
+    );
+    assert!(!out.exists(), "nothing half-written");
+
+    let (dir, exe) = lone_rocketsim(Some(b"\x7fELF stand-in"));
+    let read = |fmu: &std::path::Path| {
+        let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+        let mut files = std::collections::BTreeMap::new();
+        for i in 0..z.len() {
+            let mut f = z.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            std::io::Read::read_to_end(&mut f, &mut bytes).unwrap();
+            files.insert(f.name().to_string(), bytes);
+        }
+        files
+    };
+    let embedded = dir.path().join("embedded.fmu");
+    let o = Command::new(&exe)
+        .args(["fmu", "--out", embedded.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("rigid-body"), "{}", stdout(&o));
+    let files = read(&embedded);
+    assert_eq!(
+        files["binaries/linux64/rocketsim_fmu.so"],
+        b"\x7fELF stand-in"
+    );
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper");
+    assert_eq!(
+        files["resources/vehicle.toml"],
+        std::fs::read(format!("{paper}/vehicle.toml")).unwrap()
+    );
+    for table in [
+        "thrust_stage1.csv",
+        "pitch_program.csv",
+        "aero_full.csv",
+        "paper_table2.csv",
+    ] {
+        assert_eq!(
+            files[&format!("resources/{table}")],
+            std::fs::read(format!("{paper}/{table}")).unwrap(),
+            "{table}"
+        );
+    }
+    assert!(
+        !files.contains_key("resources/campaign.toml"),
+        "only what the vehicle names"
+    );
+    let md = String::from_utf8(files["modelDescription.xml"].clone()).unwrap();
+    assert!(md.contains("fmiVersion=\"2.0\"") && md.contains("startTime=\"-1\""));
+    assert!(md.contains("name=\"gimbal_stage2_1_z_deg\""));
+
+    // The vehicle file on disk makes the same FMU as the embedded copy of it.
+    let from_file = dir.path().join("file.fmu");
+    let o = Command::new(&exe)
+        .args([
+            "fmu",
+            &format!("{paper}/vehicle.toml"),
+            "--out",
+            from_file.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read(&from_file), files);
+
+    // At the point mass: no gimbal inputs (no computer to command).
+    let pm = dir.path().join("pm.fmu");
+    let o = Command::new(&exe)
+        .args([
+            "fmu",
+            "--fidelity",
+            "point-mass",
+            "--out",
+            pm.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = String::from_utf8(read(&pm)["modelDescription.xml"].clone()).unwrap();
+    assert!(!md.contains("gimbal_") && md.contains("pitch_cmd_deg"));
+
+    // A table outside the vehicle's directory has no place in resources/: refused, named.
+    let v = tempfile::tempdir().unwrap();
+    std::fs::create_dir(v.path().join("vehicle")).unwrap();
+    for e in std::fs::read_dir(paper).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), v.path().join("vehicle").join(e.file_name())).unwrap();
+    }
+    std::fs::copy(
+        format!("{paper}/thrust_stage1.csv"),
+        v.path().join("thrust_stage1.csv"),
+    )
+    .unwrap();
+    let toml = v.path().join("vehicle/vehicle.toml");
+    let text = std::fs::read_to_string(&toml)
+        .unwrap()
+        .replace("\"thrust_stage1.csv\"", "\"../thrust_stage1.csv\"");
+    std::fs::write(&toml, text).unwrap();
+    let o = Command::new(&exe)
+        .args(["fmu", toml.to_str().unwrap(), "--out", pm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("../thrust_stage1.csv"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -157,6 +157,23 @@ pub fn model_description(
         ));
     }
     x.push_str("  </UnitDefinitions>\n");
+    // The categories the library's logger calls use (crates/rocketsim-fmu).
+    x.push_str("  <LogCategories>\n");
+    for (name, what) in [
+        ("logAll", "what each call did (only with debug logging on)"),
+        ("logStatusWarning", "the flight stopped on a guard"),
+        ("logStatusDiscard", "a status that is not kept"),
+        (
+            "logStatusError",
+            "a refused call or bad input, with the CLI's text",
+        ),
+        ("logStatusFatal", "an internal error"),
+    ] {
+        x.push_str(&format!(
+            "    <Category name=\"{name}\" description=\"{what}\"/>\n"
+        ));
+    }
+    x.push_str("  </LogCategories>\n");
     x.push_str(&format!(
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>\n",
         vehicle.sim.start_s, vehicle.sim.end_s, vehicle.sim.record_interval_s
