@@ -1,5 +1,6 @@
 """rocketsim.Simulation: a run stepped from Python, with attitude and gimbal overrides."""
 
+import pathlib
 import threading
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 
 import rocketsim
 
+REPO = pathlib.Path(__file__).resolve().parents[2]
 
 @pytest.mark.parametrize("fidelity", ["point-mass", "rigid-body", "multibody"])
 def test_stepping_without_overrides_is_simulate_bit_for_bit(fidelity):
@@ -198,3 +200,40 @@ def test_a_run_that_ends_inside_a_step_reports_its_end_time():
     assert sim.time == 2.345 and sim.state["time_s"] == 2.345
     assert sim.state == sim.flight().at(2.345)
     assert sim.finish().time[-1] == 2.345 and sim.time == 2.345
+
+
+def test_a_guard_that_stops_the_flight_raises_flight_stopped_and_says_why():
+    import rocketsim
+
+    sim = rocketsim.Simulation(fidelity="rigid-body")
+    sim.run_until(30.0)
+    assert sim.outcome is None and sim.stopped_by is None
+    # 15 deg above the programme at once: faster than the 10 deg/s envelope allows.
+    sim.set_attitude(80.0, 0.0, 0.0)
+    with pytest.raises(rocketsim.FlightStopped) as e:
+        sim.step(100)
+    assert isinstance(e.value, RuntimeError)
+    assert "guard_rate" in str(e.value) and "body rate" in str(e.value)
+    assert sim.finished and sim.stopped_by == "guard_rate"
+    assert sim.outcome.startswith("body `vehicle` at t = 30.")
+    # Stepping it again is not silent either.
+    with pytest.raises(rocketsim.FlightStopped):
+        sim.run_until(60.0)
+    f = sim.flight()
+    assert f.outcome == sim.outcome and f.stopped_by == "guard_rate"
+    assert f.events[-1][1] == "guard_rate"
+
+
+def test_the_readme_stepping_example_flies_and_completes():
+    import rocketsim
+
+    readme = (REPO / "README.md").read_text()
+    line = next(l for l in readme.splitlines() if l.startswith("sim.run_until(30.0);"))
+    sim = rocketsim.Simulation(fidelity="rigid-body")
+    exec(line, {"sim": sim})
+    assert sim.time == pytest.approx(31.0) and sim.outcome is None
+    f = sim.finish()
+    assert sim.outcome == "completed" == f.outcome
+    # Its end is its declared `end` event.
+    assert sim.stopped_by == f.stopped_by == "stage2_cutoff"
+    assert sim.step() is False

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyException, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rocketsim_core::avionics::bus::network::{FaultDecl, parse_fault};
@@ -30,6 +30,31 @@ create_exception!(
     PyException,
     "A run could not be carried out (for example an output directory that cannot be written)."
 );
+
+create_exception!(
+    rocketsim,
+    FlightStopped,
+    PyRuntimeError,
+    "A guard or a failure stopped the flight (the message says when, which body and why); stepping it further raises this again. `Simulation.outcome` and `stopped_by` say the same."
+);
+
+fn outcome_text(o: &Outcome) -> String {
+    match o {
+        Outcome::Completed => "completed".into(),
+        Outcome::Stopped(m) => m.clone(),
+    }
+}
+
+/// FlightStopped if a guard or a failure stopped this flight.
+fn stopped_err(f: &rocketsim_core::Flight) -> PyResult<()> {
+    match &f.outcome {
+        Outcome::Stopped(m) => Err(FlightStopped::new_err(format!(
+            "the flight stopped ({}): {m}",
+            f.stopped_by.as_deref().unwrap_or("error")
+        ))),
+        Outcome::Completed => Ok(()),
+    }
+}
 
 fn input_err(e: InputErrors) -> PyErr {
     InputError::new_err(e.to_string())
@@ -584,10 +609,14 @@ impl Flight {
     /// "completed", or the message of the guard or failure that stopped the run.
     #[getter]
     fn outcome(&self) -> String {
-        match &self.inner.outcome {
-            Outcome::Completed => "completed".into(),
-            Outcome::Stopped(m) => m.clone(),
-        }
+        outcome_text(&self.inner.outcome)
+    }
+
+    /// The event that ended the run (its `end` event, or the guard's: `guard_rate`, …), or
+    /// None when it ran to its end time.
+    #[getter]
+    fn stopped_by(&self) -> Option<String> {
+        self.inner.stopped_by.clone()
     }
 
     /// The state at time t (s), interpolated between samples, as a dict of columns.
@@ -740,18 +769,25 @@ impl Simulation {
         })
     }
 
-    /// Runs `f` on the running simulation with the GIL released; false once finished.
-    fn with_running<T: Send>(
+    /// Steps with `f` (GIL released) unless the run has ended; FlightStopped if a guard or
+    /// failure has stopped it; otherwise whether it goes on.
+    fn stepping(
         &self,
         py: Python<'_>,
-        f: impl FnOnce(&mut rocketsim_core::Simulation) -> T + Send,
-    ) -> PyResult<Option<T>> {
+        f: impl FnOnce(&mut rocketsim_core::Simulation) + Send,
+    ) -> PyResult<bool> {
         py.detach(|| {
             let mut g = self.lock()?;
-            Ok(match &mut *g {
-                SimState::Running(sim) => Some(f(sim)),
-                SimState::Finished { .. } => None,
-            })
+            match &mut *g {
+                SimState::Running(sim) => {
+                    if !sim.is_finished() {
+                        f(sim);
+                    }
+                    stopped_err(sim.flight())?;
+                    Ok(!sim.is_finished())
+                }
+                SimState::Finished { flight, .. } => stopped_err(flight).map(|()| false),
+            }
         })
     }
 
@@ -832,7 +868,9 @@ impl Simulation {
         })
     }
 
-    /// Advances n physics steps (fewer if the run ends); returns whether the run goes on.
+    /// Advances n physics steps (fewer if the run ends); returns whether the run goes on
+    /// (False once it has completed). Raises FlightStopped if a guard or a failure stops the
+    /// flight, in this call or before it.
     #[pyo3(signature = (n = 1))]
     fn step(&self, py: Python<'_>, n: i64) -> PyResult<bool> {
         if n < 0 {
@@ -840,29 +878,45 @@ impl Simulation {
                 "n: the number of steps must be ≥ 0 (got {n})"
             )));
         }
-        let going = self.with_running(py, |sim| {
+        self.stepping(py, |sim| {
             for _ in 0..n {
                 if !sim.step() {
                     break;
                 }
             }
-            !sim.is_finished()
-        })?;
-        Ok(going.unwrap_or(false))
+        })
     }
 
-    /// Runs until time t (s from lift-off) or the end of the run; returns whether it goes on.
+    /// Runs until time t (s from lift-off) or the end of the run; returns whether it goes on
+    /// (False once it has completed). Raises FlightStopped as `step` does.
     fn run_until(&self, py: Python<'_>, t: f64) -> PyResult<bool> {
         if t.is_nan() {
             return Err(PyValueError::new_err(
                 "t: must be a number of seconds (got nan)",
             ));
         }
-        let going = self.with_running(py, |sim| {
-            sim.run_until(t);
-            !sim.is_finished()
-        })?;
-        Ok(going.unwrap_or(false))
+        self.stepping(py, |sim| sim.run_until(t))
+    }
+
+    /// None while the run goes on; then "completed", or the message of the guard or failure
+    /// that stopped it (as `Flight.outcome`).
+    #[getter]
+    fn outcome(&self) -> PyResult<Option<String>> {
+        Ok(match &*self.lock()? {
+            SimState::Running(sim) if !sim.is_finished() => None,
+            SimState::Running(sim) => Some(outcome_text(&sim.flight().outcome)),
+            SimState::Finished { flight, .. } => Some(outcome_text(&flight.outcome)),
+        })
+    }
+
+    /// The event that ended the run (its `end` event, or the guard's: `guard_rate`, …);
+    /// None while it goes on and when it ran to its end time.
+    #[getter]
+    fn stopped_by(&self) -> PyResult<Option<String>> {
+        Ok(match &*self.lock()? {
+            SimState::Running(sim) => sim.flight().stopped_by.clone(),
+            SimState::Finished { flight, .. } => flight.stopped_by.clone(),
+        })
     }
 
     /// Current time, s from lift-off.
@@ -1218,5 +1272,6 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(column_names, m)?)?;
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    m.add("FlightStopped", m.py().get_type::<FlightStopped>())?;
     Ok(())
 }

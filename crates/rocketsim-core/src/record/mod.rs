@@ -340,6 +340,9 @@ pub struct Flight {
     pub impacts: Vec<Impact>,
     /// How the run ended.
     pub outcome: Outcome,
+    /// The event that ended the run: its `end` event, the guard's (`guard_rate`, …) or
+    /// `error`; `None` while it runs and when it ended at its end time.
+    pub stopped_by: Option<String>,
     /// Engine names (the columns of [`Flight::gimbals`]).
     pub engines: Vec<String>,
     /// Gimbal angles and reaction-control torque at each sample time of the vehicle proper

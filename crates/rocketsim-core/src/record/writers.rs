@@ -254,6 +254,7 @@ impl Flight {
                 super::Outcome::Completed => json!("completed"),
                 super::Outcome::Stopped(m) => json!({"stopped": m}),
             },
+            "stopped_by": self.stopped_by,
         })
     }
 }

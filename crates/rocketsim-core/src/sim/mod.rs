@@ -196,6 +196,7 @@ impl Simulation {
             events: Vec::new(),
             impacts: Vec::new(),
             outcome: Outcome::Completed,
+            stopped_by: None,
             engines: v.engines.iter().map(|e| e.name.clone()).collect(),
             gimbals: Vec::new(),
             diagnostics: Vec::new(),
@@ -388,6 +389,7 @@ impl Simulation {
                 cuts_off: false,
             });
             self.flight.outcome = Outcome::Stopped(msg);
+            self.flight.stopped_by = Some("error".into());
             self.finished = true;
             self.close();
             return false;
@@ -550,6 +552,7 @@ impl Simulation {
             cuts_off: false,
         });
         self.flight.outcome = Outcome::Stopped(msg);
+        self.flight.stopped_by = Some(name.into());
         self.record(t);
         self.finished = true;
     }
@@ -873,6 +876,7 @@ impl Simulation {
         });
         self.record(t);
         if ev.end {
+            self.flight.stopped_by = Some(ev.name.clone());
             if self.dynamics.spent_bodies_flying(&self.cfg) {
                 self.ending = true;
             } else {

@@ -34,11 +34,21 @@ from typing import Optional, Sequence, Union
 import numpy as np
 
 from . import _rocketsim
-from ._rocketsim import Flight, InputError, Simulation, SimulationError, Vehicle, column_names, fidelities
+from ._rocketsim import (
+    Flight,
+    FlightStopped,
+    InputError,
+    Simulation,
+    SimulationError,
+    Vehicle,
+    column_names,
+    fidelities,
+)
 from .campaign import montecarlo
 
 __all__ = [
     "Flight",
+    "FlightStopped",
     "InputError",
     "Simulation",
     "SimulationError",

@@ -24,6 +24,11 @@ class InputError(ValueError):
 class SimulationError(Exception):
     """A run could not be carried out (e.g. an output directory that cannot be written)."""
 
+class FlightStopped(RuntimeError):
+    """A guard or a failure stopped the flight; the message names the time, the body and the
+    cause. Raised by ``Simulation.step``/``run_until`` in the call that stops it and in every
+    later one."""
+
 class Vehicle:
     """A declared vehicle, validated and ready to fly."""
 
@@ -136,6 +141,10 @@ class Flight:
     @property
     def outcome(self) -> str:
         """"completed", or the message of the guard or failure that stopped the run."""
+    @property
+    def stopped_by(self) -> Optional[str]:
+        """The event that ended the run (its ``end`` event, or the guard's: ``guard_rate``, …),
+        or None when it ran to its end time."""
     def at(self, t: float) -> Dict[str, float]:
         """The state at time t (s), interpolated between samples, as a dict of columns."""
     def cutoff(self) -> Optional[Dict[str, float]]:
@@ -166,9 +175,19 @@ class Simulation:
     ) -> None:
         """Prepares the run (fires the events due at the start, records its first sample)."""
     def step(self, n: int = 1) -> bool:
-        """Advances n physics steps (fewer if the run ends); returns whether the run goes on."""
+        """Advances n physics steps (fewer if the run ends); returns whether the run goes on
+        (False once it has completed). Raises :class:`FlightStopped` if a guard or a failure
+        stops the flight, in this call or before it."""
     def run_until(self, t: float) -> bool:
-        """Runs until time t (s from lift-off) or the end; returns whether the run goes on."""
+        """Runs until time t (s from lift-off) or the end; returns whether the run goes on.
+        Raises :class:`FlightStopped` as ``step`` does."""
+    @property
+    def outcome(self) -> Optional[str]:
+        """None while the run goes on; then "completed", or the message of the guard or
+        failure that stopped it."""
+    @property
+    def stopped_by(self) -> Optional[str]:
+        """The event that ended the run (its ``end`` event, or the guard's), or None."""
     @property
     def time(self) -> float:
         """Current time, s from lift-off (negative on the pad, before the hold-down lets go)."""
