@@ -10,27 +10,95 @@ use rocketsim::record::Outcome;
 use rocketsim::{Fidelity, Override, RunOptions, Vehicle, simulate};
 
 #[test]
-fn a_vehicle_that_comes_down_stops_at_the_ground() {
+fn a_vehicle_that_comes_down_impacts_the_ground_and_the_run_completes() {
+    // Up at 100 m/s (and 100 m/s north) under g0 on a flat Earth without air: back on the
+    // ground at t = 2·100/g0, 200·100/g0 m north, at √2·100 m/s. The crossing is located
+    // inside its step at every granularity, and it is an impact, not an error.
     let v = load(&ballistic("").replace("end_s = 20.0", "end_s = 30.0"));
-    let f = fly_as(&v, Fidelity::PointMass, None, &[]);
-    // Up at 100 m/s under 9.80665 m/s²: one metre below its start at
-    // t = (100 + √(100² + 2g))/g = 20.4044 s; found at the first 0.1 s step after it.
     let g = 9.80665;
-    let want = (100.0 + (100.0f64 * 100.0 + 2.0 * g).sqrt()) / g;
-    let e = f.event("guard_ground").expect("stopped at the ground");
-    assert!(
-        e.time_s > want && e.time_s <= want + 0.1 + 1e-9,
-        "{} vs {want}",
-        e.time_s
+    let t_want = 200.0 / g;
+    for fidelity in [
+        Fidelity::PointMass,
+        Fidelity::RigidBody,
+        Fidelity::Multibody,
+    ] {
+        let f = fly_as(&v, fidelity, None, &[]);
+        assert_eq!(f.outcome, Outcome::Completed, "{fidelity:?}");
+        assert_eq!(f.stopped_by.as_deref(), Some("impact"));
+        let e = f.event("impact").expect("an impact event");
+        assert!(
+            (e.time_s - t_want).abs() < 1e-6,
+            "{fidelity:?}: {} vs {t_want}",
+            e.time_s
+        );
+        assert!(f.event("guard_ground").is_none());
+        let [i] = f.impacts.as_slice() else {
+            panic!("{fidelity:?}: one impact, got {:?}", f.impacts)
+        };
+        assert_eq!(i.body, "vehicle");
+        assert_eq!(i.time_s, e.time_s);
+        assert!(
+            (i.speed_m_s - 100.0 * 2f64.sqrt()).abs() < 1e-6,
+            "{}",
+            i.speed_m_s
+        );
+        // 2039.4 m north of the origin (flat Earth: metres over the WGS84 radius).
+        let north = i.lat_deg.to_radians() * rocketsim::env::constants::WGS84_A_M;
+        assert!((north - 100.0 * t_want).abs() < 1e-3, "{north}");
+        // The record ends on the ground.
+        let last = f.samples.iter().rev().find(|s| s.body == 0).unwrap();
+        assert_eq!(last.time_s, e.time_s);
+        assert!(last.alt_m.abs() < 1e-6, "{}", last.alt_m);
+    }
+}
+
+#[test]
+fn the_ground_is_the_declared_height_or_the_ellipsoid() {
+    // Thrown from 500 m above the ellipsoid onto a ground declared there: back at 2·100/g0.
+    let high = |ground: &str| {
+        load(
+            &ballistic("")
+                .replace("end_s = 20.0", "end_s = 40.0")
+                .replace(
+                    "longitude_deg = 0.0\n",
+                    &format!("longitude_deg = 0.0\naltitude_m = 500.0\n{ground}"),
+                ),
+        )
+    };
+    let g = 9.80665;
+    let f = fly_as(
+        &high("ground_altitude_m = 500.0\n"),
+        Fidelity::PointMass,
+        None,
+        &[],
     );
-    assert!(
-        e.cause.contains("vehicle") && e.cause.contains("altitude"),
-        "{}",
-        e.cause
-    );
+    let e = f.event("impact").expect("an impact");
+    assert!((e.time_s - 200.0 / g).abs() < 1e-6, "{}", e.time_s);
+    // Without a declared ground a free state falls to the ellipsoid: 500 m further down,
+    // t = (100 + √(100² + 2·g0·500))/g0.
+    let want = (100.0 + (100.0f64 * 100.0 + 2.0 * g * 500.0).sqrt()) / g;
+    let f = fly_as(&high(""), Fidelity::PointMass, None, &[]);
+    let e = f.event("impact").expect("an impact");
+    assert!((e.time_s - want).abs() < 1e-6, "{} vs {want}", e.time_s);
+    // Declared below the start: a vehicle that starts under the ground is still an error
+    // (it never came down through it).
+    let v = load(&ballistic("").replace(
+        "longitude_deg = 0.0\n",
+        "longitude_deg = 0.0\nground_altitude_m = 50.0\n",
+    ));
+    let f = fly_as(&v, Fidelity::PointMass, None, &[]);
+    assert!(f.event("guard_ground").is_some(), "{:?}", f.events);
     assert!(matches!(f.outcome, Outcome::Stopped(_)));
-    // The record runs to the guard's time.
-    assert_eq!(f.samples.last().unwrap().time_s, e.time_s);
+    // An event may not take the impact's name.
+    let e = rocketsim::Vehicle::from_source(
+        &rocketsim::Source::file(common::Scratch::new().write(
+            "v.toml",
+            &ballistic("[[sequence]]\nname = \"impact\"\nat_s = 1.0\n"),
+        )),
+        &[],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("reaches the ground"), "{e}");
 }
 
 #[test]

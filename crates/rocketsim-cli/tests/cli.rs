@@ -464,14 +464,15 @@ fn the_same_run_writes_byte_identical_files_in_separate_processes() {
 fn ctrl_c_stops_a_run_and_writes_what_it_has() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path().join("out");
-    // A 0.5 ms step makes the rigid-body flight last seconds: long enough to interrupt.
+    // A 50 µs step makes the rigid-body flight last well over the 1.5 s before the interrupt
+    // (0.5 ms took 1.5 s on a fast day: the test raced the flight).
     let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
         .args([
             "run",
             "--fidelity",
             "rigid-body",
             "--dt",
-            "0.0005",
+            "0.00005",
             "--out",
             d.to_str().unwrap(),
         ])

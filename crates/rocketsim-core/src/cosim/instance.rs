@@ -347,6 +347,7 @@ impl CoSimulation {
                 Role::Event(e) => {
                     self.booleans[i] = fired.contains(&self.vehicle.sequence[e].name.as_str())
                 }
+                Role::Impact => self.booleans[i] = fired.contains(&crate::sim::IMPACT_EVENT),
                 _ => {}
             }
         }

@@ -52,6 +52,8 @@ pub enum Role {
     Finished,
     /// Declared sequence event `i` has fired.
     Event(usize),
+    /// The vehicle proper has reached the ground (the `impact` event).
+    Impact,
     /// Attitude command `k` (pitch, yaw, roll), deg.
     AttitudeCommand(usize),
     /// Whether the attitude commands replace the programme's.
@@ -206,6 +208,15 @@ pub fn variables(vehicle: &Vehicle, fidelity: Fidelity) -> Vec<Variable> {
             Role::Event(i),
         );
     }
+    push(
+        format!("event_{}", crate::sim::IMPACT_EVENT),
+        Boolean,
+        Output,
+        None,
+        "the vehicle proper has reached the ground (the run's end)".into(),
+        None,
+        Role::Impact,
+    );
     for (k, c) in ["pitch_cmd_deg", "yaw_cmd_deg", "roll_cmd_deg"]
         .iter()
         .enumerate()

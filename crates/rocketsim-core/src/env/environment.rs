@@ -179,6 +179,11 @@ impl Environment {
         self.atmosphere.at(alt_m)
     }
 
+    /// Velocity relative to the rotating Earth at r, v (in L): v − ω × R, m/s (in L).
+    pub fn earth_relative_velocity(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+        v - self.omega.cross(&(self.r0 + r))
+    }
+
     /// Velocity relative to the air at r, v (in L) at time t: v − ω × R − wind, m/s.
     pub fn air_velocity(
         &self,
@@ -187,7 +192,7 @@ impl Environment {
         t: f64,
         alt_m: f64,
     ) -> Vector3<f64> {
-        let earth = v - self.omega.cross(&(self.r0 + r));
+        let earth = self.earth_relative_velocity(r, v);
         let wind_ned = self.wind.at(alt_m) + self.added_wind_ned;
         // Calm air (a declared wind of speed 0 among them) needs no local north: the NED
         // frame was a tenth of a flight's cost for a wind of zero (callgrind).

@@ -209,6 +209,10 @@ pub struct InitialSpec {
     /// Free state: body rates relative to inertial space, rad/s.
     #[serde(default)]
     pub body_rates_rad_s: Option<[f64; 3]>,
+    /// Height of the ground above the ellipsoid, m: where a descending body impacts
+    /// (default: the launch site's `altitude_m`; 0 for a free state).
+    #[serde(default)]
+    pub ground_altitude_m: Option<f64>,
 }
 
 /// Kind of initial state.

@@ -128,6 +128,9 @@ pub enum Condition {
     /// A tank (index) has run dry while an engine it feeds burns (watched by the simulation for
     /// every fed tank; not declared in files).
     Depleted(usize),
+    /// The vehicle proper descends through the ground at this height above the ellipsoid, m
+    /// (watched by the simulation for every run once it is off the pad; not declared in files).
+    Ground(f64),
 }
 
 /// What makes an event fire.
@@ -326,6 +329,8 @@ pub struct Initial {
     pub attitude_ned_rad: Option<[f64; 3]>,
     /// Body rates relative to inertial space, rad/s.
     pub body_rates_rad_s: Vector3<f64>,
+    /// Height of the ground above the ellipsoid, m: a body descending through it impacts.
+    pub ground_alt_m: f64,
 }
 
 /// Step and recording settings.

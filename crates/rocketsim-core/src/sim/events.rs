@@ -50,6 +50,22 @@ impl EventEngine {
                 });
             }
         }
+        // Every run watches the ground: reaching it is an impact, and the run's end.
+        let ground = v.initial.ground_alt_m;
+        events.push(Event {
+            name: super::IMPACT_EVENT.into(),
+            trigger: Trigger::When(Condition::Ground(ground)),
+            cause: format!(
+                "the vehicle proper reached the ground ({ground} m above the ellipsoid)"
+            ),
+            ignite: vec![],
+            cutoff: vec![],
+            separate: vec![],
+            release: false,
+            switch_imu: None,
+            rcs: None,
+            end: true,
+        });
         let scheduled = events
             .iter()
             .map(|e| {
@@ -150,6 +166,10 @@ impl EventEngine {
                     .any(|(e, eng)| eng.tank == *tank && cfg.burn_time(e, t).is_some());
                 if burning { prop[*tank] } else { f64::INFINITY }
             }
+            // Conditions fire on edges (positive → not positive), so a vehicle that starts on
+            // the ground impacts only once it has been above it; held down, never.
+            Condition::Ground(_) if cfg.held_down => f64::INFINITY,
+            Condition::Ground(h) => quantity(Quantity::AltitudeM, v, cfg, d, t) - h,
             Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),
             Condition::Below(q, x) => quantity(*q, v, cfg, d, t) - x,
             Condition::GuidanceCutoff => match v.computer.as_ref().and_then(|c| c.cutoff) {

@@ -18,6 +18,10 @@ use events::EventEngine;
 
 const NS: f64 = 1e9;
 
+/// The event every run fires when the vehicle proper descends through the ground
+/// (`initial.ground_altitude_m`): its impact is recorded and the run ends, completed.
+pub const IMPACT_EVENT: &str = "impact";
+
 fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
     let ns = (t * NS).round();
     if !t.is_finite() || (t * NS - ns).abs() > 1e-3 || ns.abs() > 9e18 {
@@ -57,6 +61,8 @@ pub struct Simulation {
     ended_off_grid: Option<f64>,
     /// An envelope guard tripped on the last recorded sample.
     guard_tripped: Option<(&'static str, String)>,
+    /// Where the vehicle proper reached the ground (the granularity records the spent bodies').
+    proper_impact: Option<crate::record::Impact>,
 }
 
 impl Simulation {
@@ -224,6 +230,7 @@ impl Simulation {
             network,
             ended_off_grid: None,
             guard_tripped: None,
+            proper_impact: None,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -430,8 +437,9 @@ impl Simulation {
                 cuts_off: false,
             });
         }
-        if self.flight.impacts.len() != self.dynamics.impacts().len() {
-            self.flight.impacts = self.dynamics.impacts().to_vec();
+        let known = self.dynamics.impacts().len() + usize::from(self.proper_impact.is_some());
+        if self.flight.impacts.len() != known {
+            self.sync_impacts();
         }
         if self.ending && !self.finished && !self.dynamics.spent_bodies_flying(&self.cfg) {
             self.record(t);
@@ -471,15 +479,13 @@ impl Simulation {
                 ));
             }
         }
-        if self.cfg.held_down {
+        if self.cfg.held_down || self.proper_impact.is_some() {
             return None;
         }
-        // The ground is the pad's height for a vehicle that starts on one, the ellipsoid
-        // otherwise; a metre of slack, because the reference point may start on the ground.
-        let ground = match v.initial.kind {
-            crate::model::schema::InitialKind::LaunchSite => v.initial.site.alt_m,
-            crate::model::schema::InitialKind::Free => 0.0,
-        };
+        // A descent through the ground is the `impact` event, located inside its step; this
+        // catches a vehicle that was never above it (it starts below, or sinks off the pad).
+        // A metre of slack, because the reference point may start on the ground.
+        let ground = v.initial.ground_alt_m;
         let (r, _) = self.dynamics.position_velocity();
         let alt = v.environment.altitude(&r, t);
         if alt < ground - 1.0 {
@@ -533,7 +539,7 @@ impl Simulation {
 
     /// The run has ended: what is kept to the end goes into the record.
     fn close(&mut self) {
-        self.flight.impacts = self.dynamics.impacts().to_vec();
+        self.sync_impacts();
         self.flight.diagnostics = self.dynamics.diagnostics();
         self.flight.bus = self.network.records().to_vec();
         self.flight.bus_stats = if self.network.is_ideal() {
@@ -541,6 +547,14 @@ impl Simulation {
         } else {
             self.network.stats()
         };
+    }
+
+    /// The impacts so far, in time order: the spent bodies' and the vehicle proper's.
+    fn sync_impacts(&mut self) {
+        let mut all = self.dynamics.impacts().to_vec();
+        all.extend(self.proper_impact.clone());
+        all.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        self.flight.impacts = all;
     }
 
     /// Stops the run at `t` with `msg` as the cause (an error event).
@@ -875,6 +889,19 @@ impl Simulation {
             cuts_off: !ev.cutoff.is_empty(),
         });
         self.record(t);
+        if ev.name == IMPACT_EVENT && self.proper_impact.is_none() {
+            let (r, vel) = self.dynamics.position_velocity();
+            let env = &self.vehicle.environment;
+            let g = env.geodetic(&r, t);
+            self.proper_impact = Some(crate::record::Impact {
+                body: self.cfg.body_names[0].clone(),
+                time_s: t,
+                lat_deg: g.lat_rad.to_degrees(),
+                lon_deg: g.lon_rad.to_degrees(),
+                speed_m_s: env.earth_relative_velocity(&r, &vel).norm(),
+            });
+            self.sync_impacts();
+        }
         if ev.end {
             self.flight.stopped_by = Some(ev.name.clone());
             if self.dynamics.spent_bodies_flying(&self.cfg) {

@@ -214,12 +214,12 @@ impl Multibody {
                 continue;
             }
             let (m, cg, p) = self.set_state(set);
-            if m <= 0.0 || v.environment.altitude(&cg, t) > 0.0 {
+            if m <= 0.0 || v.environment.altitude(&cg, t) > v.initial.ground_alt_m {
                 continue;
             }
             let g = v.environment.geodetic(&cg, t);
             let vel = p / m;
-            let ground = v.environment.air_velocity(&cg, &vel, t, 0.0);
+            let ground = v.environment.earth_relative_velocity(&cg, &vel);
             self.impacts.push(Impact {
                 body: cfg.body_names[bi].clone(),
                 time_s: t,

@@ -183,7 +183,14 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
             .attitude_ned_deg
             .map(|a| [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]),
         body_rates_rad_s: v3(init.body_rates_rad_s.unwrap_or([0.0; 3])),
+        ground_alt_m: init.ground_altitude_m.unwrap_or(match init.kind {
+            InitialKind::LaunchSite => site.alt_m,
+            InitialKind::Free => 0.0,
+        }),
     };
+    if let Some(g) = init.ground_altitude_m {
+        cx.finite("initial.ground_altitude_m", &[g]);
+    }
     (environment, initial)
 }
 

@@ -70,6 +70,15 @@ pub(super) fn sequence(
                 format!("the event name `{}` is used twice", ev.name),
             );
         }
+        if ev.name == crate::sim::IMPACT_EVENT {
+            cx.err(
+                &format!("{key}.name"),
+                format!(
+                    "`{}` is the event every run fires when the vehicle proper reaches the ground: name this one otherwise",
+                    ev.name
+                ),
+            );
+        }
         let n_triggers =
             ev.at_s.is_some() as u8 + ev.after.is_some() as u8 + ev.when.is_some() as u8;
         if n_triggers != 1 {
