@@ -709,3 +709,46 @@ fn a_sphere_radius_on_another_earth_or_not_positive() {
         "positive radius",
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_device_a_directory_or_a_huge_file_is_refused_not_read() {
+    // `/dev/zero` as a table never ends: it is refused before a byte is read.
+    let (_s, errs) = refuse(&broken("\"thrust.csv\"", "\"/dev/zero\""), THRUST_CSV);
+    assert!(
+        errs.iter()
+            .any(|e| e.file == "/dev/zero" && e.message.contains("not a regular file")),
+        "{errs:?}"
+    );
+    let e = Vehicle::load("/dev/zero").unwrap_err();
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+    let s = Scratch::new();
+    let dir = tempfile::tempdir().unwrap();
+    let (_s, errs) = refuse(
+        &broken(
+            "\"thrust.csv\"",
+            &format!("{:?}", dir.path().display().to_string()),
+        ),
+        THRUST_CSV,
+    );
+    assert!(
+        errs.iter().any(|e| e.message.contains("a directory")),
+        "{errs:?}"
+    );
+    // A file past the bound (sparse: nothing is written) is refused by its size.
+    let big = s.write("big.csv", "");
+    std::fs::File::options()
+        .write(true)
+        .open(&big)
+        .unwrap()
+        .set_len(rocketsim::model::source::MAX_FILE_BYTES + 1)
+        .unwrap();
+    let (_s, errs) = refuse(
+        &broken(
+            "\"thrust.csv\"",
+            &format!("{:?}", big.display().to_string()),
+        ),
+        THRUST_CSV,
+    );
+    assert!(errs.iter().any(|e| e.message.contains("MiB")), "{errs:?}");
+}

@@ -237,3 +237,17 @@ def test_the_readme_stepping_example_flies_and_completes():
     # Its end is its declared `end` event.
     assert sim.stopped_by == f.stopped_by == "stage2_cutoff"
     assert sim.step() is False
+
+
+def test_a_run_of_billions_of_steps_is_refused_at_once_unless_asked():
+    import rocketsim
+
+    # Refused before a step is taken (were it flown, this test would run for hours).
+    with pytest.raises(rocketsim.InputError, match="allow_long_run"):
+        rocketsim.simulate(fidelity="point-mass", dt=1e-9, until=200.0)
+    with pytest.raises(rocketsim.InputError, match="201000000000 physics steps"):
+        rocketsim.Simulation(fidelity="point-mass", dt=1e-9, until=200.0)
+    assert rocketsim.MAX_STEPS == 20_000_000
+    # Asked, it is prepared (and could be stepped): a few steps of it fly.
+    sim = rocketsim.Simulation(fidelity="point-mass", dt=1e-9, until=200.0, allow_long_run=True)
+    assert sim.step(10) and sim.time == pytest.approx(-1.0 + 1e-8)

@@ -62,6 +62,9 @@ enum Command {
         /// bus-a:lost@0.
         #[arg(long = "fault", value_name = "TERMINAL:KIND@TIME_S")]
         faults: Vec<String>,
+        /// Fly a run of more than 20 million physics steps (refused otherwise).
+        #[arg(long)]
+        allow_long_run: bool,
         /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
         /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -181,6 +184,7 @@ fn main() -> ExitCode {
             out,
             json,
             faults,
+            allow_long_run,
             set,
         } => parse_sets(&set).and_then(|set| {
             run(
@@ -193,6 +197,7 @@ fn main() -> ExitCode {
                 out,
                 json,
                 &faults,
+                allow_long_run,
                 &interrupted,
             )
         }),
@@ -274,6 +279,60 @@ fn parse_sets(set: &[String]) -> Result<Vec<Override>, Error> {
         .collect()
 }
 
+/// A progress bar on a terminal for a run that takes more than a second (simulated seconds
+/// against the end time), checked every few hundred steps so it costs nothing.
+struct Progress {
+    start: std::time::Instant,
+    t0: f64,
+    t_end: f64,
+    bar: std::cell::OnceCell<indicatif::ProgressBar>,
+    calls: std::cell::Cell<u32>,
+}
+
+impl Progress {
+    fn new(t0: f64, t_end: f64) -> Self {
+        Self {
+            start: std::time::Instant::now(),
+            t0,
+            t_end,
+            bar: std::cell::OnceCell::new(),
+            calls: std::cell::Cell::new(0),
+        }
+    }
+
+    fn tick(&self, t: f64) {
+        let n = self.calls.get().wrapping_add(1);
+        self.calls.set(n);
+        if !n.is_multiple_of(256) {
+            return;
+        }
+        if self.bar.get().is_none() {
+            use std::io::IsTerminal;
+            if self.start.elapsed().as_secs_f64() < 1.0 || !std::io::stderr().is_terminal() {
+                return;
+            }
+            let bar = indicatif::ProgressBar::new(((self.t_end - self.t0) * 1e3) as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] t = {msg} s (ETA {eta})",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let _ = self.bar.set(bar);
+        }
+        if let Some(bar) = self.bar.get() {
+            bar.set_position(((t - self.t0) * 1e3).max(0.0) as u64);
+            bar.set_message(format!("{t:.1}"));
+        }
+    }
+
+    fn done(&self) {
+        if let Some(bar) = self.bar.get() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 fn parse_fidelity(fidelity: &str) -> Result<Fidelity, Error> {
     Ok(Fidelity::parse(fidelity).ok_or_else(|| {
         rocketsim_core::InputError::new(
@@ -298,6 +357,7 @@ fn run(
     out: Option<PathBuf>,
     as_json: bool,
     faults: &[String],
+    allow_long_run: bool,
     interrupted: &AtomicBool,
 ) -> Result<ExitCode, Error> {
     let fidelity = parse_fidelity(fidelity)?;
@@ -316,6 +376,7 @@ fn run(
         seed,
         sample_at_s: at.clone(),
         faults,
+        allow_long_run,
         ..RunOptions::default()
     };
     // The output directory is checked before the flight, so that a finished flight is not
@@ -335,11 +396,14 @@ fn run(
         })?;
     }
     let mut sim = rocketsim_core::Simulation::new(&v, &opts)?;
+    let progress = Progress::new(sim.time(), sim.end_time());
     while sim.step() {
         if interrupted.load(Ordering::SeqCst) {
             break;
         }
+        progress.tick(sim.time());
     }
+    progress.done();
     let stopped_by_user = !sim.is_finished();
     let mut flight = sim.finish();
     if stopped_by_user {

@@ -59,7 +59,7 @@ fn campaign(a: &McArgs) -> Result<Campaign, Error> {
     let (name, text) = match (&a.campaign, &a.vehicle) {
         (Some(p), _) => (
             p.display().to_string(),
-            std::fs::read_to_string(p).map_err(|e| io_err(p, e))?,
+            rocketsim_core::model::source::read_text_file(p, &p.display().to_string())?,
         ),
         (None, None) => (
             "<embedded>/paper/campaign.toml".to_string(),

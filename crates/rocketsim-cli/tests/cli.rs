@@ -704,3 +704,49 @@ fn fmu_packs_the_description_the_vehicle_its_tables_and_the_library() {
         stderr(&o)
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them() {
+    // dt = 1e-9 s over the paper's −1…900 s: 9.01e11 steps, hours of silence if flown.
+    let o = rocketsim(&["run", "--fidelity", "point-mass", "--dt", "1e-9"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("901000000000 physics steps")
+            && stderr(&o).contains("--allow-long-run"),
+        "{}",
+        stderr(&o)
+    );
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let o = rocketsim(&["validate", good, "--set", "simulation.dt_s=1e-9"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("901000000000 steps — more than the 20000000"),
+        "{}",
+        stdout(&o)
+    );
+    let o = rocketsim(&["validate", good]);
+    assert!(stdout(&o).contains(": 90100 steps\n"), "{}", stdout(&o));
+    // Asked, it flies (until interrupted: the interrupt's exit code says it was flying).
+    let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args([
+            "run",
+            "--fidelity",
+            "point-mass",
+            "--dt",
+            "1e-9",
+            "--allow-long-run",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+}

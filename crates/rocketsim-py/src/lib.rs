@@ -820,9 +820,9 @@ fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
 impl Simulation {
     #[new]
     #[pyo3(
-        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None, faults=None)"
+        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None, faults=None, allow_long_run=False)"
     )]
-    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None, faults = None))]
+    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None, faults = None, allow_long_run = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -833,6 +833,7 @@ impl Simulation {
         seed: Option<&Bound<'_, PyAny>>,
         at: Option<Vec<f64>>,
         faults: Option<&Bound<'_, PyAny>>,
+        allow_long_run: bool,
     ) -> PyResult<Self> {
         let faults = parse_faults(faults)?;
         let vehicle = match vehicle {
@@ -858,6 +859,7 @@ impl Simulation {
             seed,
             sample_at_s: at.unwrap_or_else(|| vehicle.sim.characterized_s.clone()),
             faults,
+            allow_long_run,
             ..RunOptions::default()
         };
         let sim = py
@@ -1079,7 +1081,7 @@ impl Simulation {
 
 /// Flies a vehicle; see `rocketsim.simulate` for the documented signature.
 #[pyfunction]
-#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None))]
+#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None, allow_long_run = false))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -1090,6 +1092,7 @@ fn simulate(
     seed: u64,
     at: Option<Vec<f64>>,
     faults: Option<&Bound<'_, PyAny>>,
+    allow_long_run: bool,
 ) -> PyResult<Flight> {
     let fidelity = parse_fidelity(fidelity)?;
     let faults = parse_faults(faults)?;
@@ -1101,6 +1104,7 @@ fn simulate(
         seed,
         sample_at_s,
         faults,
+        allow_long_run,
         ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
@@ -1273,5 +1277,6 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("FlightStopped", m.py().get_type::<FlightStopped>())?;
+    m.add("MAX_STEPS", rocketsim_core::sim::MAX_STEPS)?;
     Ok(())
 }

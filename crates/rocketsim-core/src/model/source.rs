@@ -106,7 +106,7 @@ impl Source {
     /// Reads the vehicle file.
     pub fn read_vehicle(&self) -> Result<String, InputError> {
         match self {
-            Source::Dir { vehicle_file } => read_file(vehicle_file, &self.vehicle_name()),
+            Source::Dir { vehicle_file } => read_text_file(vehicle_file, &self.vehicle_name()),
             Source::Embedded => embedded("vehicle.toml")
                 .ok_or_else(|| InputError::new(self.vehicle_name(), "missing")),
         }
@@ -118,7 +118,7 @@ impl Source {
         match self {
             Source::Dir { vehicle_file } => {
                 let dir = vehicle_file.parent().unwrap_or(Path::new(""));
-                read_file(&dir.join(rel), &name)
+                read_text_file(&dir.join(rel), &name)
             }
             Source::Embedded => embedded(rel).ok_or_else(|| {
                 InputError::new(name, "no such file among the embedded vehicle's files")
@@ -140,12 +140,59 @@ fn embedded(rel: &str) -> Option<String> {
         .map(|(_, c)| c.to_string())
 }
 
-fn read_file(path: &Path, name: &str) -> Result<String, InputError> {
-    std::fs::read_to_string(path).map_err(|e| {
+/// The largest vehicle file or table read, bytes. A table is a few thousand rows; this bound
+/// keeps a mistyped path (a disk image, a log) from filling memory.
+pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
+/// Reads a text file the user named (`name` in messages): only a regular file, at most
+/// [`MAX_FILE_BYTES`].
+pub fn read_text_file(path: &Path, name: &str) -> Result<String, InputError> {
+    let io = |e: std::io::Error| {
         let what = match e.kind() {
             std::io::ErrorKind::NotFound => "file not found".to_string(),
             _ => format!("cannot read: {e}"),
         };
         InputError::new(name, what)
-    })
+    };
+    // A device or a pipe (`/dev/zero`, a FIFO) would never end: only regular files are read.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a directory"
+        } else {
+            "not a regular file"
+        };
+        return Err(InputError::new(
+            name,
+            format!("{kind}: a vehicle file or table must be a regular file"),
+        ));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(InputError::new(
+            name,
+            format!(
+                "{} bytes: larger than the {} MiB a vehicle file or table may be",
+                meta.len(),
+                MAX_FILE_BYTES / (1024 * 1024)
+            ),
+        ));
+    }
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        // The file may grow between the check and the read: never past the bound.
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(io)?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(InputError::new(
+            name,
+            format!(
+                "larger than the {} MiB a vehicle file or table may be",
+                MAX_FILE_BYTES / (1024 * 1024)
+            ),
+        ));
+    }
+    Ok(text)
 }

@@ -615,12 +615,31 @@ impl Vehicle {
             self.sequence.len(),
             names(self.sequence.iter().map(|x| x.name.as_str()).collect())
         );
+        let steps = self.run_steps();
         let _ = write!(
             s,
-            "steps     dt {} s, record every {} s, from {} s",
-            self.sim.dt_s, self.sim.record_interval_s, self.sim.start_s
+            "steps     dt {} s, record every {} s, from {} s to {} s: {} steps{}",
+            self.sim.dt_s,
+            self.sim.record_interval_s,
+            self.sim.start_s,
+            self.sim.end_s,
+            steps,
+            if steps > crate::sim::MAX_STEPS {
+                format!(
+                    " — more than the {} a run takes unless asked (--allow-long-run)",
+                    crate::sim::MAX_STEPS
+                )
+            } else {
+                String::new()
+            }
         );
         s
+    }
+
+    /// Physics steps from the start to the end time at the declared step (at most: an `end`
+    /// event may come first).
+    pub fn run_steps(&self) -> u64 {
+        crate::sim::step_count(self.sim.start_s, self.sim.end_s, self.sim.dt_s)
     }
 }
 

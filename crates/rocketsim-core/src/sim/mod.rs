@@ -5,7 +5,7 @@
 mod events;
 mod options;
 
-pub use options::{Fidelity, RunOptions};
+pub use options::{Fidelity, MAX_STEPS, RunOptions, step_count};
 
 use crate::avionics::bus::network::{FaultDecl, Network, check_fault};
 use crate::avionics::computer::FlightComputer;
@@ -141,6 +141,18 @@ impl Simulation {
             Some(u) => u.min(v.sim.end_s),
             None => v.sim.end_s,
         };
+        let steps = step_count(v.sim.start_s, end_s, dt);
+        if steps > MAX_STEPS && !opts.allow_long_run {
+            return Err(InputError::new(
+                "<option>",
+                format!(
+                    "{steps} physics steps (dt = {dt} s from {} s to {end_s} s): more than the {MAX_STEPS} a run takes unless asked (--allow-long-run; allow_long_run=True in Python)",
+                    v.sim.start_s
+                ),
+            )
+            .with_key("dt")
+            .into());
+        }
         if let Some(t) = opts.sample_at_s.iter().find(|t| !t.is_finite()) {
             return Err(
                 InputError::new("<option>", format!("sample time {t} is not finite"))
@@ -282,6 +294,11 @@ impl Simulation {
         // The kept force sum is the next step's first RK stage: it must see the new air.
         self.dynamics.reconfigured();
         Ok(())
+    }
+
+    /// When the run ends at the latest (its end time, or `until`), s.
+    pub fn end_time(&self) -> f64 {
+        self.end_s
     }
 
     /// The step grid in nanoseconds: (its origin, the vehicle's start; the physics step).

@@ -59,6 +59,24 @@ pub struct RunOptions {
     pub faults: Vec<FaultDecl>,
     /// Keep every bus transfer in the record (`Flight::bus`); a campaign turns it off.
     pub record_bus: bool,
+    /// Fly a run of more than [`MAX_STEPS`] physics steps (refused otherwise: a mistyped
+    /// `dt` of 1e-9 s would run for hours without a word).
+    pub allow_long_run: bool,
+}
+
+/// The most physics steps a run takes without [`RunOptions::allow_long_run`]: 20 million,
+/// minutes of a rigid-body flight (the paper's 901 s at 10 ms are 90 100 steps).
+pub const MAX_STEPS: u64 = 20_000_000;
+
+/// Physics steps of `dt_s` from `start_s` to `end_s` (rounded up; `u64::MAX` for a step that
+/// is not a positive finite number).
+pub fn step_count(start_s: f64, end_s: f64, dt_s: f64) -> u64 {
+    let n = ((end_s - start_s) / dt_s).ceil();
+    if n.is_finite() && n >= 0.0 {
+        n as u64
+    } else {
+        u64::MAX
+    }
 }
 
 impl Default for RunOptions {
@@ -71,6 +89,7 @@ impl Default for RunOptions {
             sample_at_s: Vec::new(),
             faults: Vec::new(),
             record_bus: true,
+            allow_long_run: false,
         }
     }
 }

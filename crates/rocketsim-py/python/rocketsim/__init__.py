@@ -46,6 +46,9 @@ from ._rocketsim import (
 )
 from .campaign import montecarlo
 
+MAX_STEPS: int = _rocketsim.MAX_STEPS
+"""The most physics steps a run takes without ``allow_long_run=True``."""
+
 __all__ = [
     "Flight",
     "FlightStopped",
@@ -57,6 +60,7 @@ __all__ = [
     "column_names",
     "fidelities",
     "gravity",
+    "MAX_STEPS",
     "montecarlo",
     "simulate",
 ]
@@ -72,6 +76,7 @@ def simulate(
     seed: int = 0,
     at: Optional[Sequence[float]] = None,
     faults: Optional[Sequence[str]] = None,
+    allow_long_run: bool = False,
 ) -> Flight:
     """Fly a vehicle and return its record.
 
@@ -103,6 +108,10 @@ def simulate(
         nothing the vehicle declares, raises :class:`InputError` (a ``ValueError``) saying what
         is valid. The transfers are in ``flight.bus_log``, the load summary in
         ``flight.bus_stats``.
+    allow_long_run:
+        Fly a run of more than ``rocketsim.MAX_STEPS`` (20 million) physics steps; without it
+        such a run (``dt=1e-9`` over 200 s) raises :class:`InputError` at once instead of
+        running for hours.
 
     The GIL is released while the flight runs. A run that a guard stops still returns its
     record: ``flight.outcome`` says why it stopped. To step a run and command it from Python
@@ -123,6 +132,7 @@ def simulate(
         int(seed),
         at_list,
         faults,
+        bool(allow_long_run),
     )
 
 

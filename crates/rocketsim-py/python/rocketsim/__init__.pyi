@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 
 ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
 
+MAX_STEPS: int
+"""The most physics steps a run takes without ``allow_long_run=True`` (20 million)."""
+
 class InputError(ValueError):
     """A vehicle file, table, override or argument was refused; the message names the file,
     line and key."""
@@ -172,6 +175,7 @@ class Simulation:
         seed: int = 0,
         at: Optional[Sequence[float]] = None,
         faults: Optional[Sequence[str]] = None,
+        allow_long_run: bool = False,
     ) -> None:
         """Prepares the run (fires the events due at the start, records its first sample)."""
     def step(self, n: int = 1) -> bool:
@@ -225,6 +229,7 @@ def simulate(
     seed: int = 0,
     at: Optional[Sequence[float]] = None,
     faults: Optional[Sequence[str]] = None,
+    allow_long_run: bool = False,
 ) -> Flight:
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
     "multibody") and return its record. ``faults`` are avionics faults
