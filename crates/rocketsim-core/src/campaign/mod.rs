@@ -216,7 +216,8 @@ impl Campaign {
             None => r.extend([nan; 11]),
         }
         let vehicle = f.body_samples(0);
-        let (mut q, mut att) = (0.0f64, 0.0f64);
+        // NaN (an empty cell) stays for a run without a computer: no attitude error applies.
+        let (mut q, mut att) = (0.0f64, f64::NAN);
         for s in vehicle.filter(|s| cut.as_ref().is_none_or(|c| s.time_s <= c.time_s)) {
             q = q.max(s.dynamic_pressure_pa);
             for e in s.gnc.attitude_error_rad {

@@ -325,13 +325,16 @@ impl CoSimulation {
             return;
         };
         let values = s.values();
+        // Without a computer nothing is navigated (the errors are NaN): the truth stands in.
+        let err = |e: f64| if e.is_nan() { 0.0 } else { e };
+        let (em, ev) = (s.gnc.nav_error_m, s.gnc.nav_error_m_s);
         let nav = [
-            s.position_m.x + s.gnc.nav_error_m[0],
-            s.position_m.y + s.gnc.nav_error_m[1],
-            s.position_m.z + s.gnc.nav_error_m[2],
-            s.velocity_m_s.x + s.gnc.nav_error_m_s[0],
-            s.velocity_m_s.y + s.gnc.nav_error_m_s[1],
-            s.velocity_m_s.z + s.gnc.nav_error_m_s[2],
+            s.position_m.x + err(em[0]),
+            s.position_m.y + err(em[1]),
+            s.position_m.z + err(em[2]),
+            s.velocity_m_s.x + err(ev[0]),
+            s.velocity_m_s.y + err(ev[1]),
+            s.velocity_m_s.z + err(ev[2]),
         ];
         let fired: Vec<&str> = sim
             .flight()

@@ -203,6 +203,50 @@ impl Environment {
         }
     }
 
+    /// Where the point below `geo` lies from the launch site, m: (ground range, cross range).
+    /// The ground range is the shortest distance over the Earth's surface (Karney's geodesic
+    /// on the WGS84 ellipsoid, the great circle of a spherical Earth, the straight line of a
+    /// flat one); the cross range is the signed distance from the launch azimuth's path
+    /// (its great circle; the site's line on a flat Earth), positive to the right of it
+    /// (east of a northward launch). On the ellipsoid the cross range takes the great circle
+    /// of the mean radius through the geodesic's distance and azimuth (exact to the
+    /// flattening's order, a few metres in a thousand kilometres).
+    pub fn ground_track(&self, geo: &Geodetic) -> (f64, f64) {
+        let a = self.azimuth_rad;
+        match self.earth {
+            EarthShape::Flat => {
+                let dn = (geo.lat_rad - self.site.lat_rad) * WGS84_A_M;
+                let de = (geo.lon_rad - self.site.lon_rad)
+                    * WGS84_A_M
+                    * self.site.lat_rad.cos().max(1e-9);
+                (dn.hypot(de), -dn * a.sin() + de * a.cos())
+            }
+            EarthShape::Spherical => {
+                let (s, azi) = great_circle(&self.site, geo);
+                let r = self.radius_m;
+                (s * r, r * (s.sin() * (azi - a).sin()).asin())
+            }
+            EarthShape::Wgs84 => {
+                use geographiclib_rs::{Geodesic, InverseGeodesic};
+                let (s12, azi1_deg, _azi2, _a12): (f64, f64, f64, f64) = Geodesic::wgs84().inverse(
+                    self.site.lat_deg(),
+                    self.site.lon_deg(),
+                    geo.lat_deg(),
+                    geo.lon_deg(),
+                );
+                let r = MEAN_RADIUS_M;
+                let cross = r * ((s12 / r).sin() * (azi1_deg.to_radians() - a).sin()).asin();
+                (s12, cross)
+            }
+        }
+    }
+
+    /// Earth-relative velocity of a point at r, v (in L) at time t, in its local
+    /// north-east-down axes, m/s.
+    pub fn velocity_ned(&self, r: &Vector3<f64>, v: &Vector3<f64>, t: f64) -> Vector3<f64> {
+        self.ned_at(r, t).transpose() * self.earth_relative_velocity(r, v)
+    }
+
     /// Position and inertial velocity in L of the Earth-fixed launch point at time t.
     pub fn pad_state(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         match self.earth {
@@ -230,6 +274,21 @@ impl Environment {
     ) -> Vector3<f64> {
         self.ned_at(r, t) * v_ned + self.omega.cross(&(self.r0 + r))
     }
+}
+
+/// The IUGG mean radius of the WGS84 ellipsoid, (2a + b)/3, m.
+const MEAN_RADIUS_M: f64 = 6_371_008.771_4;
+
+/// Central angle (rad) and initial azimuth (rad, from north toward east) of the great circle
+/// from `from` to `to`, their latitudes taken on a sphere.
+fn great_circle(from: &Geodetic, to: &Geodetic) -> (f64, f64) {
+    let (s1, c1) = from.lat_rad.sin_cos();
+    let (s2, c2) = to.lat_rad.sin_cos();
+    let (sd, cd) = (to.lon_rad - from.lon_rad).sin_cos();
+    // atan2 of the cross and dot products: well conditioned at every distance.
+    let y = (c2 * sd).hypot(c1 * s2 - s1 * c2 * cd);
+    let x = s1 * s2 + c1 * c2 * cd;
+    (y.atan2(x), (c2 * sd).atan2(c1 * s2 - s1 * c2 * cd))
 }
 
 fn nalgebra_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {

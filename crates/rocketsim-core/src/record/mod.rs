@@ -56,12 +56,25 @@ pub struct Sample {
     pub axial_load_factor: f64,
     /// Total thrust, N.
     pub thrust_n: f64,
-    /// What the flight computer saw (zero without one).
+    /// What the flight computer saw (NaN without one).
     pub gnc: GncSample,
+    /// Distance over the Earth's surface from the launch site to the point below, m
+    /// ([`Environment::ground_track`](crate::env::Environment::ground_track)).
+    pub ground_range_m: f64,
+    /// Signed distance of the point below from the launch azimuth's path, positive to its
+    /// right, m.
+    pub cross_range_m: f64,
+    /// Velocity relative to the rotating Earth in local north, east, down, m/s.
+    pub velocity_ned_m_s: Vector3<f64>,
 }
 
+/// Below this Earth-relative speed, m/s, a direction of motion (heading, flight-path angle)
+/// is not defined: NaN (a vehicle held on its pad moves with the Earth to round-off).
+const STILL_M_S: f64 = 1e-6;
+
 /// The flight computer's view at a sample: attitude errors, navigation errors, cut-off
-/// functional. Zero where there is no computer (point mass navigates perfectly).
+/// functional. NaN where it does not apply: without a computer (the point mass, a vehicle
+/// without `[computer]`) nothing is navigated or steered, and a spent body has no computer.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GncSample {
     /// Navigated minus program attitude (pitch, yaw, roll), rad.
@@ -74,6 +87,17 @@ pub struct GncSample {
     pub cutoff_to_go_m: f64,
     /// Yaw correction of lateral guidance, rad.
     pub lateral_yaw_rad: f64,
+}
+
+impl GncSample {
+    /// Every value NaN: what a body without a flight computer records.
+    pub const NOT_APPLICABLE: GncSample = GncSample {
+        attitude_error_rad: [f64::NAN; 3],
+        nav_error_m: [f64::NAN; 3],
+        nav_error_m_s: [f64::NAN; 3],
+        cutoff_to_go_m: f64::NAN,
+        lateral_yaw_rad: f64::NAN,
+    };
 }
 
 impl Sample {
@@ -97,6 +121,8 @@ impl Sample {
         let c_bl = q.to_rotation_matrix().into_inner().transpose();
         let attitude_rad = euler_from_c_bl(&c_bl);
         let geo = env.geodetic(&position_m, t);
+        let ned = env.ned_at(&position_m, t);
+        let (ground_range_m, cross_range_m) = env.ground_track(&geo);
         let air = &forces.air;
         Sample {
             time_s: t,
@@ -108,8 +134,12 @@ impl Sample {
             lon_rad: geo.lon_rad,
             alt_m: geo.alt_m,
             attitude_rad,
-            program_rad: v.guidance.as_ref().map_or(attitude_rad, |g| g.program(t)),
-            attitude_ned_rad: ned_euler(&c_bl, &env.ned_at(&position_m, t)),
+            // Only the vehicle proper flies a programme: a spent body's is not applicable.
+            program_rad: match (&v.guidance, body) {
+                (Some(g), 0) => g.program(t),
+                _ => [f64::NAN; 3],
+            },
+            attitude_ned_rad: ned_euler(&c_bl, &ned),
             quaternion_l_to_b: [q.w, q.i, q.j, q.k],
             body_rates_rad_s,
             dynamic_pressure_pa: air.dynamic_pressure_pa,
@@ -122,12 +152,42 @@ impl Sample {
                 0.0
             },
             thrust_n: forces.thrust_n,
-            gnc: GncSample::default(),
+            gnc: GncSample::NOT_APPLICABLE,
+            ground_range_m,
+            cross_range_m,
+            velocity_ned_m_s: ned.transpose()
+                * env.earth_relative_velocity(&position_m, &velocity_m_s),
         }
     }
 
+    /// Vertical speed relative to the Earth, positive up, m/s.
+    pub fn vertical_speed_m_s(&self) -> f64 {
+        // 0 − v, not −v: a vehicle at rest reads 0, not −0.
+        0.0 - self.velocity_ned_m_s.z
+    }
+
+    /// Flight-path angle of the Earth-relative velocity above the local horizontal, rad
+    /// (NaN while the vehicle does not move relative to the Earth).
+    pub fn flight_path_angle_rad(&self) -> f64 {
+        let v = self.velocity_ned_m_s;
+        if v.norm() < STILL_M_S {
+            return f64::NAN;
+        }
+        (-v.z).atan2(v.x.hypot(v.y))
+    }
+
+    /// Heading of the Earth-relative velocity, from north toward east, rad in [0, 2π) (NaN
+    /// while it has no horizontal part).
+    pub fn heading_rad(&self) -> f64 {
+        let v = self.velocity_ned_m_s;
+        if v.x.hypot(v.y) < STILL_M_S {
+            return f64::NAN;
+        }
+        v.y.atan2(v.x).rem_euclid(std::f64::consts::TAU)
+    }
+
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 44] = [
+    pub const COLUMNS: [&'static str; 52] = [
         "time_s",
         "x_m",
         "y_m",
@@ -172,10 +232,18 @@ impl Sample {
         "nav_dvz_m_s",
         "cutoff_to_go_m",
         "lateral_yaw_deg",
+        "ground_range_m",
+        "cross_range_m",
+        "v_north_m_s",
+        "v_east_m_s",
+        "v_down_m_s",
+        "vertical_speed_m_s",
+        "flight_path_angle_deg",
+        "heading_deg",
     ];
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
-    pub fn values(&self) -> [f64; 44] {
+    pub fn values(&self) -> [f64; 52] {
         let d = f64::to_degrees;
         let q = self.quaternion_l_to_b;
         [
@@ -223,6 +291,14 @@ impl Sample {
             self.gnc.nav_error_m_s[2],
             self.gnc.cutoff_to_go_m,
             d(self.gnc.lateral_yaw_rad),
+            self.ground_range_m,
+            self.cross_range_m,
+            self.velocity_ned_m_s.x,
+            self.velocity_ned_m_s.y,
+            self.velocity_ned_m_s.z,
+            self.vertical_speed_m_s(),
+            d(self.flight_path_angle_rad()),
+            d(self.heading_rad()),
         ]
     }
 
@@ -278,6 +354,9 @@ impl Sample {
                 cutoff_to_go_m: l(self.gnc.cutoff_to_go_m, other.gnc.cutoff_to_go_m),
                 lateral_yaw_rad: l(self.gnc.lateral_yaw_rad, other.gnc.lateral_yaw_rad),
             },
+            ground_range_m: l(self.ground_range_m, other.ground_range_m),
+            cross_range_m: l(self.cross_range_m, other.cross_range_m),
+            velocity_ned_m_s: self.velocity_ned_m_s.lerp(&other.velocity_ned_m_s, s),
         }
     }
 }

@@ -678,12 +678,20 @@ impl Simulation {
     fn gnc_sample(&self) -> GncSample {
         let [dr, dv] = self.cfg.nav_error;
         let (r, v) = self.dynamics.position_velocity();
+        // The cut-off functional applies wherever a cut-off is declared (the point mass
+        // evaluates it on the true state); the rest only where a computer flies.
         let to_go = self
             .vehicle
             .computer
             .as_ref()
             .and_then(|c| c.cutoff)
-            .map_or(0.0, |g| g.to_go(&(r + dr), &(v + dv)));
+            .map_or(f64::NAN, |g| g.to_go(&(r + dr), &(v + dv)));
+        if self.computer.is_none() {
+            return GncSample {
+                cutoff_to_go_m: to_go,
+                ..GncSample::NOT_APPLICABLE
+            };
+        }
         GncSample {
             attitude_error_rad: self
                 .computer
