@@ -116,8 +116,11 @@ def test_bad_faults_raise_value_errors_that_say_what_is_valid():
 
 
 def test_the_state_between_samples_of_a_run_with_a_computer_has_nan_gnc_columns():
-    # Point mass: no flight computer, so the GNC columns between samples are not NaN'd.
+    # Point mass: no flight computer, so the GNC columns are not applicable (NaN) at every
+    # sample; the cut-off functional is evaluated on the true state.
     sim = rocketsim.Simulation(fidelity="point-mass", until=2.0)
     sim.run_until(1.0)
     sim.step(3)
-    assert not np.isnan(sim.state["pitch_error_deg"])
+    assert np.isnan(sim.state["pitch_error_deg"]) and np.isnan(sim.state["nav_dx_m"])
+    assert np.isnan(sim.flight().at(1.0)["pitch_error_deg"])
+    assert np.isfinite(sim.flight().at(1.0)["cutoff_to_go_m"])

@@ -155,3 +155,21 @@ def test_gimbals_loads_and_impacts_of_the_multibody():
     core = f.bodies["core"]
     # The spent core's record ends where it landed.
     assert core.geodetic[-1, 2] < 50.0
+
+
+def test_summary_is_the_extremes_of_the_record(rigid_flight):
+    f = rigid_flight
+    s = f.summary()
+    c = f.columns
+    proper = np.arange(len(f))  # the Flight's arrays are the vehicle proper's
+    q = c["dynamic_pressure_pa"][proper]
+    i = int(np.argmax(q))
+    assert s["max_dynamic_pressure_pa"] == {"value": q[i], "time_s": f.time[i]}
+    assert s["max_mach"]["value"] == np.max(c["mach"])
+    assert s["max_axial_load_g"]["value"] == np.max(c["axial_load_factor"])
+    assert s["apogee_m"] is None  # the paper's run ends at cut-off, climbing
+    assert s["max_altitude_m"]["value"] == np.max(c["alt_m"])
+    assert s["outcome"] == f.outcome == "completed"
+    assert s["stopped_by"] == f.stopped_by == "stage2_cutoff"
+    assert s["impacts"] == f.impacts
+    assert json.loads(f.to_json())["summary"]["max_mach"]["value"] == s["max_mach"]["value"]

@@ -198,7 +198,10 @@ def test_a_run_that_ends_inside_a_step_reports_its_end_time():
     sim = rocketsim.Simulation(fidelity="point-mass", until=2.345)
     assert not sim.run_until(100.0)
     assert sim.time == 2.345 and sim.state["time_s"] == 2.345
-    assert sim.state == sim.flight().at(2.345)
+    state, at = sim.state, sim.flight().at(2.345)
+    # The same values, NaN (what does not apply to a point mass) where NaN.
+    assert state.keys() == at.keys()
+    assert all(state[k] == at[k] or (state[k] != state[k] and at[k] != at[k]) for k in state)
     assert sim.finish().time[-1] == 2.345 and sim.time == 2.345
 
 

@@ -77,7 +77,8 @@ def test_a_vehicle_pickles_as_its_source_and_overrides(repo):
     assert p.overrides == u.overrides
     a = rocketsim.simulate(u, fidelity="point-mass", until=20.0)
     b = rocketsim.simulate(p, fidelity="point-mass", until=20.0)
-    assert a.at(20.0) == b.at(20.0)
+    # Bit-identical (NaN where a point mass has no computer, as in both).
+    assert repr(a.at(20.0)) == repr(b.at(20.0))
     with pytest.raises(TypeError, match="pairs"):
         v.with_overrides(3)
     # A file's path is kept absolute, so another working directory loads it again.

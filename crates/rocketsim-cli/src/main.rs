@@ -596,6 +596,7 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
     if !f.gimbals.is_empty() {
         print_gnc(f);
     }
+    print_summary(f);
     if !f.impacts.is_empty() {
         println!("\nimpacts");
         for i in &f.impacts {
@@ -628,6 +629,47 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
     if let Outcome::Stopped(m) = &f.outcome {
         println!("\nstopped: {m}");
     }
+}
+
+/// The flight's summary: apogee (or the highest point of a vehicle still climbing), the
+/// largest dynamic pressure, Mach number and axial load, and how it ended.
+fn print_summary(f: &Flight) {
+    let sm = f.summary();
+    let at = |e: &rocketsim_core::record::Extreme, unit: &str, digits: usize| {
+        if e.value.is_finite() {
+            format!("{:.digits$}{unit} at {:.2} s", e.value, e.time_s)
+        } else {
+            "—".to_string()
+        }
+    };
+    println!(
+        "
+summary (the vehicle proper)"
+    );
+    match &sm.apogee_m {
+        Some(a) => println!("  apogee            {}", at(a, " m", 1)),
+        None => println!(
+            "  highest point     {} (still climbing at the end)",
+            at(&sm.max_altitude_m, " m", 1)
+        ),
+    }
+    println!(
+        "  max q             {}",
+        at(&sm.max_dynamic_pressure_pa, " Pa", 0)
+    );
+    println!("  max Mach          {}", at(&sm.max_mach, "", 3));
+    println!("  max axial load    {}", at(&sm.max_axial_load_g, " g0", 3));
+    println!(
+        "  outcome           {}{}",
+        match &sm.outcome {
+            Outcome::Completed => "completed".to_string(),
+            Outcome::Stopped(m) => format!("stopped: {m}"),
+        },
+        sm.stopped_by.as_ref().map_or(String::new(), |e| format!(
+            " (by {e}, at {:.4} s)",
+            sm.end_time_s
+        ))
+    );
 }
 
 /// What the flight computer did: the largest attitude errors in flight, the navigation error

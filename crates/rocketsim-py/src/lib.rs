@@ -637,6 +637,16 @@ impl Flight {
         Self::sample_dict(py, &s, &self.inner.bodies)
     }
 
+    /// The flight's summary, a dict: ``apogee_m`` (``{"value", "time_s"}``, None while still
+    /// climbing at the end), ``max_altitude_m``, ``max_dynamic_pressure_pa``, ``max_mach``,
+    /// ``max_axial_load_g`` (each ``{"value", "time_s"}`` of the vehicle proper), ``impacts``,
+    /// ``end_time_s``, ``outcome`` (as :attr:`outcome`) and ``stopped_by``.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut v = self.inner.summary().to_json();
+        v["outcome"] = serde_json::Value::String(outcome_text(&self.inner.outcome));
+        py.import("json")?.call_method1("loads", (v.to_string(),))
+    }
+
     /// The vehicle proper at its last engine cut-off, or None.
     fn cutoff<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.inner

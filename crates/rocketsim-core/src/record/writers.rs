@@ -243,18 +243,14 @@ impl Flight {
             "events": self.events.iter().map(|e| json!({"time_s": e.time_s, "name": e.name, "cause": e.cause})).collect::<Vec<_>>(),
             "points": points,
             "cutoff": self.cutoff().map(|s| self.point_json(&s)),
-            "impacts": self.impacts.iter().map(|i| json!({
-                "body": i.body, "time_s": i.time_s, "lat_deg": i.lat_deg, "lon_deg": i.lon_deg, "speed_m_s": i.speed_m_s
-            })).collect::<Vec<_>>(),
+            "impacts": self.impacts.iter().map(|i| i.to_json()).collect::<Vec<_>>(),
             "buses": self.bus_stats.iter().map(|b| json!({
                 "bus": b.bus, "transfers": b.transfers, "errors": b.errors, "retries": b.retries,
                 "mean_load": b.mean_load, "peak_load": b.peak_load
             })).collect::<Vec<_>>(),
-            "outcome": match &self.outcome {
-                super::Outcome::Completed => json!("completed"),
-                super::Outcome::Stopped(m) => json!({"stopped": m}),
-            },
+            "outcome": self.outcome.to_json(),
             "stopped_by": self.stopped_by,
+            "summary": self.summary().to_json(),
         })
     }
 }

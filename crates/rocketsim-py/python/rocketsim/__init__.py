@@ -29,7 +29,7 @@ azimuth, y up along the site's ellipsoid normal, z completing the right-handed s
 
 from __future__ import annotations
 
-from typing import Optional, Sequence, Union
+from typing import List, Optional, Sequence, TypedDict, Union
 
 import numpy as np
 
@@ -46,15 +46,50 @@ from ._rocketsim import (
 )
 from .campaign import montecarlo
 
+
+class Extreme(TypedDict):
+    """A largest value and when it happened (``Flight.summary()``)."""
+
+    value: float
+    time_s: float
+
+
+class Impact(TypedDict):
+    """Where a body reached the ground (``Flight.impacts``): its Earth-relative speed, m/s."""
+
+    body: str
+    time_s: float
+    lat_deg: float
+    lon_deg: float
+    speed_m_s: float
+
+
+class Summary(TypedDict):
+    """``Flight.summary()``: the vehicle proper's extremes, the impacts and the outcome."""
+
+    apogee_m: Optional[Extreme]
+    max_altitude_m: Optional[Extreme]
+    max_dynamic_pressure_pa: Optional[Extreme]
+    max_mach: Optional[Extreme]
+    max_axial_load_g: Optional[Extreme]
+    impacts: List[Impact]
+    end_time_s: Optional[float]
+    outcome: str
+    stopped_by: Optional[str]
+
+
 MAX_STEPS: int = _rocketsim.MAX_STEPS
 """The most physics steps a run takes without ``allow_long_run=True``."""
 
 __all__ = [
+    "Extreme",
     "Flight",
     "FlightStopped",
+    "Impact",
     "InputError",
     "Simulation",
     "SimulationError",
+    "Summary",
     "Vehicle",
     "atmosphere",
     "column_names",

@@ -7,7 +7,7 @@ y up along the site's ellipsoid normal, z completing the right-handed set).
 
 import concurrent.futures
 import os
-from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +16,31 @@ if TYPE_CHECKING:
     import pandas
 
 ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
+
+class Extreme(TypedDict):
+    """A largest value and when it happened (``Flight.summary()``)."""
+    value: float
+    time_s: float
+
+class Impact(TypedDict):
+    """Where a body reached the ground (``Flight.impacts``): its Earth-relative speed, m/s."""
+    body: str
+    time_s: float
+    lat_deg: float
+    lon_deg: float
+    speed_m_s: float
+
+class Summary(TypedDict):
+    """``Flight.summary()``: the vehicle proper's extremes, the impacts and the outcome."""
+    apogee_m: Optional[Extreme]
+    max_altitude_m: Optional[Extreme]
+    max_dynamic_pressure_pa: Optional[Extreme]
+    max_mach: Optional[Extreme]
+    max_axial_load_g: Optional[Extreme]
+    impacts: List[Impact]
+    end_time_s: Optional[float]
+    outcome: str
+    stopped_by: Optional[str]
 
 MAX_STEPS: int
 """The most physics steps a run takes without ``allow_long_run=True`` (20 million)."""
@@ -100,7 +125,7 @@ class Flight:
     def events(self) -> List[Tuple[float, str, str]]:
         """Events in the order they fired: (time_s, name, cause)."""
     @property
-    def impacts(self) -> List[Dict[str, object]]:
+    def impacts(self) -> List[Impact]:
         """Ground impacts: body, time_s, lat_deg, lon_deg, speed_m_s."""
     @property
     def bodies(self) -> Dict[str, "Flight"]:
@@ -152,6 +177,11 @@ class Flight:
         """The state at time t (s), interpolated between samples, as a dict of columns."""
     def cutoff(self) -> Optional[Dict[str, float]]:
         """The vehicle proper at its last engine cut-off, or None."""
+    def summary(self) -> Summary:
+        """Apogee (None while still climbing at the end; ``max_altitude_m`` is the highest
+        point), the largest dynamic pressure (Pa), Mach number and axial load (g0), each
+        ``{"value", "time_s"}`` of the vehicle proper; the impacts, ``end_time_s``,
+        ``outcome`` (as :attr:`outcome`) and ``stopped_by``."""
     def to_json(self, at: Optional[Sequence[float]] = None) -> str:
         """The ``rocketsim run --json`` document (points at the times ``at``, s)."""
     def write_csv(self, directory: str) -> None:
