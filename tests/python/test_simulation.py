@@ -254,3 +254,38 @@ def test_a_run_of_billions_of_steps_is_refused_at_once_unless_asked():
     # Asked, it is prepared (and could be stepped): a few steps of it fly.
     sim = rocketsim.Simulation(fidelity="point-mass", dt=1e-9, until=200.0, allow_long_run=True)
     assert sim.step(10) and sim.time == pytest.approx(-1.0 + 1e-8)
+
+
+def test_ctrl_c_stops_a_long_flight_promptly_with_keyboard_interrupt():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    # A multibody flight at a 0.5 ms step lasts minutes; SIGINT must end it within 2 s
+    # (the module looks for signals every 0.1 s of wall time), in simulate and in stepping.
+    for call in (
+        "rocketsim.simulate(fidelity='multibody', dt=0.0005)",
+        "rocketsim.Simulation(fidelity='multibody', dt=0.0005).run_until(900.0)",
+    ):
+        code = (
+            "import sys, rocketsim\n"
+            "print('flying', flush=True)\n"
+            "try:\n"
+            f"    {call}\n"
+            "except KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True)\n"
+            "    sys.exit(7)\n"
+        )
+        p = subprocess.Popen(
+            [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        assert p.stdout.readline().strip() == "flying"
+        time.sleep(1.0)
+        assert p.poll() is None, "the flight ended before it was interrupted"
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+        assert p.returncode == 7, (call, out, err)
+        assert "interrupted" in out
+        assert time.monotonic() - sent < 2.0, call

@@ -15,7 +15,11 @@ def stub_names():
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             top.add(node.name)
-        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and not node.target.id.startswith("__")
+        ):
             top.add(node.target.id)
         if isinstance(node, ast.ClassDef):
             classes[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
@@ -32,3 +36,9 @@ def test_the_stub_covers_every_public_attribute_of_the_classes():
     for cls in (rocketsim.Vehicle, rocketsim.Flight, rocketsim.Simulation):
         public = {n for n in dir(cls) if not n.startswith("_")}
         assert public == classes[cls.__name__] - {"__len__", "__init__"}, cls.__name__
+
+
+def test_the_version_is_the_installed_distributions():
+    import importlib.metadata
+
+    assert rocketsim.__version__ == importlib.metadata.version("rocketsim")

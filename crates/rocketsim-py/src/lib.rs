@@ -784,14 +784,14 @@ impl Simulation {
     fn stepping(
         &self,
         py: Python<'_>,
-        f: impl FnOnce(&mut rocketsim_core::Simulation) + Send,
+        f: impl FnOnce(&mut rocketsim_core::Simulation) -> PyResult<()> + Send,
     ) -> PyResult<bool> {
         py.detach(|| {
             let mut g = self.lock()?;
             match &mut *g {
                 SimState::Running(sim) => {
                     if !sim.is_finished() {
-                        f(sim);
+                        f(sim)?;
                     }
                     stopped_err(sim.flight())?;
                     Ok(!sim.is_finished())
@@ -814,6 +814,27 @@ impl Simulation {
             ))),
         }
     }
+}
+
+/// Steps `sim` while `more` says so and the run goes on, with the GIL released by the
+/// caller. Every ~0.1 s of wall time it takes the GIL to see whether a signal came (Ctrl-C):
+/// a long flight stops promptly with KeyboardInterrupt, the run kept where it stopped.
+fn fly_while(
+    sim: &mut rocketsim_core::Simulation,
+    mut more: impl FnMut(&rocketsim_core::Simulation) -> bool,
+) -> PyResult<()> {
+    let mut checked = std::time::Instant::now();
+    let mut n = 0u32;
+    while !sim.is_finished() && more(sim) {
+        sim.step();
+        n = n.wrapping_add(1);
+        // The clock itself is read only every 64 steps: a step is microseconds.
+        if n.is_multiple_of(64) && checked.elapsed() >= std::time::Duration::from_millis(100) {
+            checked = std::time::Instant::now();
+            Python::attach(|py| py.check_signals())?;
+        }
+    }
+    Ok(())
 }
 
 fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
@@ -890,12 +911,12 @@ impl Simulation {
                 "n: the number of steps must be ≥ 0 (got {n})"
             )));
         }
+        let mut left = n;
         self.stepping(py, |sim| {
-            for _ in 0..n {
-                if !sim.step() {
-                    break;
-                }
-            }
+            fly_while(sim, |_| {
+                left -= 1;
+                left >= 0
+            })
         })
     }
 
@@ -907,7 +928,9 @@ impl Simulation {
                 "t: must be a number of seconds (got nan)",
             ));
         }
-        self.stepping(py, |sim| sim.run_until(t))
+        self.stepping(py, |sim| {
+            fly_while(sim, |s| s.next_step_time() <= t + 1e-12)
+        })
     }
 
     /// None while the run goes on; then "completed", or the message of the guard or failure
@@ -1118,9 +1141,11 @@ fn simulate(
         ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
-    let flight = py
-        .detach(move || rocketsim_core::simulate(&v, &opts))
-        .map_err(core_err)?;
+    let flight = py.detach(move || -> PyResult<rocketsim_core::Flight> {
+        let mut sim = rocketsim_core::Simulation::new(&v, &opts).map_err(core_err)?;
+        fly_while(&mut sim, |_| true)?;
+        Ok(sim.finish())
+    })?;
     Ok(Flight {
         inner: Arc::new(flight),
         body: 0,
@@ -1288,5 +1313,6 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("FlightStopped", m.py().get_type::<FlightStopped>())?;
     m.add("MAX_STEPS", rocketsim_core::sim::MAX_STEPS)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

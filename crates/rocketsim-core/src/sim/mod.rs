@@ -392,9 +392,14 @@ impl Simulation {
 
     /// Runs until time `t` (or the end of the run).
     pub fn run_until(&mut self, t: f64) {
-        while !self.finished && self.tick_time(self.tick + 1) <= t + 1e-12 {
+        while !self.finished && self.next_step_time() <= t + 1e-12 {
             self.step();
         }
+    }
+
+    /// When the next step ends on the grid (the end time may cut it shorter), s.
+    pub fn next_step_time(&self) -> f64 {
+        self.tick_time(self.tick + 1)
     }
 
     /// Advances one physics step (splitting it at events); returns false once the run has ended.

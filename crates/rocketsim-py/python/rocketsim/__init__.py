@@ -78,6 +78,7 @@ class Summary(TypedDict):
     stopped_by: Optional[str]
 
 
+__version__: str = _rocketsim.__version__
 MAX_STEPS: int = _rocketsim.MAX_STEPS
 """The most physics steps a run takes without ``allow_long_run=True``."""
 

@@ -42,6 +42,7 @@ class Summary(TypedDict):
     outcome: str
     stopped_by: Optional[str]
 
+__version__: str
 MAX_STEPS: int
 """The most physics steps a run takes without ``allow_long_run=True`` (20 million)."""
 
