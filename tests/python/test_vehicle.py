@@ -84,3 +84,14 @@ def test_a_vehicle_pickles_as_its_source_and_overrides(repo):
     # A file's path is kept absolute, so another working directory loads it again.
     f = rocketsim.Vehicle.load(repo / "data" / "paper" / "vehicle.toml")
     assert f.source_path == str(repo / "data" / "paper" / "vehicle.toml")
+
+
+def test_warnings_say_what_validate_says():
+    v = rocketsim.Vehicle.default()
+    assert any("statically unstable" in w for w in v.warnings())
+    margins = v.static_margins()
+    assert margins and all(m < 0.0 for _, m in margins)
+    # Faults where no computer flies are a RuntimeWarning, and the flight still flies.
+    with pytest.warns(RuntimeWarning, match="no flight computer"):
+        f = rocketsim.simulate(fidelity="point-mass", until=1.0, faults=["imu1:no-response@0.5"])
+    assert f.outcome == "completed"

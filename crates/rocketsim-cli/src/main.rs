@@ -396,6 +396,9 @@ fn run(
         })?;
     }
     let mut sim = rocketsim_core::Simulation::new(&v, &opts)?;
+    for w in sim.warnings() {
+        eprintln!("warning: {w}");
+    }
     let progress = Progress::new(sim.time(), sim.end_time());
     while sim.step() {
         if interrupted.load(Ordering::SeqCst) {
@@ -710,6 +713,20 @@ fn validate(path: &std::path::Path, overrides: &[Override]) -> Result<ExitCode, 
     match Vehicle::from_source(&Source::file(path), overrides) {
         Ok(v) => {
             println!("{}", v.summary());
+            let margins = v.static_margins();
+            if !margins.is_empty() {
+                let list: Vec<String> = margins
+                    .iter()
+                    .map(|(m, x)| format!("{x:+.2} m at Mach {m}"))
+                    .collect();
+                println!(
+                    "static margin at lift-off (centre of pressure behind the centre of mass: +) {}",
+                    list.join(", ")
+                );
+            }
+            for w in v.warnings() {
+                println!("warning: {w}");
+            }
             println!("ok");
             Ok(ExitCode::SUCCESS)
         }

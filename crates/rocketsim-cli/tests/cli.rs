@@ -750,3 +750,32 @@ fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them()
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
 }
+
+#[test]
+fn validate_warns_of_static_instability_and_run_of_faults_without_a_computer() {
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let o = rocketsim(&["validate", good]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("static margin at lift-off"), "{out}");
+    assert!(
+        out.contains("warning: at lift-off the centre of pressure is ahead"),
+        "{out}"
+    );
+    assert!(out.trim_end().ends_with("ok"));
+    let o = rocketsim(&[
+        "run",
+        "--fidelity",
+        "point-mass",
+        "--until",
+        "1",
+        "--fault",
+        "imu1:no-response@0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: 1 fault given, but a point-mass run has no flight computer"),
+        "{}",
+        stderr(&o)
+    );
+}

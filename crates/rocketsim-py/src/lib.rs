@@ -264,6 +264,18 @@ impl Vehicle {
         self.inner.summary()
     }
 
+    /// What `rocketsim validate` warns of: sequence events due after the run ends, faults
+    /// with no flight computer to act on, a lift-off stack statically unstable. A list of str.
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings()
+    }
+
+    /// The lift-off stack's static margin, m (positive: the centre of pressure behind the
+    /// centre of mass), at a few Mach numbers: a list of (mach, margin_m).
+    fn static_margins(&self) -> Vec<(f64, f64)> {
+        self.inner.static_margins()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<rocketsim.Vehicle {:?}: {} segments>",
@@ -816,6 +828,16 @@ impl Simulation {
     }
 }
 
+/// Each warning as a Python `RuntimeWarning` (the `warnings` module's filters apply).
+fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+    for w in warnings {
+        let text = std::ffi::CString::new(w.as_str()).unwrap_or_default();
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    Ok(())
+}
+
 /// Steps `sim` while `more` says so and the run goes on, with the GIL released by the
 /// caller. Every ~0.1 s of wall time it takes the GIL to see whether a signal came (Ctrl-C):
 /// a long flight stops promptly with KeyboardInterrupt, the run kept where it stopped.
@@ -896,6 +918,7 @@ impl Simulation {
         let sim = py
             .detach(|| rocketsim_core::Simulation::new(&vehicle, &opts))
             .map_err(core_err)?;
+        warn_all(py, sim.warnings())?;
         Ok(Self {
             inner: std::sync::Mutex::new(SimState::Running(Box::new(sim))),
         })
@@ -1141,8 +1164,11 @@ fn simulate(
         ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
+    let mut sim = py
+        .detach(move || rocketsim_core::Simulation::new(&v, &opts))
+        .map_err(core_err)?;
+    warn_all(py, sim.warnings())?;
     let flight = py.detach(move || -> PyResult<rocketsim_core::Flight> {
-        let mut sim = rocketsim_core::Simulation::new(&v, &opts).map_err(core_err)?;
         fly_while(&mut sim, |_| true)?;
         Ok(sim.finish())
     })?;

@@ -9,6 +9,7 @@ pub mod schema;
 pub mod source;
 pub mod spans;
 mod vehicle;
+mod warnings;
 
 pub use configuration::{Config, EngineState};
 pub use cutoff::CutoffGains;

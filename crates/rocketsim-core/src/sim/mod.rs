@@ -48,6 +48,8 @@ pub struct Simulation {
     start_ns: i64,
     dt_ns: i64,
     tick: i64,
+    /// What the run's options leave without effect (said before it flies).
+    warnings: Vec<String>,
     end_s: f64,
     record_every: i64,
     stops: Vec<f64>,
@@ -202,6 +204,15 @@ impl Simulation {
             }
         }
         let faults: Vec<FaultDecl> = v.faults.iter().chain(&opts.faults).cloned().collect();
+        let mut warnings = Vec::new();
+        if !faults.is_empty() && computer.is_none() {
+            warnings.push(format!(
+                "{} fault{} given, but a {} run has no flight computer for them to act on: they change nothing (a rigid-body or multibody run of a vehicle with [computer] flies them)",
+                faults.len(),
+                if faults.len() == 1 { "" } else { "s" },
+                opts.fidelity.name()
+            ));
+        }
         let mut network = Network::new(v.network.as_ref(), &faults, v.imus.len(), v.engines.len());
         network.set_recording(opts.record_bus);
         let flight = Flight {
@@ -235,6 +246,7 @@ impl Simulation {
             start_ns,
             dt_ns,
             tick: 0,
+            warnings,
             end_s,
             stops,
             finished: false,
@@ -395,6 +407,12 @@ impl Simulation {
         while !self.finished && self.next_step_time() <= t + 1e-12 {
             self.step();
         }
+    }
+
+    /// What the run's options leave without effect (faults where no computer flies), for the
+    /// caller to tell the user before flying.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// When the next step ends on the grid (the end time may cut it shorter), s.

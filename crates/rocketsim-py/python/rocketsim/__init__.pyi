@@ -94,6 +94,12 @@ class Vehicle:
         x_m, y_m, z_m, vx_m_s, vy_m_s, vz_m_s in the launch frame (m, m/s)."""
     def summary(self) -> str:
         """The summary ``rocketsim validate`` prints."""
+    def warnings(self) -> List[str]:
+        """What ``rocketsim validate`` warns of: sequence events due after the run ends, faults
+        with no flight computer to act on, a statically unstable lift-off stack."""
+    def static_margins(self) -> List[Tuple[float, float]]:
+        """The lift-off stack's static margin (mach, m; positive: centre of pressure behind the
+        centre of mass) at a few Mach numbers."""
 
 class Flight:
     """The record of one run; arrays are those of one body (the vehicle proper by default)."""
