@@ -173,3 +173,32 @@ def test_summary_is_the_extremes_of_the_record(rigid_flight):
     assert s["stopped_by"] == f.stopped_by == "stage2_cutoff"
     assert s["impacts"] == f.impacts
     assert json.loads(f.to_json())["summary"]["max_mach"]["value"] == s["max_mach"]["value"]
+
+
+def test_a_flight_pickles_deep_copies_and_crosses_a_process_pool(rigid_flight):
+    import concurrent.futures
+    import copy
+    import pickle
+
+    f = rigid_flight
+    g = pickle.loads(pickle.dumps(f))
+    assert g.to_json() == f.to_json() and len(g) == len(f)
+    np.testing.assert_array_equal(g.position, f.position)
+    # NaN where not applicable survives (compared as bits).
+    assert np.array_equal(g.columns["heading_deg"], f.columns["heading_deg"], equal_nan=True)
+    h = copy.deepcopy(f)
+    assert h.to_json() == f.to_json() and copy.copy(f).events == f.events
+    # A body's view pickles as that body's.
+    mb = rocketsim.simulate(fidelity="multibody", until=70.0)
+    name, booster = list(mb.bodies.items())[1]
+    b = pickle.loads(pickle.dumps(booster))
+    assert len(b) == len(booster) > 0
+    np.testing.assert_array_equal(b.position, booster.position)
+    # The ProcessPoolExecutor pattern the issue asked for: simulate runs in a worker and its
+    # Flight comes back whole.
+    with concurrent.futures.ProcessPoolExecutor(max_workers=1) as pool:
+        remote = pool.submit(rocketsim.simulate, fidelity="point-mass", until=30.0).result()
+    local = rocketsim.simulate(fidelity="point-mass", until=30.0)
+    assert remote.to_json() == local.to_json()
+    with pytest.raises(ValueError, match="not a rocketsim flight record"):
+        rocketsim.campaign._flight_from_state(b"junk", 0)

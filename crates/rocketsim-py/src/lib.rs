@@ -343,6 +343,32 @@ impl Flight {
 
 #[pymethods]
 impl Flight {
+    /// Pickles as its whole record (exact, NaN kept) and the body it views: a Flight crosses
+    /// to a process pool or a Dask worker and back.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py
+            .import("rocketsim.campaign")?
+            .getattr("_flight_from_state")?;
+        let bytes = pyo3::types::PyBytes::new(py, &self.inner.to_bytes());
+        let args = (bytes, self.body).into_pyobject(py)?;
+        Ok((f, args))
+    }
+
+    /// A Flight is immutable: its copy (deep or not) shares the record.
+    fn __copy__(&self) -> Self {
+        Flight {
+            inner: self.inner.clone(),
+            body: self.body,
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
+
     /// Sample times, s from lift-off.
     #[getter]
     fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -1178,6 +1204,22 @@ fn simulate(
     })
 }
 
+/// A Flight from the state `Flight.__reduce__` pickled: its record's bytes and its body.
+#[pyfunction]
+fn _flight_from_state(state: &[u8], body: usize) -> PyResult<Flight> {
+    let f = rocketsim_core::Flight::from_bytes(state).map_err(PyValueError::new_err)?;
+    if body >= f.bodies.len() {
+        return Err(PyValueError::new_err(format!(
+            "body {body}: the record has {} bodies",
+            f.bodies.len()
+        )));
+    }
+    Ok(Flight {
+        inner: Arc::new(f),
+        body,
+    })
+}
+
 /// The name the embedded campaign goes by in messages.
 const PAPER_CAMPAIGN_NAME: &str = "<embedded>/paper/campaign.toml";
 
@@ -1335,6 +1377,7 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gravity_array, m)?)?;
     m.add_function(wrap_pyfunction!(fidelities, m)?)?;
     m.add_function(wrap_pyfunction!(column_names, m)?)?;
+    m.add_function(wrap_pyfunction!(_flight_from_state, m)?)?;
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("FlightStopped", m.py().get_type::<FlightStopped>())?;

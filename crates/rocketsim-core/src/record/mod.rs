@@ -13,9 +13,10 @@ use crate::forces::ForceSum;
 use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
 use crate::sim::Fidelity;
+use serde::{Deserialize, Serialize};
 
 /// One recorded state of one body.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Time from lift-off, s.
     pub time_s: f64,
@@ -77,7 +78,7 @@ const STILL_M_S: f64 = 1e-6;
 /// The flight computer's view at a sample: attitude errors, navigation errors, cut-off
 /// functional. NaN where it does not apply: without a computer (the point mass, a vehicle
 /// without `[computer]`) nothing is navigated or steered, and a spent body has no computer.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct GncSample {
     /// Navigated minus program attitude (pitch, yaw, roll), rad.
     pub attitude_error_rad: [f64; 3],
@@ -364,7 +365,7 @@ impl Sample {
 }
 
 /// An event as it happened.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EventRecord {
     /// Exact time (crossing time for state-dependent events), s.
     pub time_s: f64,
@@ -377,7 +378,7 @@ pub struct EventRecord {
 }
 
 /// Where a body reached the ground.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Impact {
     /// Body name.
     pub body: String,
@@ -392,7 +393,7 @@ pub struct Impact {
 }
 
 /// How a run ended.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Outcome {
     /// An `end` action or the end time.
     Completed,
@@ -400,8 +401,11 @@ pub enum Outcome {
     Stopped(String),
 }
 
+/// The version of [`Flight::to_bytes`]'s layout: raised whenever a recorded type changes.
+const FORMAT_VERSION: u32 = 1;
+
 /// The record of one run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Flight {
     /// Vehicle name.
     pub vehicle: String,
@@ -443,7 +447,7 @@ pub struct Flight {
 }
 
 /// The actuators at one sample time.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GimbalSample {
     /// Time, s.
     pub time_s: f64,
@@ -456,6 +460,25 @@ pub struct GimbalSample {
 }
 
 impl Flight {
+    /// The whole record in a compact binary form (postcard), exact to the bit (NaN
+    /// included), for [`Flight::from_bytes`]: what pickling a Python `Flight` stores.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        // Serialising plain data into a Vec cannot fail: a failure is a bug, said plainly.
+        postcard::to_stdvec(&(FORMAT_VERSION, self)).expect("a Flight serialises")
+    }
+
+    /// A record written by [`Flight::to_bytes`] (of this version of rocketsim).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Flight, String> {
+        let (version, f): (u32, Flight) = postcard::from_bytes(bytes)
+            .map_err(|e| format!("not a rocketsim flight record: {e}"))?;
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "a flight record of format {version}; this rocketsim reads format {FORMAT_VERSION}"
+            ));
+        }
+        Ok(f)
+    }
+
     /// Samples of one body, in time order.
     pub fn body_samples(&self, body: usize) -> impl Iterator<Item = &Sample> + '_ {
         self.samples.iter().filter(move |s| s.body == body)

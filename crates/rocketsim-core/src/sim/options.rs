@@ -3,7 +3,7 @@
 use crate::avionics::bus::network::FaultDecl;
 
 /// A dynamics granularity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Fidelity {
     /// One point; attitude is the guidance command.
     PointMass,

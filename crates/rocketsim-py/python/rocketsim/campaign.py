@@ -18,7 +18,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._rocketsim import InputError, Vehicle, _Campaign
+from . import _rocketsim
+from ._rocketsim import Flight, InputError, Vehicle, _Campaign
 
 __all__ = ["montecarlo"]
 
@@ -45,6 +46,11 @@ def _vehicle_from_parts(path: Optional[str], overrides: Sequence[Tuple[str, Any]
     if overrides:
         v = v.with_overrides(list(overrides))
     return v
+
+
+def _flight_from_state(state: bytes, body: int) -> Flight:
+    """A Flight from the record ``Flight.__reduce__`` pickled (its bytes, the body it views)."""
+    return _rocketsim._flight_from_state(state, body)
 
 
 def _campaign(spec: Spec) -> _Campaign:

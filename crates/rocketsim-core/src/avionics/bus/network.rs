@@ -188,7 +188,7 @@ pub fn parse_fault(s: &str) -> Result<FaultDecl, String> {
 }
 
 /// One transfer as the recorder keeps it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct BusRecord {
     /// Start of the transfer on the wire, s.
     pub time_s: f64,
@@ -204,8 +204,58 @@ pub struct BusRecord {
     pub outcome: &'static str,
 }
 
+/// Every [`BusRecord::outcome`].
+pub const BUS_OUTCOMES: [&str; 6] = [
+    "ok",
+    "no-response",
+    "parity-error",
+    "message-error",
+    "bus-lost",
+    "crc-error",
+];
+
+/// A [`BusRecord`] as stored: its outcome a string, read back as the one of
+/// [`BUS_OUTCOMES`] it names.
+#[derive(serde::Deserialize)]
+struct StoredBusRecord {
+    time_s: f64,
+    bus: String,
+    command_word: u16,
+    status_word: Option<u16>,
+    data_words: Vec<u16>,
+    outcome: String,
+}
+
+// By hand: a derived impl would borrow the `&'static str` from the input.
+impl<'de> serde::Deserialize<'de> for BusRecord {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        StoredBusRecord::deserialize(d)?
+            .try_into()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+impl TryFrom<StoredBusRecord> for BusRecord {
+    type Error = String;
+    fn try_from(r: StoredBusRecord) -> Result<Self, String> {
+        let outcome = BUS_OUTCOMES
+            .iter()
+            .find(|o| **o == r.outcome)
+            .copied()
+            .ok_or_else(|| format!("unknown bus outcome `{}`", r.outcome))?;
+        Ok(BusRecord {
+            time_s: r.time_s,
+            bus: r.bus,
+            command_word: r.command_word,
+            status_word: r.status_word,
+            data_words: r.data_words,
+            outcome,
+        })
+    }
+}
+
 /// Per bus, what the summary reports.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BusStats {
     /// Bus name.
     pub bus: String,
