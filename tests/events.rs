@@ -90,3 +90,54 @@ cutoff = ["main"]
         "the sample at the event shows its effect"
     );
 }
+
+#[test]
+fn a_condition_on_any_recorded_column_is_located_at_every_granularity() {
+    // The ballistic arc (100 m/s up and north, g0, no air): the vertical speed crosses zero at
+    // apogee, 100/g0 s; the flight-path angle reaches −30° when the upward speed is
+    // −100·tan 30° m/s, at (100 + 100 tan 30°)/g0 s; and `alt_m` (the column, the same
+    // quantity as `altitude_m`) falls through 300 m on the way down.
+    let seq = r#"
+[[sequence]]
+name = "apogee"
+when = { quantity = "vertical_speed_m_s", below = 0.0 }
+
+[[sequence]]
+name = "steep"
+when = { quantity = "flight_path_angle_deg", below = -30.0 }
+
+[[sequence]]
+name = "low"
+when = { quantity = "alt_m", below = 300.0 }
+
+[[sequence]]
+name = "low_observed"
+when = { quantity = "altitude_m", below = 300.0 }
+"#;
+    let v = load(&ballistic(seq));
+    let t_apogee = 100.0 / G0;
+    let t_steep = (100.0 + 100.0 * 30f64.to_radians().tan()) / G0;
+    let t_low = (100.0 + (100.0f64 * 100.0 - 2.0 * G0 * 300.0).sqrt()) / G0;
+    for fidelity in [
+        rocketsim::Fidelity::PointMass,
+        rocketsim::Fidelity::RigidBody,
+        rocketsim::Fidelity::Multibody,
+    ] {
+        let f = common::fly_as(&v, fidelity, None, &[]);
+        for (name, want) in [
+            ("apogee", t_apogee),
+            ("steep", t_steep),
+            ("low", t_low),
+            ("low_observed", t_low),
+        ] {
+            let got = f.event(name).unwrap_or_else(|| panic!("{name}")).time_s;
+            assert!(
+                (got - want).abs() < 1e-6,
+                "{fidelity:?} {name}: {got} vs {want}"
+            );
+        }
+        // Where it fired, the quantity is at its threshold (the state after the event).
+        let s = f.at(0, f.event("low").unwrap().time_s).unwrap();
+        assert!((s.alt_m - 300.0).abs() < 1e-4, "{fidelity:?}: {}", s.alt_m);
+    }
+}

@@ -872,8 +872,9 @@ pub struct ConditionSpec {
     /// True when any of these tanks has fallen to its level sensor.
     #[serde(default)]
     pub level_sensor: Option<Vec<String>>,
-    /// A recorded quantity (`altitude_m`, `speed_m_s`, `airspeed_m_s`, `mach`,
-    /// `dynamic_pressure_pa`) crossing `above` or `below`.
+    /// A quantity (`altitude_m`, `speed_m_s`, `airspeed_m_s`, `mach`, `dynamic_pressure_pa`,
+    /// or any `trajectory.csv` column of the vehicle proper by its name: `vertical_speed_m_s`,
+    /// `flight_path_angle_deg`, `thrust_n`, `mass_kg`, …) crossing `above` or `below`.
     #[serde(default)]
     pub quantity: Option<String>,
     /// Threshold the quantity rises above.

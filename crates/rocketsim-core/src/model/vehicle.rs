@@ -78,6 +78,9 @@ pub enum Quantity {
     Mach,
     /// Dynamic pressure, Pa.
     DynamicPressurePa,
+    /// Column `i` of [`Sample::COLUMNS`](crate::record::Sample::COLUMNS) of the vehicle
+    /// proper (its units; the flight computer's columns are NaN there and never cross).
+    Column(usize),
 }
 
 impl Quantity {
@@ -90,8 +93,14 @@ impl Quantity {
         "dynamic_pressure_pa",
     ];
 
-    /// Parses a name of [`Quantity::NAMES`].
+    /// Parses a name of [`Quantity::NAMES`] or of a recorded column.
     pub fn parse(name: &str) -> Option<Quantity> {
+        if let Some(i) = crate::record::Sample::COLUMNS
+            .iter()
+            .position(|c| *c == name && *c != "time_s")
+        {
+            return Some(Quantity::Column(i));
+        }
         Some(match name {
             "altitude_m" => Quantity::AltitudeM,
             "speed_m_s" => Quantity::SpeedMS,
@@ -110,6 +119,7 @@ impl Quantity {
             Quantity::AirspeedMS => "airspeed_m_s",
             Quantity::Mach => "mach",
             Quantity::DynamicPressurePa => "dynamic_pressure_pa",
+            Quantity::Column(i) => crate::record::Sample::COLUMNS[*i],
         }
     }
 }

@@ -185,6 +185,12 @@ impl EventEngine {
 }
 
 fn quantity(q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
+    if let Quantity::Column(i) = q {
+        // The vehicle proper's sample as the recorder would write it now.
+        let mut out = Vec::new();
+        d.samples(v, cfg, t, &mut out);
+        return out.first().map_or(f64::NAN, |s| s.values()[i]);
+    }
     let o = d.observe(v, cfg, t);
     match q {
         Quantity::AltitudeM => o.altitude_m,
@@ -192,5 +198,7 @@ fn quantity(q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) ->
         Quantity::AirspeedMS => o.airspeed_m_s,
         Quantity::Mach => o.mach,
         Quantity::DynamicPressurePa => o.dynamic_pressure_pa,
+        // Read from the sample above.
+        Quantity::Column(_) => f64::NAN,
     }
 }

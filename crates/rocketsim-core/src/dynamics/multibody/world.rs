@@ -173,12 +173,17 @@ impl Multibody {
                     continue;
                 };
                 let d = from_r(b.center_of_mass()) - cg;
-                let vel = from_r(b.linvel()) + (a + w_dot.cross(&d) + w.cross(&w.cross(&d))) * h;
-                let w_new = from_r(b.angvel()) + w_dot * h;
-                let com = from_r(b.center_of_mass()) + vel * h;
+                let (v_old, w_old) = (from_r(b.linvel()), from_r(b.angvel()));
+                let vel = v_old + (a + w_dot.cross(&d) + w.cross(&w.cross(&d))) * h;
+                let w_new = w_old + w_dot * h;
+                // The mean of the rates over the sliver: exact for a constant acceleration
+                // (the end rate alone put a falling body ½·g·h² low, and a crossing located
+                // in the sliver 2e-5 s early at 77 m/s, measured).
+                let com = from_r(b.center_of_mass()) + (v_old + vel) * (0.5 * h);
+                let w_mean = (w_old + w_new) * 0.5;
                 let q = rot_from_r(b.position().rotation);
-                let q_new = match Unit::try_new(w_new, 0.0) {
-                    Some(axis) => UnitQuaternion::from_axis_angle(&axis, w_new.norm() * h) * q,
+                let q_new = match Unit::try_new(w_mean, 0.0) {
+                    Some(axis) => UnitQuaternion::from_axis_angle(&axis, w_mean.norm() * h) * q,
                     None => q,
                 };
                 let origin = com - q_new * mp.cg_m;

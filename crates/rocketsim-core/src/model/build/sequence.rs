@@ -226,8 +226,9 @@ fn condition(
             cx.err(
                 &format!("{key}.quantity"),
                 format!(
-                    "unknown quantity `{q}` (one of: {})",
-                    Quantity::NAMES.join(", ")
+                    "unknown quantity `{q}` (one of: {}, or any trajectory.csv column: {})",
+                    Quantity::NAMES.join(", "),
+                    crate::record::Sample::COLUMNS[1..].join(", ")
                 ),
             );
             return Condition::GuidanceCutoff;
