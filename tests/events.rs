@@ -141,3 +141,32 @@ when = { quantity = "altitude_m", below = 300.0 }
         assert!((s.alt_m - 300.0).abs() < 1e-4, "{fidelity:?}: {}", s.alt_m);
     }
 }
+
+#[test]
+fn an_event_has_a_row_before_and_after_it_and_at_does_not_interpolate_across() {
+    // The paper's separation at 64.1 s drops the boosters and the first stage: between the
+    // stage-1 cut-off (62.73 s) and the stage-2 ignition (65 s) nothing burns, so the vehicle
+    // proper's mass is constant on each side of the separation.
+    let f = fly(&rocketsim::Vehicle::paper().unwrap(), None, &[]);
+    let t = f.event("stage1_separation").unwrap().time_s;
+    let rows: Vec<_> = f.body_samples(0).filter(|s| s.time_s == t).collect();
+    assert_eq!(rows.len(), 2, "a row before and a row after");
+    let (before, after) = (rows[0].mass_kg, rows[1].mass_kg);
+    // The four boosters go (134.4 t → 119.6 t).
+    assert!(before - after > 1e4, "{before} → {after}");
+    let m64 = f.at(0, 64.0).unwrap().mass_kg;
+    assert_eq!(m64, before);
+    // Half-way to the separation, the mass that was there, not a blend with the one after.
+    assert_eq!(f.at(0, 64.05).unwrap().mass_kg, before);
+    // At the event's instant, the state after; just after it, interpolated from there.
+    assert_eq!(f.at(0, t).unwrap().mass_kg, after);
+    assert_eq!(f.at(0, t + 0.05).unwrap().mass_kg, after);
+    assert_eq!(f.states_at(t)[0].mass_kg, after);
+    // The CSV has both rows, in order.
+    let csv = f.trajectory_csv();
+    let at_t: Vec<&str> = csv
+        .lines()
+        .filter(|l| l.starts_with(&format!("{t},vehicle,")))
+        .collect();
+    assert_eq!(at_t.len(), 2);
+}

@@ -33,13 +33,12 @@ fn the_multibody_flight_of_the_paper_vehicle() {
     // Separation creates and loses no mass: the six bodies just after it weigh what the stack
     // did just before (no engine burns between stage-1 cut-off and stage-2 ignition).
     let before = mb.at(0, 64.0).unwrap().mass_kg;
-    let after: f64 = mb
-        .samples
-        .iter()
-        .filter(|s| s.time_s == 64.1)
-        .map(|s| s.mass_kg)
-        .sum();
-    assert_eq!(mb.samples.iter().filter(|s| s.time_s == 64.1).count(), 6);
+    let after: f64 = mb.states_at(64.1).iter().map(|s| s.mass_kg).sum();
+    assert_eq!(mb.states_at(64.1).len(), 6);
+    // The row before the separation is the stack alone, of the same mass.
+    let first = mb.samples.iter().find(|s| s.time_s == 64.1).unwrap();
+    assert_eq!(first.body, 0);
+    assert!((first.mass_kg - before).abs() < 1e-6 * before);
     assert!(
         (after - before).abs() < 1e-6 * before,
         "{after} vs {before}"
@@ -208,12 +207,7 @@ fn the_bodies_and_the_propellant_burnt_weigh_the_lift_off_mass_at_every_record()
     times.dedup();
     let mut worst: f64 = 0.0;
     for t in times.iter().step_by(50) {
-        let bodies: f64 = f
-            .samples
-            .iter()
-            .filter(|s| s.time_s == *t)
-            .map(|s| s.mass_kg)
-            .sum();
+        let bodies: f64 = f.states_at(*t).iter().map(|s| s.mass_kg).sum();
         worst = worst.max((bodies + burnt(*t) - m0).abs());
     }
     println!(

@@ -657,7 +657,8 @@ impl Flight {
         self.inner.stopped_by.clone()
     }
 
-    /// The state at time t (s), interpolated between samples, as a dict of columns.
+    /// The state at time t (s), interpolated between samples but never across an event (the
+    /// record has a row before and after each; at its time, the state after), as a dict.
     fn at<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.at(self.body, t).ok_or_else(|| {
             let (lo, hi) = {

@@ -508,6 +508,19 @@ impl Flight {
         before.filter(|b| b.time_s == t).copied()
     }
 
+    /// Every body's recorded state at exactly `t`: at an event's time, the state after it
+    /// (the last row of each body there; the first rows are the state before).
+    pub fn states_at(&self, t: f64) -> Vec<&Sample> {
+        let mut out: Vec<&Sample> = Vec::new();
+        for s in self.samples.iter().filter(|s| s.time_s == t) {
+            match out.iter_mut().find(|o| o.body == s.body) {
+                Some(o) => *o = s,
+                None => out.push(s),
+            }
+        }
+        out
+    }
+
     /// The first event with this name.
     pub fn event(&self, name: &str) -> Option<&EventRecord> {
         self.events.iter().find(|e| e.name == name)

@@ -50,6 +50,11 @@ pub struct Simulation {
     tick: i64,
     /// What the run's options leave without effect (said before it flies).
     warnings: Vec<String>,
+    /// Samples below this index are never replaced: the rows of the state just before an
+    /// event, taken at the instant the state after it is recorded too.
+    protected: usize,
+    /// The instant whose state before its events is recorded.
+    before_at: Option<f64>,
     end_s: f64,
     record_every: i64,
     stops: Vec<f64>,
@@ -247,6 +252,8 @@ impl Simulation {
             dt_ns,
             tick: 0,
             warnings,
+            protected: 0,
+            before_at: None,
             end_s,
             stops,
             finished: false,
@@ -874,6 +881,14 @@ impl Simulation {
         if self.events.has_fired(i) {
             return;
         }
+        // The state just before the first event of this instant gets a row of its own, kept
+        // beside the one after: two rows at the event's time, a discontinuity the record (and
+        // `Flight::at`) does not interpolate across.
+        if self.before_at != Some(t) {
+            self.record(t);
+            self.protected = self.flight.samples.len();
+            self.before_at = Some(t);
+        }
         self.events.mark_fired(i, t);
         let ev = self.events.event(i).clone();
         // The sequence's commands reach the engines, the hold-down and the separation devices
@@ -960,10 +975,13 @@ impl Simulation {
         }
     }
 
-    /// Records a sample of every body at `t`, replacing samples already taken at `t` (the
-    /// record is right-continuous: the state just after an event wins).
+    /// Records a sample of every body at `t`, replacing samples already taken at `t` but not
+    /// the rows before an event (so at an event's time the first rows are the state before
+    /// it, the last the state after).
     fn record(&mut self, t: f64) {
-        while self.flight.samples.last().is_some_and(|s| s.time_s == t) {
+        while self.flight.samples.len() > self.protected
+            && self.flight.samples.last().is_some_and(|s| s.time_s == t)
+        {
             self.flight.samples.pop();
         }
         let mut out = Vec::new();

@@ -181,7 +181,9 @@ class Flight:
         """The event that ended the run (its ``end`` event, or the guard's: ``guard_rate``, …),
         or None when it ran to its end time."""
     def at(self, t: float) -> Dict[str, float]:
-        """The state at time t (s), interpolated between samples, as a dict of columns."""
+        """The state at time t (s), interpolated between samples but never across an event
+        (the record has a row before and a row after each; at the event's time, the state
+        after), as a dict of columns."""
     def cutoff(self) -> Optional[Dict[str, float]]:
         """The vehicle proper at its last engine cut-off, or None."""
     def summary(self) -> Summary:
