@@ -139,12 +139,12 @@ def test_bad_arguments_are_refused():
 def test_gimbals_loads_and_impacts_of_the_multibody():
     f = rocketsim.simulate(fidelity="multibody")
     g = f.gimbals
-    n = len(g["time"])
+    n = len(g["time_s"])
     assert g["booster_1"].shape == (n, 4)
     # The servos keep every booster engine within its 5° gimbal limit.
     assert np.nanmax(np.abs(g["booster_1"][:, 1::2])) <= 5.0 + 1e-9
     loads = f.loads
-    t = loads["time"]
+    t = loads["time_s"]
     upper = loads["core_stage2"]
     # Compression on the interface in stage 1, nothing once it has let go.
     assert np.all(upper[(t > 1.0) & (t < 62.0), 0] < 0.0)
@@ -202,3 +202,39 @@ def test_a_flight_pickles_deep_copies_and_crosses_a_process_pool(rigid_flight):
     assert remote.to_json() == local.to_json()
     with pytest.raises(ValueError, match="not a rocketsim flight record"):
         rocketsim.campaign._flight_from_state(b"junk", 0)
+
+
+def test_at_takes_an_array_of_times(paper_flight):
+    f = paper_flight
+    t = np.array([30.0, 60.05, 90.0])
+    cols = f.at(t)
+    assert cols["x_m"].shape == (3,)
+    for k, ti in enumerate(t):
+        one = f.at(float(ti))
+        assert cols["x_m"][k] == one["x_m"] and cols["mass_kg"][k] == one["mass_kg"]
+    assert f.at([30.0])["alt_m"][0] == f.at(30.0)["alt_m"]
+    with pytest.raises(ValueError, match="outside the record"):
+        f.at([30.0, 1e6])
+    with pytest.raises(TypeError, match="sequence or array"):
+        f.at("thirty")
+
+
+def test_per_body_views_are_per_body_and_a_missing_file_is_file_not_found(tmp_path, repo):
+    mb = rocketsim.simulate(fidelity="multibody", until=70.0)
+    core = mb.bodies["core"]
+    assert core.gimbals == {} and core.loads == {} and core.cutoff() is None
+    assert len(mb.gimbals["time_s"]) > 0 and len(mb.loads["time_s"]) > 0
+    # The point mass does not fly the spent stages: they are not listed.
+    assert list(rocketsim.simulate(fidelity="point-mass", until=70.0).bodies) == ["vehicle"]
+    with pytest.raises(FileNotFoundError) as e:
+        rocketsim.Vehicle.load(str(tmp_path / "nowhere.toml"))
+    assert isinstance(e.value, rocketsim.InputError) and "file not found" in str(e.value)
+    # A table the file names that is not there: the same, naming the key that named it.
+    import shutil
+
+    d = tmp_path / "paper"
+    shutil.copytree(repo / "data/paper", d)
+    (d / "aero_upper.csv").unlink()
+    with pytest.raises(FileNotFoundError) as e:
+        rocketsim.Vehicle.load(str(d / "vehicle.toml"))
+    assert isinstance(e.value, rocketsim.InputError) and "aero_upper.csv" in str(e.value)

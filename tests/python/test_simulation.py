@@ -109,7 +109,7 @@ def test_a_gimbal_override_shows_up_in_the_gimbals():
     sim.clear_gimbal("core_1")
     f = sim.finish()
     g = f.gimbals
-    t, core = g["time"], g["core_1"]
+    t, core = g["time_s"], g["core_1"]
     held = (t > 5.05) & (t <= 8.0)
     # Commanded δy, δz are the override; the servos reach it within their rate.
     np.testing.assert_allclose(core[held, 0], 2.0, atol=1e-12)

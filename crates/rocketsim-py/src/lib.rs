@@ -57,6 +57,20 @@ fn stopped_err(f: &rocketsim_core::Flight) -> PyResult<()> {
 }
 
 fn input_err(e: InputErrors) -> PyErr {
+    // A file that is not there is both an InputError and a FileNotFoundError.
+    if e.0.iter().any(|x| x.message.starts_with("file not found")) {
+        let text = e.to_string();
+        return Python::attach(|py| {
+            match py
+                .import("rocketsim")
+                .and_then(|m| m.getattr("InputFileNotFoundError"))
+                .and_then(|c| c.call1((text.clone(),)))
+            {
+                Ok(err) => PyErr::from_value(err),
+                Err(_) => InputError::new_err(text),
+            }
+        });
+    }
     InputError::new_err(e.to_string())
 }
 
@@ -327,6 +341,21 @@ impl Flight {
             .expect("column exists")
     }
 
+    /// The state of this body at `t`, or the error that names the record's span.
+    fn one_at(&self, t: f64) -> PyResult<Sample> {
+        self.inner.at(self.body, t).ok_or_else(|| {
+            let v = self.samples();
+            let (lo, hi) = (
+                v.first().map_or(f64::NAN, |s| s.time_s),
+                v.last().map_or(f64::NAN, |s| s.time_s),
+            );
+            PyValueError::new_err(format!(
+                "t = {t} s is outside the record of body {:?} ({lo} s to {hi} s)",
+                self.inner.bodies[self.body]
+            ))
+        })
+    }
+
     fn sample_dict<'py>(
         py: Python<'py>,
         s: &Sample,
@@ -471,17 +500,18 @@ impl Flight {
     }
 
     /// The actuators at each sample of the vehicle proper (rigid body and multibody): a dict
-    /// with "time" (s) and, per engine name, an N×4 array of commanded δy, actual δy,
-    /// commanded δz, actual δz in degrees. Empty without a flight computer.
+    /// with "time_s" (s) and, per engine name, an N×4 array of commanded δy, actual δy,
+    /// commanded δz, actual δz in degrees. Empty without a flight computer, and for a spent
+    /// body's view (it has none).
     #[getter]
     fn gimbals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let g = &self.inner.gimbals;
-        if g.is_empty() {
+        if g.is_empty() || self.body != 0 {
             return Ok(d);
         }
         d.set_item(
-            "time",
+            "time_s",
             PyArray1::from_vec(py, g.iter().map(|s| s.time_s).collect()),
         )?;
         for (i, name) in self.inner.engines.iter().enumerate() {
@@ -502,18 +532,19 @@ impl Flight {
         Ok(d)
     }
 
-    /// Joint loads at each sample (multibody): a dict with "time" (s) and, per joint name, an
-    /// N×3 array of axial force (N), shear force (N), bending moment (N·m); NaN once the joint
-    /// has let go. Empty for the other granularities.
+    /// Joint loads at each sample (multibody): a dict with "time_s" (s) and, per joint name,
+    /// an N×3 array of axial force (N), shear force (N), bending moment (N·m); NaN once the
+    /// joint has let go. Empty for the other granularities, and for a spent body's view (its
+    /// joints let go when it separated).
     #[getter]
     fn loads<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let l = &self.inner.loads;
-        if l.is_empty() {
+        if l.is_empty() || self.body != 0 {
             return Ok(d);
         }
         d.set_item(
-            "time",
+            "time_s",
             PyArray1::from_vec(py, l.iter().map(|(t, _)| *t).collect()),
         )?;
         for (j, name) in self.inner.joints.iter().enumerate() {
@@ -603,6 +634,11 @@ impl Flight {
     fn bodies(&self, py: Python<'_>) -> PyResult<Py<PyDict>> {
         let d = PyDict::new(py);
         for (i, name) in self.inner.bodies.iter().enumerate() {
+            // A body the granularity does not fly (the point mass's spent stages) has no
+            // record: it is not listed.
+            if i != 0 && !self.inner.samples.iter().any(|s| s.body == i) {
+                continue;
+            }
             d.set_item(
                 name,
                 Flight {
@@ -659,21 +695,25 @@ impl Flight {
 
     /// The state at time t (s), interpolated between samples but never across an event (the
     /// record has a row before and after each; at its time, the state after), as a dict.
-    fn at<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner.at(self.body, t).ok_or_else(|| {
-            let (lo, hi) = {
-                let v = self.samples();
-                (
-                    v.first().map_or(f64::NAN, |s| s.time_s),
-                    v.last().map_or(f64::NAN, |s| s.time_s),
-                )
-            };
-            PyValueError::new_err(format!(
-                "t = {t} s is outside the record of body {:?} ({lo} s to {hi} s)",
-                self.inner.bodies[self.body]
-            ))
-        })?;
-        Self::sample_dict(py, &s, &self.inner.bodies)
+    fn at<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        if let Ok(t) = t.extract::<f64>() {
+            return Self::sample_dict(py, &self.one_at(t)?, &self.inner.bodies);
+        }
+        let times: Vec<f64> = t
+            .extract()
+            .map_err(|_| PyTypeError::new_err("t: a time in s, or a sequence or array of times"))?;
+        // An array of times: every column as an array over them.
+        let rows = times
+            .iter()
+            .map(|&t| self.one_at(t))
+            .collect::<PyResult<Vec<Sample>>>()?;
+        let d = PyDict::new(py);
+        for (i, name) in Sample::COLUMNS.iter().enumerate() {
+            let col: Vec<f64> = rows.iter().map(|s| s.values()[i]).collect();
+            d.set_item(*name, PyArray1::from_vec(py, col))?;
+        }
+        d.set_item("body", &self.inner.bodies[self.body])?;
+        Ok(d)
     }
 
     /// The flight's summary, a dict: ``apogee_m`` (``{"value", "time_s"}``, None while still
@@ -688,6 +728,10 @@ impl Flight {
 
     /// The vehicle proper at its last engine cut-off, or None.
     fn cutoff<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        // A spent body has no engines of its own burning to a cut-off.
+        if self.body != 0 {
+            return Ok(None);
+        }
         self.inner
             .cutoff()
             .map(|s| Self::sample_dict(py, &s, &self.inner.bodies))

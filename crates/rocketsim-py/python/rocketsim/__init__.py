@@ -47,6 +47,11 @@ from ._rocketsim import (
 from .campaign import montecarlo
 
 
+class InputFileNotFoundError(InputError, FileNotFoundError):
+    """A vehicle file, or a table it names, is not there: both an :class:`InputError` (the
+    message names the file and the key that named it) and a ``FileNotFoundError``."""
+
+
 class Extreme(TypedDict):
     """A largest value and when it happened (``Flight.summary()``)."""
 
@@ -87,6 +92,7 @@ __all__ = [
     "Flight",
     "FlightStopped",
     "Impact",
+    "InputFileNotFoundError",
     "InputError",
     "Simulation",
     "SimulationError",

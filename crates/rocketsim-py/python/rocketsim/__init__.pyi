@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 
 ArrayLike = Union[float, Sequence[float], npt.NDArray[np.float64]]
 
+class InputFileNotFoundError(InputError, FileNotFoundError):
+    """A vehicle file, or a table it names, is not there: an InputError and a FileNotFoundError."""
+
 class Extreme(TypedDict):
     """A largest value and when it happened (``Flight.summary()``)."""
     value: float
@@ -139,10 +142,12 @@ class Flight:
         """Per-body flights by name: the vehicle proper first, then separated bodies."""
     @property
     def gimbals(self) -> Dict[str, npt.NDArray[np.float64]]:
-        """"time" and, per engine, N×4 commanded δy, δy, commanded δz, δz (degrees)."""
+        """"time_s" and, per engine, N×4 commanded δy, δy, commanded δz, δz (degrees); empty for a
+        spent body's view."""
     @property
     def loads(self) -> Dict[str, npt.NDArray[np.float64]]:
-        """"time" and, per joint, N×3 axial force N, shear N, bending N·m (NaN once let go)."""
+        """"time_s" and, per joint, N×3 axial force N, shear N, bending N·m (NaN once let go); empty
+        for a spent body's view."""
     @property
     def bus_log(self) -> Dict[str, Any]:
         """Every avionics bus transfer, in order: "time_s" (float64, start on the wire, s),
@@ -180,10 +185,13 @@ class Flight:
     def stopped_by(self) -> Optional[str]:
         """The event that ended the run (its ``end`` event, or the guard's: ``guard_rate``, …),
         or None when it ran to its end time."""
+    @overload
     def at(self, t: float) -> Dict[str, float]:
         """The state at time t (s), interpolated between samples but never across an event
         (the record has a row before and a row after each; at the event's time, the state
-        after), as a dict of columns."""
+        after), as a dict of columns; for an array of times, a dict of column arrays."""
+    @overload
+    def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> Dict[str, npt.NDArray[np.float64]]: ...
     def cutoff(self) -> Optional[Dict[str, float]]:
         """The vehicle proper at its last engine cut-off, or None."""
     def summary(self) -> Summary:
