@@ -95,3 +95,27 @@ def test_warnings_say_what_validate_says():
     with pytest.warns(RuntimeWarning, match="no flight computer"):
         f = rocketsim.simulate(fidelity="point-mass", until=1.0, faults=["imu1:no-response@0.5"])
     assert f.outcome == "completed"
+
+
+def test_keys_get_and_to_toml_name_every_declared_value(tmp_path, repo):
+    import shutil
+
+    v = rocketsim.Vehicle.default()
+    keys = v.keys()
+    assert keys["segments.payload.dry_mass_kg"][1] == "kg"
+    assert v.get("sequence.stage2_ignition.at_s") == (65.0, "s")
+    heavier = v.with_overrides({"segments.payload.dry_mass_kg": 2000.0})
+    assert heavier.get("segments.payload.dry_mass_kg") == (2000.0, "kg")
+    with pytest.raises(rocketsim.InputError, match="dry_mass_kg"):
+        v.get("segments.payload.dry_mas_kg")
+    # Every key listed is a valid override to its own value.
+    k, (value, _) = next(iter(keys.items()))
+    assert v.with_overrides({k: value}).get(k)[0] == value
+    # Written beside the tables, the declaration is the same vehicle.
+    d = tmp_path / "copy"
+    shutil.copytree(repo / "data/paper", d)
+    (d / "vehicle.toml").write_text(heavier.to_toml())
+    w = rocketsim.Vehicle.load(str(d / "vehicle.toml"))
+    a = rocketsim.simulate(heavier, fidelity="point-mass", until=30.0)
+    b = rocketsim.simulate(w, fidelity="point-mass", until=30.0)
+    assert a.to_json() == b.to_json()

@@ -115,6 +115,15 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// List every declared value by the dotted key `--set`, campaign files and the FMU's
+    /// `overrides` take, with its value and unit (default: the embedded paper vehicle).
+    Keys {
+        /// Vehicle file (TOML); without it, the paper's two-stage rocket with four boosters.
+        vehicle: Option<PathBuf>,
+        /// Change a declared value first, KEY=VALUE (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Write an FMI 2.0 co-simulation FMU of a vehicle (default: the embedded paper vehicle),
     /// for Modelica, Simulink or any FMI importer. Its library must be built beside this
     /// executable (`cargo build --release -p rocketsim-fmu`).
@@ -230,6 +239,20 @@ fn main() -> ExitCode {
             )
         }),
         Command::Validate { path, set } => parse_sets(&set).and_then(|set| validate(&path, &set)),
+        Command::Keys { vehicle, set } => parse_sets(&set).and_then(|set| {
+            let v = load(vehicle, &set)?;
+            let mut text = String::new();
+            for k in v.keys()? {
+                text.push_str(&match k.unit {
+                    Some(u) => format!("{} = {}  # {u}\n", k.key, k.value),
+                    None => format!("{} = {}\n", k.key, k.value),
+                });
+            }
+            // A reader that stops early (`| head`) is not an error.
+            use std::io::Write;
+            let _ = std::io::stdout().lock().write_all(text.as_bytes());
+            Ok(ExitCode::SUCCESS)
+        }),
         Command::Fmu {
             vehicle,
             fidelity,

@@ -779,3 +779,30 @@ fn validate_warns_of_static_instability_and_run_of_faults_without_a_computer() {
         stderr(&o)
     );
 }
+
+#[test]
+fn keys_lists_every_declared_value_with_its_unit_and_set_changes_it() {
+    let o = rocketsim(&["keys"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.lines().count() > 100);
+    assert!(
+        out.contains("sequence.stage2_ignition.at_s = 65.0  # s\n"),
+        "{out}"
+    );
+    let o = rocketsim(&["keys", "--set", "segments.payload.dry_mass_kg=1234"]);
+    assert!(stdout(&o).contains("segments.payload.dry_mass_kg = 1234.0  # kg\n"));
+    // Every listed line is an assignment `--set` takes back.
+    let line = out.lines().find(|l| l.starts_with("engines.")).unwrap();
+    let assignment = line.split("  #").next().unwrap();
+    let o = rocketsim(&[
+        "run",
+        "--fidelity",
+        "point-mass",
+        "--until",
+        "1",
+        "--set",
+        assignment,
+    ]);
+    assert!(o.status.success(), "{assignment}: {}", stderr(&o));
+}

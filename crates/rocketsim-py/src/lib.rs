@@ -278,6 +278,35 @@ impl Vehicle {
         self.inner.summary()
     }
 
+    /// Every declared value by the dotted key overrides take (`with_overrides`, campaign files,
+    /// `rocketsim --set`, the FMU's `overrides`): a dict key → (value, unit or None), in the
+    /// order `rocketsim keys` lists them.
+    fn keys<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for k in self.inner.keys().map_err(input_err)? {
+            d.set_item(&k.key, (py_value(py, &k.value)?, k.unit))?;
+        }
+        Ok(d)
+    }
+
+    /// One declared value by its dotted key: (value, unit or None). An unknown key raises
+    /// InputError listing the valid names where it went wrong.
+    fn get<'py>(
+        &self,
+        py: Python<'py>,
+        key: &str,
+    ) -> PyResult<(Bound<'py, PyAny>, Option<&'static str>)> {
+        let k = self.inner.get(key).map_err(input_err)?;
+        Ok((py_value(py, &k.value)?, k.unit))
+    }
+
+    /// The declaration as TOML text (overrides applied, defaults written out; tables named
+    /// relative to the vehicle file's directory). Saved beside the tables, it loads as this
+    /// vehicle.
+    fn to_toml(&self) -> PyResult<String> {
+        self.inner.to_toml().map_err(input_err)
+    }
+
     /// What `rocketsim validate` warns of: sequence events due after the run ends, faults
     /// with no flight computer to act on, a lift-off stack statically unstable. A list of str.
     fn warnings(&self) -> Vec<String> {

@@ -110,18 +110,7 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
 
 /// The unit of a `trajectory.csv` column, from its name's suffix.
 fn column_unit(name: &str) -> Option<&'static str> {
-    [
-        ("_m_s", "m/s"),
-        ("_rad_s", "rad/s"),
-        ("_deg", "deg"),
-        ("_kg", "kg"),
-        ("_pa", "Pa"),
-        ("_n", "N"),
-        ("_m", "m"),
-    ]
-    .iter()
-    .find(|(suffix, _)| name.ends_with(suffix))
-    .map(|(_, u)| *u)
+    crate::record::unit_of(name)
 }
 
 /// Whether a run of `vehicle` at `fidelity` has a flight computer whose swing-angle commands

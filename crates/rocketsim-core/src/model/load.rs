@@ -203,6 +203,46 @@ fn apply_override(root: &mut toml::Table, o: &Override) -> Result<(), String> {
     Ok(())
 }
 
+/// The value at a dotted key (the syntax of [`Override`]) of a declaration; an unknown
+/// key's error lists the names valid where it went wrong.
+pub fn get_path<'a>(root: &'a toml::Value, key: &str) -> Result<&'a toml::Value, String> {
+    let mut cur = root;
+    for step in split_key(key)? {
+        cur = match (step, cur) {
+            (Step::Key(k), toml::Value::Table(t)) => t.get(k).ok_or_else(|| {
+                let names: Vec<&str> = t.keys().map(String::as_str).collect();
+                format!("no `{k}` here (in `{key}`); valid: {}", names.join(", "))
+            })?,
+            (Step::Key(k), toml::Value::Array(a)) => a
+                .iter()
+                .find(|v| v.get("name").and_then(|n| n.as_str()) == Some(k))
+                .ok_or_else(|| {
+                    let names: Vec<&str> = a
+                        .iter()
+                        .filter_map(|v| v.get("name").and_then(|n| n.as_str()))
+                        .collect();
+                    format!(
+                        "no element named `{k}` (in `{key}`); valid: {}",
+                        names.join(", ")
+                    )
+                })?,
+            (Step::Index(i), toml::Value::Array(a)) => a.get(i).ok_or_else(|| {
+                format!(
+                    "index {i} is past the end of an array of {} (in `{key}`)",
+                    a.len()
+                )
+            })?,
+            (_, other) => {
+                return Err(format!(
+                    "`{key}` goes inside a {}, which has no such key",
+                    other.type_str()
+                ));
+            }
+        };
+    }
+    Ok(cur)
+}
+
 fn set_path(cur: &mut toml::Value, steps: &[Step<'_>], o: &Override) -> Result<(), String> {
     let Some((step, rest)) = steps.split_first() else {
         *cur = o.value.clone();

@@ -4,6 +4,7 @@
 mod build;
 mod configuration;
 mod cutoff;
+mod keys;
 pub mod load;
 pub mod schema;
 pub mod source;
@@ -13,6 +14,7 @@ mod warnings;
 
 pub use configuration::{Config, EngineState};
 pub use cutoff::CutoffGains;
+pub use keys::DeclaredKey;
 pub use load::{Override, ParsedFile};
 pub use source::Source;
 pub use vehicle::*;

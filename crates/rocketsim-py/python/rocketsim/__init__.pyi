@@ -97,6 +97,14 @@ class Vehicle:
         x_m, y_m, z_m, vx_m_s, vy_m_s, vz_m_s in the launch frame (m, m/s)."""
     def summary(self) -> str:
         """The summary ``rocketsim validate`` prints."""
+    def keys(self) -> Dict[str, Tuple[Any, Optional[str]]]:
+        """Every declared value by the dotted key overrides take: key → (value, unit or None)."""
+    def get(self, key: str) -> Tuple[Any, Optional[str]]:
+        """One declared value by its dotted key: (value, unit or None); an unknown key raises
+        InputError listing the valid names where it went wrong."""
+    def to_toml(self) -> str:
+        """The declaration as TOML (overrides applied, defaults written out); saved beside its
+        tables it loads as this vehicle."""
     def warnings(self) -> List[str]:
         """What ``rocketsim validate`` warns of: sequence events due after the run ends, faults
         with no flight computer to act on, a statically unstable lift-off stack."""

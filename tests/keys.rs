@@ -1,0 +1,82 @@
+//! Every declared value by its dotted key: listed, read, written back, and the same keys
+//! `--set` and overrides take.
+
+use rocketsim::{Override, Vehicle};
+
+#[test]
+fn every_key_listed_reads_back_and_overrides_to_the_same_value() {
+    let v = Vehicle::paper().unwrap();
+    let keys = v.keys().unwrap();
+    assert!(keys.len() > 100, "{}", keys.len());
+    let k = keys
+        .iter()
+        .find(|k| k.key == "segments.payload.dry_mass_kg")
+        .expect("the payload's dry mass");
+    assert_eq!(k.unit, Some("kg"));
+    let m = k
+        .value
+        .as_float()
+        .or(k.value.as_integer().map(|i| i as f64))
+        .unwrap();
+    // The vehicle proper's lift-off mass includes it.
+    assert!(m > 0.0 && m < v.initial_mass_kg());
+    // Array-of-table elements go by their names, as overrides address them.
+    let at = v.get("sequence.stage2_ignition.at_s").unwrap();
+    assert_eq!(at.value.as_float(), Some(65.0));
+    assert_eq!(at.unit, Some("s"));
+    // Every listed key is read back by `get` with the same value, and setting it to that
+    // value is a valid override.
+    for k in keys.iter().step_by(7) {
+        assert_eq!(v.get(&k.key).unwrap().value, k.value, "{}", k.key);
+    }
+    let same = Vehicle::from_source(
+        &v.source,
+        &[Override::new(
+            "segments.payload.dry_mass_kg",
+            k.value.clone(),
+        )],
+    )
+    .unwrap();
+    assert_eq!(same.initial_mass_kg(), v.initial_mass_kg());
+    // With an override, the listing shows the new value.
+    let heavier = Vehicle::from_source(
+        &v.source,
+        &[Override::new("segments.payload.dry_mass_kg", m + 100.0)],
+    )
+    .unwrap();
+    let h = heavier.get("segments.payload.dry_mass_kg").unwrap();
+    assert_eq!(h.value.as_float(), Some(m + 100.0));
+}
+
+#[test]
+fn an_unknown_key_lists_the_valid_names_where_it_went_wrong() {
+    let v = Vehicle::paper().unwrap();
+    let e = v
+        .get("segments.payload.dry_mas_kg")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no `dry_mas_kg`") && e.contains("dry_mass_kg"),
+        "{e}"
+    );
+    let e = v.get("sequence.nope.at_s").unwrap_err().to_string();
+    assert!(e.contains("stage2_ignition"), "{e}");
+}
+
+#[test]
+fn the_declaration_written_back_loads_as_the_same_vehicle() {
+    let v = Vehicle::paper().unwrap();
+    let text = v.to_toml().unwrap();
+    // Written beside the paper's tables, it is the same vehicle.
+    let d = tempfile::tempdir().unwrap();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), d.path().join(e.file_name())).unwrap();
+    }
+    std::fs::write(d.path().join("vehicle.toml"), &text).unwrap();
+    let w = Vehicle::load(d.path().join("vehicle.toml")).unwrap();
+    let a = rocketsim::simulate(&v, &rocketsim::RunOptions::default()).unwrap();
+    let b = rocketsim::simulate(&w, &rocketsim::RunOptions::default()).unwrap();
+    assert_eq!(a.trajectory_csv(), b.trajectory_csv());
+}
