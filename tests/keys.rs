@@ -80,3 +80,26 @@ fn the_declaration_written_back_loads_as_the_same_vehicle() {
     let b = rocketsim::simulate(&w, &rocketsim::RunOptions::default()).unwrap();
     assert_eq!(a.trajectory_csv(), b.trajectory_csv());
 }
+
+#[test]
+fn tables_keep_the_order_they_are_declared_in() {
+    // The paper declares its segments core first and payload last, not in name order.
+    let v = Vehicle::paper().unwrap();
+    let names: Vec<&str> = v.segments.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "core",
+            "booster_1",
+            "booster_2",
+            "booster_3",
+            "booster_4",
+            "stage2",
+            "payload"
+        ]
+    );
+    let engines: Vec<&str> = v.engines.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(&engines[..3], ["core_1", "core_2", "booster_1"]);
+    // And the listing of keys follows the file: [vehicle] first.
+    assert!(v.keys().unwrap()[0].key.starts_with("vehicle."));
+}
