@@ -459,6 +459,24 @@ fn the_same_run_writes_byte_identical_files_in_separate_processes() {
     assert_ne!(json("3"), json("4"), "the seed drives the IMU noise");
 }
 
+/// Runs `rocketsim ARGS`, sends it SIGINT (Ctrl-C) after `ms` milliseconds and waits for it.
+#[cfg(unix)]
+fn interrupted_after(args: &[&str], ms: u64) -> std::process::Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    child.wait_with_output().unwrap()
+}
+
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_a_run_and_writes_what_it_has() {
@@ -466,8 +484,8 @@ fn ctrl_c_stops_a_run_and_writes_what_it_has() {
     let d = tmp.path().join("out");
     // A 50 µs step makes the rigid-body flight last well over the 1.5 s before the interrupt
     // (0.5 ms took 1.5 s on a fast day: the test raced the flight).
-    let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
-        .args([
+    let o = interrupted_after(
+        &[
             "run",
             "--fidelity",
             "rigid-body",
@@ -475,18 +493,9 @@ fn ctrl_c_stops_a_run_and_writes_what_it_has() {
             "0.00005",
             "--out",
             d.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
+        ],
+        1500,
+    );
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("interrupted by the user"),
@@ -728,26 +737,17 @@ fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them()
     let o = rocketsim(&["validate", good]);
     assert!(stdout(&o).contains(": 90100 steps\n"), "{}", stdout(&o));
     // Asked, it flies (until interrupted: the interrupt's exit code says it was flying).
-    let child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
-        .args([
+    let o = interrupted_after(
+        &[
             "run",
             "--fidelity",
             "point-mass",
             "--dt",
             "1e-9",
             "--allow-long-run",
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1000));
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
+        ],
+        1000,
+    );
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
 }
 
