@@ -289,3 +289,17 @@ def test_ctrl_c_stops_a_long_flight_promptly_with_keyboard_interrupt():
         assert p.returncode == 7, (call, out, err)
         assert "interrupted" in out
         assert time.monotonic() - sent < 2.0, call
+
+
+def test_the_readme_python_examples_run(tmp_path, monkeypatch):
+    # Every ```python block of the README's Python section, as a user would paste them (the
+    # plots write into the working directory: a scratch one).
+    readme = (REPO / "README.md").read_text()
+    section = readme.split("## The Python module", 1)[1].split("\n## ", 1)[0]
+    blocks = [b.split("```", 1)[0] for b in section.split("```python\n")[1:]]
+    assert len(blocks) >= 2
+    monkeypatch.chdir(tmp_path)
+    scope = {}  # one session, as in a notebook: the later blocks use the first's names
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), scope)
+    assert (tmp_path / "figures").is_dir()
