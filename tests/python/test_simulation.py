@@ -277,8 +277,15 @@ def test_ctrl_c_stops_a_long_flight_promptly_with_keyboard_interrupt():
             "    print('interrupted', flush=True)\n"
             "    sys.exit(7)\n"
         )
+        # SIGINT back to its default in the child: a process that starts with it ignored (as a
+        # test runner's children may, after a process pool or a Dask cluster has run) never
+        # gets Python's KeyboardInterrupt handler.
         p = subprocess.Popen(
-            [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+            [sys.executable, "-c", code],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
         assert p.stdout.readline().strip() == "flying"
         time.sleep(1.0)
