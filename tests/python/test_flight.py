@@ -238,3 +238,11 @@ def test_per_body_views_are_per_body_and_a_missing_file_is_file_not_found(tmp_pa
     with pytest.raises(FileNotFoundError) as e:
         rocketsim.Vehicle.load(str(d / "vehicle.toml"))
     assert isinstance(e.value, rocketsim.InputError) and "aero_upper.csv" in str(e.value)
+
+
+def test_columns_are_built_once_and_read_only(paper_flight):
+    c = paper_flight.columns
+    assert paper_flight.columns is c  # the same dict: built on first use
+    with pytest.raises(ValueError):
+        c["x_m"][0] = 1.0
+    np.testing.assert_array_equal(c["x_m"], paper_flight.position[:, 0])

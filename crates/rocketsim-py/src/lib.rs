@@ -333,9 +333,19 @@ impl Vehicle {
 struct Flight {
     inner: Arc<rocketsim_core::Flight>,
     body: usize,
+    /// `columns`, built on first use (the record does not change).
+    columns: std::sync::OnceLock<Py<PyDict>>,
 }
 
 impl Flight {
+    fn new(inner: Arc<rocketsim_core::Flight>, body: usize) -> Self {
+        Flight {
+            inner,
+            body,
+            columns: std::sync::OnceLock::new(),
+        }
+    }
+
     fn samples(&self) -> Vec<&Sample> {
         self.inner.body_samples(self.body).collect()
     }
@@ -417,10 +427,7 @@ impl Flight {
 
     /// A Flight is immutable: its copy (deep or not) shares the record.
     fn __copy__(&self) -> Self {
-        Flight {
-            inner: self.inner.clone(),
-            body: self.body,
-        }
+        Flight::new(self.inner.clone(), self.body)
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
@@ -493,11 +500,19 @@ impl Flight {
     /// Every recorded column by name (the header of trajectory.csv), each a 1-D array.
     #[getter]
     fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        if let Some(d) = self.columns.get() {
+            return Ok(d.bind(py).clone());
+        }
+        // Every sample's values once, then one array per column; the arrays are read-only,
+        // since every later call returns these same ones.
+        let rows: Vec<_> = self.samples().iter().map(|s| s.values()).collect();
         let d = PyDict::new(py);
         for (i, name) in Sample::COLUMNS.iter().enumerate() {
-            d.set_item(*name, PyArray1::from_vec(py, self.column(i)))?;
+            let arr = PyArray1::from_vec(py, rows.iter().map(|r| r[i]).collect());
+            arr.getattr("flags")?.setattr("writeable", false)?;
+            d.set_item(*name, arr)?;
         }
-        Ok(d)
+        Ok(self.columns.get_or_init(|| d.unbind()).bind(py).clone())
     }
 
     /// Events in the order they fired: (time_s, name, cause).
@@ -668,13 +683,7 @@ impl Flight {
             if i != 0 && !self.inner.samples.iter().any(|s| s.body == i) {
                 continue;
             }
-            d.set_item(
-                name,
-                Flight {
-                    inner: self.inner.clone(),
-                    body: i,
-                },
-            )?;
+            d.set_item(name, Flight::new(self.inner.clone(), i))?;
         }
         Ok(d.unbind())
     }
@@ -1188,7 +1197,7 @@ impl Simulation {
             SimState::Running(sim) => Arc::new(sim.flight().clone()),
             SimState::Finished { flight, .. } => flight.clone(),
         };
-        Ok(Flight { inner, body: 0 })
+        Ok(Flight::new(inner, 0))
     }
 
     /// Runs to the end (GIL released) and returns the record; afterwards the Simulation
@@ -1211,10 +1220,7 @@ impl Simulation {
             };
             Ok(flight)
         })?;
-        Ok(Flight {
-            inner: flight,
-            body: 0,
-        })
+        Ok(Flight::new(flight, 0))
     }
 
     fn __repr__(&self) -> PyResult<String> {
@@ -1272,10 +1278,7 @@ fn simulate(
         fly_while(&mut sim, |_| true)?;
         Ok(sim.finish())
     })?;
-    Ok(Flight {
-        inner: Arc::new(flight),
-        body: 0,
-    })
+    Ok(Flight::new(Arc::new(flight), 0))
 }
 
 /// A Flight from the state `Flight.__reduce__` pickled: its record's bytes and its body.
@@ -1288,10 +1291,7 @@ fn _flight_from_state(state: &[u8], body: usize) -> PyResult<Flight> {
             f.bodies.len()
         )));
     }
-    Ok(Flight {
-        inner: Arc::new(f),
-        body,
-    })
+    Ok(Flight::new(Arc::new(f), body))
 }
 
 /// The name the embedded campaign goes by in messages.
