@@ -175,6 +175,14 @@ enum GuidanceCommand {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing to a reader that has gone (`| head`) would panic;
+    // with the default disposition the process ends quietly as other Unix tools do. Files
+    // are written whole before any output (write_atomic), so nothing is left half-written.
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before any thread runs.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     // Ctrl-C asks the run or the campaign to stop; what it has is written before it exits.
     let interrupted = Arc::new(AtomicBool::new(false));
@@ -241,16 +249,12 @@ fn main() -> ExitCode {
         Command::Validate { path, set } => parse_sets(&set).and_then(|set| validate(&path, &set)),
         Command::Keys { vehicle, set } => parse_sets(&set).and_then(|set| {
             let v = load(vehicle, &set)?;
-            let mut text = String::new();
             for k in v.keys()? {
-                text.push_str(&match k.unit {
-                    Some(u) => format!("{} = {}  # {u}\n", k.key, k.value),
-                    None => format!("{} = {}\n", k.key, k.value),
-                });
+                match k.unit {
+                    Some(u) => println!("{} = {}  # {u}", k.key, k.value),
+                    None => println!("{} = {}", k.key, k.value),
+                }
             }
-            // A reader that stops early (`| head`) is not an error.
-            use std::io::Write;
-            let _ = std::io::stdout().lock().write_all(text.as_bytes());
             Ok(ExitCode::SUCCESS)
         }),
         Command::Fmu {

@@ -806,3 +806,19 @@ fn keys_lists_every_declared_value_with_its_unit_and_set_changes_it() {
     ]);
     assert!(o.status.success(), "{assignment}: {}", stderr(&o));
 }
+
+#[cfg(unix)]
+#[test]
+fn a_reader_that_stops_early_ends_the_output_quietly() {
+    // `rocketsim keys | head`: the reader is gone before the 517 lines are written; the
+    // process ends on SIGPIPE as Unix tools do, without a panic or a message.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args(["keys"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
