@@ -2,6 +2,9 @@
 
 use std::process::{Command, Output};
 
+/// The paper vehicle's file in the repository.
+const PAPER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+
 fn rocketsim(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rocketsim"))
         .args(args)
@@ -227,7 +230,7 @@ fn guidance_design_writes_the_gains_and_the_nominal_cross_range() {
 
 #[test]
 fn validate_summarises_a_good_file_and_lists_every_error_of_a_bad_one() {
-    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let good = PAPER;
     let o = rocketsim(&["validate", good]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("segments  7"), "{}", stdout(&o));
@@ -556,7 +559,7 @@ fn set_changes_a_declared_value_by_its_key_and_a_bad_one_says_which() {
         "{}",
         stderr(&o)
     );
-    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let good = PAPER;
     let o = rocketsim(&["validate", good, "--set", "segments.payload.dry_mas_kg=3"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
@@ -726,7 +729,7 @@ fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them()
         "{}",
         stderr(&o)
     );
-    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let good = PAPER;
     let o = rocketsim(&["validate", good, "--set", "simulation.dt_s=1e-9"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
@@ -753,7 +756,7 @@ fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them()
 
 #[test]
 fn validate_warns_of_static_instability_and_run_of_faults_without_a_computer() {
-    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/paper/vehicle.toml");
+    let good = PAPER;
     let o = rocketsim(&["validate", good]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
