@@ -82,6 +82,35 @@ fn the_declaration_written_back_loads_as_the_same_vehicle() {
 }
 
 #[test]
+fn a_vehicle_given_as_text_reads_its_tables_from_its_base_directory() {
+    // The paper's own file as text, its tables in data/paper: the same vehicle as the file.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    let text = std::fs::read_to_string(dir.join("vehicle.toml")).unwrap();
+    let v = Vehicle::from_toml(&text, &dir).unwrap();
+    let opts = rocketsim::RunOptions {
+        until_s: Some(20.0),
+        ..rocketsim::RunOptions::default()
+    };
+    let a = rocketsim::simulate(&v, &opts).unwrap();
+    let b = rocketsim::simulate(&Vehicle::load(dir.join("vehicle.toml")).unwrap(), &opts).unwrap();
+    assert_eq!(a.trajectory_csv(), b.trajectory_csv());
+    // Its errors name `<string>` and the line; a table it names is looked for in base_dir.
+    let bad = text.replacen("dt_s = ", "dt_s = -", 1);
+    let e = Vehicle::from_toml(&bad, &dir).unwrap_err().to_string();
+    let line = bad.lines().position(|l| l.contains("dt_s = -")).unwrap() + 1;
+    assert!(e.contains(&format!("<string>:{line}")), "{e}");
+    let elsewhere = tempfile::tempdir().unwrap();
+    let e = Vehicle::from_toml(&text, elsewhere.path())
+        .unwrap_err()
+        .to_string();
+    let table = elsewhere.path().join("thrust_stage1.csv");
+    assert!(
+        e.contains(&table.display().to_string()) && e.contains("file not found"),
+        "{e}"
+    );
+}
+
+#[test]
 fn tables_keep_the_order_they_are_declared_in() {
     // The paper declares its segments core first and payload last, not in name order.
     let v = Vehicle::paper().unwrap();

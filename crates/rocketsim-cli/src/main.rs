@@ -689,6 +689,9 @@ summary (the vehicle proper)"
     );
     println!("  max Mach          {}", at(&sm.max_mach, "", 3));
     println!("  max axial load    {}", at(&sm.max_axial_load_g, " g0", 3));
+    if let Some(r) = &sm.rail_exit_speed_m_s {
+        println!("  off the rail      {}", at(r, " m/s", 2));
+    }
     println!(
         "  outcome           {}{}",
         match &sm.outcome {

@@ -350,7 +350,7 @@ impl CoSimulation {
                 Role::Event(e) => {
                     self.booleans[i] = fired.contains(&self.vehicle.sequence[e].name.as_str())
                 }
-                Role::Impact => self.booleans[i] = fired.contains(&crate::sim::IMPACT_EVENT),
+                Role::BuiltIn(name) => self.booleans[i] = fired.contains(&name),
                 _ => {}
             }
         }

@@ -52,8 +52,8 @@ pub enum Role {
     Finished,
     /// Declared sequence event `i` has fired.
     Event(usize),
-    /// The vehicle proper has reached the ground (the `impact` event).
-    Impact,
+    /// A built-in event ([`crate::sim::IMPACT_EVENT`], [`crate::sim::RAIL_EXIT_EVENT`]) has fired.
+    BuiltIn(&'static str),
     /// Attitude command `k` (pitch, yaw, roll), deg.
     AttitudeCommand(usize),
     /// Whether the attitude commands replace the programme's.
@@ -197,6 +197,17 @@ pub fn variables(vehicle: &Vehicle, fidelity: Fidelity) -> Vec<Variable> {
             Role::Event(i),
         );
     }
+    if vehicle.initial.rail.is_some() {
+        push(
+            format!("event_{}", crate::sim::RAIL_EXIT_EVENT),
+            Boolean,
+            Output,
+            None,
+            "the vehicle has left its launch rail".into(),
+            None,
+            Role::BuiltIn(crate::sim::RAIL_EXIT_EVENT),
+        );
+    }
     push(
         format!("event_{}", crate::sim::IMPACT_EVENT),
         Boolean,
@@ -204,7 +215,7 @@ pub fn variables(vehicle: &Vehicle, fidelity: Fidelity) -> Vec<Variable> {
         None,
         "the vehicle proper has reached the ground (the run's end)".into(),
         None,
-        Role::Impact,
+        Role::BuiltIn(crate::sim::IMPACT_EVENT),
     );
     for (k, c) in ["pitch_cmd_deg", "yaw_cmd_deg", "roll_cmd_deg"]
         .iter()

@@ -21,13 +21,20 @@ pub use multibody::Multibody;
 pub use point_mass::PointMass;
 pub use rigid_body::RigidBody;
 
-/// C_BL at the start of a run: standing on the pad (pitch 90°) for a launch site; the declared
-/// north-east-down attitude of a free state, else its guidance program, else pointing up.
+/// C_BL at the start of a run: standing on the pad (pitch 90°, or along its rail) for a launch
+/// site; the declared north-east-down attitude of a free state, else its guidance program,
+/// else pointing up.
 pub fn initial_c_bl(v: &Vehicle, t0: f64) -> crate::na::Matrix3<f64> {
     use crate::model::schema::InitialKind;
     let up = || attitude::c_bl(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
     match (v.initial.kind, v.initial.attitude_ned_rad, &v.guidance) {
-        (InitialKind::LaunchSite, _, _) => up(),
+        (InitialKind::LaunchSite, _, _) => match &v.initial.rail {
+            Some(rail) => {
+                let [p, y, r] = rail.euler_rad();
+                attitude::c_bl(p, y, r)
+            }
+            None => up(),
+        },
         (InitialKind::Free, Some([yaw, pitch, roll]), _) => attitude::c_bl_from_ned(
             yaw,
             pitch,

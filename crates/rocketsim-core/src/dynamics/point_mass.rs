@@ -103,6 +103,11 @@ impl PointMass {
     }
 
     fn attitude(v: &Vehicle, cfg: &Config, t: f64) -> [f64; 3] {
+        if let Some(rail) = cfg.rail(v) {
+            // The rail holds the attitude: along it, turning with the Earth.
+            let turn = super::earth_turn(&v.environment.earth_rate(), t) * rail.attitude();
+            return euler_from_c_bl(&turn.to_rotation_matrix().matrix().transpose());
+        }
         if let Some(a) = cfg.attitude_override {
             return a;
         }
@@ -117,7 +122,11 @@ impl PointMass {
                 );
                 euler_from_c_bl(&c)
             }
-            (None, None) => [std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+            // Unguided, the point keeps the attitude it stood with: along its rail, or up.
+            (None, None) => v
+                .initial
+                .rail
+                .map_or([std::f64::consts::FRAC_PI_2, 0.0, 0.0], |r| r.euler_rad()),
         }
     }
 
@@ -238,10 +247,15 @@ impl Dynamics for PointMass {
             // On the pad the vehicle moves with the Earth; only its propellant is integrated.
             v.environment.pad_state(t + h)
         } else {
-            (
-                r0 + (kr[0] + kr[1] * 2.0 + kr[2] * 2.0 + kr[3]) * (h / 6.0),
-                v0 + (kv[0] + kv[1] * 2.0 + kv[2] * 2.0 + kv[3]) * (h / 6.0),
-            )
+            let r = r0 + (kr[0] + kr[1] * 2.0 + kr[2] * 2.0 + kr[3]) * (h / 6.0);
+            let vel = v0 + (kv[0] + kv[1] * 2.0 + kv[2] * 2.0 + kv[3]) * (h / 6.0);
+            match cfg.rail(v) {
+                Some(rail) => {
+                    let on = rail.constrain(&v.environment, t + h, &r, &vel);
+                    (on.r, on.v)
+                }
+                None => (r, vel),
+            }
         };
         if !(r.iter().chain(vel.iter()).all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
             return Err(format!(

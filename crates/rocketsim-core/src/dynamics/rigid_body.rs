@@ -298,6 +298,10 @@ impl Dynamics for RigidBody {
             s.v = s0.v + sum_v(&kv);
             s.q = UnitQuaternion::new_normalize(s0.q.into_inner() + dq);
             s.w = s0.w + sum_v(&kw);
+            if let Some(rail) = cfg.rail(v) {
+                let on = rail.constrain(&v.environment, t + h, &s.r, &s.v);
+                (s.r, s.v, s.q, s.w) = (on.r, on.v, on.q, on.w_b);
+            }
         }
         let finite =
             s.r.iter()
@@ -349,6 +353,11 @@ impl Dynamics for RigidBody {
         let (specific, w_dot) = if cfg.held_down {
             (
                 super::pad_specific_force(&v.environment, &s.r, &s.q),
+                Vector3::zeros(),
+            )
+        } else if let Some(rail) = cfg.rail(v) {
+            (
+                rail.specific_force_b(&v.environment, t, &s.r, &s.v, &s.q, &e.specific_force_b),
                 Vector3::zeros(),
             )
         } else {

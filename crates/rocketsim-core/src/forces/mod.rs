@@ -22,9 +22,13 @@
 //! separation rockets of the joints let go ([`separation`]); the reaction-control torque on
 //! the vehicle proper; and −İ·ω, the rate of the inertia as the tanks drain (Euler's equation
 //! for a body of changing mass; jet damping is not modelled).
+//!
+//! The launch rail is a constraint, not a term of the sum: [`launch_rail`] projects each
+//! granularity's free step onto the rail, the same function for all three.
 
 pub mod aero;
 pub mod air;
+pub mod launch_rail;
 pub mod propulsion;
 pub mod separation;
 

@@ -30,6 +30,9 @@ pub struct Config {
     pub body_names: Vec<String>,
     /// Held on the pad.
     pub held_down: bool,
+    /// On the launch rail (`initial.rail`): once released, the vehicle slides along it until
+    /// the `rail_exit` event.
+    pub on_launch_rail: bool,
     /// Attitude command (pitch, yaw, roll, rad) set from outside, replacing the programme.
     pub attitude_override: Option<[f64; 3]>,
     /// Per engine: actual swing angles (δy, δz), rad, as the servos hold them over the step.
@@ -51,6 +54,7 @@ impl Config {
             bodies: Vec::new(),
             body_names: Vec::new(),
             held_down: v.initial.hold_down,
+            on_launch_rail: v.initial.rail.is_some(),
             attitude_override: None,
             gimbal_rad: vec![[0.0; 2]; v.engines.len()],
             rcs_torque_n_m: Vector3::zeros(),
@@ -58,6 +62,15 @@ impl Config {
         };
         c.rebuild_bodies(v);
         c
+    }
+
+    /// The launch rail that guides the vehicle now: declared, released from the hold-down and
+    /// not yet left.
+    pub fn rail<'a>(&self, v: &'a Vehicle) -> Option<&'a crate::forces::launch_rail::LaunchRail> {
+        v.initial
+            .rail
+            .as_ref()
+            .filter(|_| self.on_launch_rail && !self.held_down)
     }
 
     /// Burn time of engine `i` at time `t` if it is burning, s.

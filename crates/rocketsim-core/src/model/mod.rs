@@ -32,6 +32,15 @@ impl Vehicle {
         Self::from_source(&Source::file(path), &[])
     }
 
+    /// Loads and validates a vehicle from the text of a vehicle file (named `<string>` in
+    /// messages); the tables it names are read relative to `base_dir`.
+    pub fn from_toml(
+        text: &str,
+        base_dir: impl AsRef<std::path::Path>,
+    ) -> Result<Vehicle, InputErrors> {
+        Self::from_source(&Source::text(text, base_dir), &[])
+    }
+
     /// Reads, overrides, validates and resolves a vehicle. Every problem found is returned.
     pub fn from_source(source: &Source, overrides: &[Override]) -> Result<Vehicle, InputErrors> {
         let parsed = load::parse(source, overrides)?;

@@ -213,6 +213,29 @@ pub struct InitialSpec {
     /// (default: the launch site's `altitude_m`; 0 for a free state).
     #[serde(default)]
     pub ground_altitude_m: Option<f64>,
+    /// Launch site only: a launch rail the vehicle slides along before it flies free.
+    #[serde(default)]
+    pub rail: Option<RailSpec>,
+}
+
+/// `[initial.rail]`: a straight launch rail fixed to the Earth at the launch site.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RailSpec {
+    /// How far the vehicle travels along the rail before it is free, m (the rail's length less
+    /// the distance from the aft lug to the rail's top).
+    pub length_m: f64,
+    /// Elevation above the local horizontal, degrees (90: vertical).
+    #[serde(default = "default_rail_elevation")]
+    pub elevation_deg: f64,
+    /// Heading of the rail's horizontal projection, degrees from north toward east (default:
+    /// the launch azimuth).
+    #[serde(default)]
+    pub heading_deg: Option<f64>,
+}
+
+fn default_rail_elevation() -> f64 {
+    90.0
 }
 
 /// Kind of initial state.

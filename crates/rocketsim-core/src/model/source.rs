@@ -74,7 +74,18 @@ pub enum Source {
     },
     /// The embedded paper vehicle.
     Embedded,
+    /// A vehicle file's text held in memory (named `<string>` in messages); its tables are
+    /// read from `base_dir`.
+    Text {
+        /// The TOML text.
+        text: std::sync::Arc<str>,
+        /// The directory the tables it names are relative to.
+        base_dir: PathBuf,
+    },
 }
+
+/// How a vehicle file given as text is named in messages (as Python names code given as text).
+pub const TEXT_NAME: &str = "<string>";
 
 impl Source {
     /// The vehicle file on disk.
@@ -84,11 +95,20 @@ impl Source {
         }
     }
 
+    /// A vehicle file's text; the tables it names are relative to `base_dir`.
+    pub fn text(text: &str, base_dir: impl AsRef<Path>) -> Self {
+        Source::Text {
+            text: text.into(),
+            base_dir: base_dir.as_ref().to_path_buf(),
+        }
+    }
+
     /// How the vehicle file is named in messages.
     pub fn vehicle_name(&self) -> String {
         match self {
             Source::Dir { vehicle_file } => vehicle_file.display().to_string(),
             Source::Embedded => "<embedded>/paper/vehicle.toml".to_string(),
+            Source::Text { .. } => TEXT_NAME.to_string(),
         }
     }
 
@@ -100,6 +120,7 @@ impl Source {
                 dir.join(rel).display().to_string()
             }
             Source::Embedded => format!("<embedded>/paper/{rel}"),
+            Source::Text { base_dir, .. } => base_dir.join(rel).display().to_string(),
         }
     }
 
@@ -109,6 +130,7 @@ impl Source {
             Source::Dir { vehicle_file } => read_text_file(vehicle_file, &self.vehicle_name()),
             Source::Embedded => embedded("vehicle.toml")
                 .ok_or_else(|| InputError::new(self.vehicle_name(), "missing")),
+            Source::Text { text, .. } => Ok(text.to_string()),
         }
     }
 
@@ -123,6 +145,7 @@ impl Source {
             Source::Embedded => embedded(rel).ok_or_else(|| {
                 InputError::new(name, "no such file among the embedded vehicle's files")
             }),
+            Source::Text { base_dir, .. } => read_text_file(&base_dir.join(rel), &name),
         }
     }
 

@@ -141,6 +141,9 @@ pub enum Condition {
     /// The vehicle proper descends through the ground at this height above the ellipsoid, m
     /// (watched by the simulation for every run once it is off the pad; not declared in files).
     Ground(f64),
+    /// The vehicle has travelled the launch rail's length (watched by the simulation when the
+    /// site has a rail; not declared in files).
+    RailExit,
 }
 
 /// What makes an event fire.
@@ -341,6 +344,8 @@ pub struct Initial {
     pub body_rates_rad_s: Vector3<f64>,
     /// Height of the ground above the ellipsoid, m: a body descending through it impacts.
     pub ground_alt_m: f64,
+    /// The launch rail, if the site has one.
+    pub rail: Option<crate::forces::launch_rail::LaunchRail>,
 }
 
 /// Step and recording settings.
@@ -581,7 +586,7 @@ impl Vehicle {
         let _ = writeln!(s, "source    {}", self.source.vehicle_name());
         let _ = writeln!(
             s,
-            "initial   {:?} at {:.4}° N {:.4}° E, {:.1} m, azimuth {:.6}°{}",
+            "initial   {:?} at {:.4}° N {:.4}° E, {:.1} m, azimuth {:.6}°{}{}",
             self.initial.kind,
             self.initial.site.lat_rad.to_degrees(),
             self.initial.site.lon_rad.to_degrees(),
@@ -591,7 +596,13 @@ impl Vehicle {
                 ", held down until release"
             } else {
                 ""
-            }
+            },
+            self.initial.rail.map_or(String::new(), |r| format!(
+                ", on a {} m rail at {:.2}° elevation, heading {:.3}°",
+                r.length_m,
+                r.elevation_rad.to_degrees(),
+                r.heading_rad.to_degrees()
+            ))
         );
         let _ = writeln!(
             s,

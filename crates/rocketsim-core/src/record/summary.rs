@@ -28,6 +28,9 @@ pub struct FlightSummary {
     pub max_mach: Extreme,
     /// The largest axial load factor (non-gravitational force along x_b over m·g0), g0.
     pub max_axial_load_g: Extreme,
+    /// The Earth-relative speed with which the vehicle left its launch rail, m/s, and when;
+    /// `None` without a rail or before it has left it.
+    pub rail_exit_speed_m_s: Option<Extreme>,
     /// Every body's impact.
     pub impacts: Vec<Impact>,
     /// The time of the last record of the vehicle proper, s.
@@ -91,6 +94,21 @@ impl Flight {
             max_dynamic_pressure_pa: largest(&proper, |s| s.dynamic_pressure_pa),
             max_mach: largest(&proper, |s| s.mach),
             max_axial_load_g: largest(&proper, |s| s.axial_load_factor),
+            rail_exit_speed_m_s: self
+                .events
+                .iter()
+                .find(|e| e.name == crate::sim::RAIL_EXIT_EVENT)
+                .and_then(|e| {
+                    // The row after the event (the last at its time).
+                    proper
+                        .iter()
+                        .rev()
+                        .find(|s| s.time_s == e.time_s)
+                        .map(|s| Extreme {
+                            value: s.velocity_ned_m_s.norm(),
+                            time_s: e.time_s,
+                        })
+                }),
             impacts: self.impacts.clone(),
             end_time_s: proper.last().map_or(f64::NAN, |s| s.time_s),
             outcome: self.outcome.clone(),
@@ -116,6 +134,7 @@ impl FlightSummary {
             "max_dynamic_pressure_pa": x(&self.max_dynamic_pressure_pa),
             "max_mach": x(&self.max_mach),
             "max_axial_load_g": x(&self.max_axial_load_g),
+            "rail_exit_speed_m_s": self.rail_exit_speed_m_s.as_ref().map(x),
             "impacts": self.impacts.iter().map(|i| i.to_json()).collect::<Vec<_>>(),
             "end_time_s": self.end_time_s,
             "outcome": self.outcome.to_json(),

@@ -50,6 +50,24 @@ impl EventEngine {
                 });
             }
         }
+        // A vehicle on a launch rail flies free once it has travelled the rail's length.
+        if let Some(rail) = &v.initial.rail {
+            events.push(Event {
+                name: super::RAIL_EXIT_EVENT.into(),
+                trigger: Trigger::When(Condition::RailExit),
+                cause: format!(
+                    "the vehicle has travelled the launch rail's {} m: it flies free",
+                    rail.length_m
+                ),
+                ignite: vec![],
+                cutoff: vec![],
+                separate: vec![],
+                release: false,
+                switch_imu: None,
+                rcs: None,
+                end: false,
+            });
+        }
         // Every run watches the ground: reaching it is an impact, and the run's end.
         let ground = v.initial.ground_alt_m;
         events.push(Event {
@@ -168,10 +186,17 @@ impl EventEngine {
             }
             // Conditions fire on edges (positive → not positive), so a vehicle that starts on
             // the ground impacts only once it has been above it; held down, never.
-            Condition::Ground(_) if cfg.held_down => f64::INFINITY,
+            Condition::Ground(_) if cfg.held_down || cfg.rail(v).is_some() => f64::INFINITY,
             Condition::Ground(h) => quantity(Quantity::AltitudeM, v, cfg, d, t) - h,
             Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),
             Condition::Below(q, x) => quantity(*q, v, cfg, d, t) - x,
+            Condition::RailExit => match cfg.rail(v) {
+                Some(rail) => {
+                    let (r, vel) = d.position_velocity();
+                    rail.length_m - rail.travel(&v.environment, t, &r, &vel).0
+                }
+                None => f64::INFINITY,
+            },
             Condition::GuidanceCutoff => match v.computer.as_ref().and_then(|c| c.cutoff) {
                 // J of the navigated state: the truth plus the computer's navigation error.
                 Some(g) => {

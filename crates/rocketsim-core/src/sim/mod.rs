@@ -11,7 +11,7 @@ use crate::avionics::bus::network::{FaultDecl, Network, check_fault};
 use crate::avionics::computer::FlightComputer;
 use crate::dynamics::{Dynamics, Multibody, PointMass, RigidBody};
 use crate::error::{Error, InputError};
-use crate::model::{Config, Vehicle};
+use crate::model::{Condition, Config, Trigger, Vehicle};
 use crate::record::{EventRecord, Flight, GimbalSample, GncSample, Outcome, Sample};
 
 use events::EventEngine;
@@ -21,6 +21,10 @@ const NS: f64 = 1e9;
 /// The event every run fires when the vehicle proper descends through the ground
 /// (`initial.ground_altitude_m`): its impact is recorded and the run ends, completed.
 pub const IMPACT_EVENT: &str = "impact";
+
+/// The event a run fires when the vehicle has travelled the length of its launch rail
+/// (`initial.rail`): from then on it flies free.
+pub const RAIL_EXIT_EVENT: &str = "rail_exit";
 
 fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
     let ns = (t * NS).round();
@@ -918,6 +922,9 @@ impl Simulation {
         }
         if ev.release {
             self.cfg.held_down = false;
+        }
+        if ev.trigger == Trigger::When(Condition::RailExit) {
+            self.cfg.on_launch_rail = false;
         }
         self.dynamics.reconfigured();
         if !ev.separate.is_empty() {

@@ -434,6 +434,9 @@ impl Dynamics for Multibody {
             }
             self.joint_moments(v, h, &prop_mid, &v0, &w0);
         }
+        if !cfg.held_down {
+            self.hold_on_rail(v, cfg, t + h);
+        }
         for k in 0..self.handles.len() {
             self.update_mass(v, k);
         }
@@ -579,6 +582,13 @@ impl Dynamics for Multibody {
         let cg_m = v.segments[root].origin_in_stack_m + q.inverse() * (cg_l - o);
         let specific = if cfg.held_down {
             super::pad_specific_force(&v.environment, &r, &q)
+        } else if let Some(rail) = cfg.rail(v) {
+            let applied = if m > 0.0 {
+                q.inverse() * self.sensed.force_l / m
+            } else {
+                Vector3::zeros()
+            };
+            rail.specific_force_b(&v.environment, t, &r, &vel, &q, &applied)
         } else if m > 0.0 {
             q.inverse() * self.sensed.force_l / m
         } else {
@@ -590,7 +600,7 @@ impl Dynamics for Multibody {
             v: vel,
             q,
             rate_b: w_b,
-            rate_dot_b: if cfg.held_down {
+            rate_dot_b: if cfg.held_down || cfg.rail(v).is_some() {
                 Vector3::zeros()
             } else {
                 self.sensed.w_dot
@@ -600,7 +610,7 @@ impl Dynamics for Multibody {
             cg_rate_m_s: self.sensed.cg_rate,
             reference_m: self.reference_m,
             step_rotation_b: Some(self.sensed.rotation),
-            step_specific_force_b: if cfg.held_down {
+            step_specific_force_b: if cfg.held_down || cfg.rail(v).is_some() {
                 None
             } else {
                 self.sensed.step_specific

@@ -198,8 +198,32 @@ impl Multibody {
     pub(super) fn pin(&mut self, v: &Vehicle, t: f64) {
         let env = &v.environment;
         let (r_ref, v_ref) = env.pad_state(t);
-        let we = env.earth_rate();
-        let q = crate::dynamics::earth_turn(&we, t) * self.pad_q;
+        let q = crate::dynamics::earth_turn(&env.earth_rate(), t) * self.pad_q;
+        self.hold_stack(v, &r_ref, &v_ref, &q);
+    }
+
+    /// On the launch rail: the stack projected onto the rail (`forces::launch_rail`) from
+    /// where the free step took its reference point.
+    pub(super) fn hold_on_rail(&mut self, v: &Vehicle, cfg: &Config, t: f64) {
+        let Some(rail) = cfg.rail(v) else {
+            return;
+        };
+        let (r, vel) = self.reference(v, cfg);
+        let on = rail.constrain(&v.environment, t, &r, &vel);
+        self.hold_stack(v, &on.r, &on.v, &on.q);
+    }
+
+    /// Every segment moved as one body turning with the Earth, its reference point at `r_ref`
+    /// moving at `v_ref` (L), attitude `q`.
+    fn hold_stack(
+        &mut self,
+        v: &Vehicle,
+        r_ref: &Vector3<f64>,
+        v_ref: &Vector3<f64>,
+        q: &UnitQuaternion<f64>,
+    ) {
+        let (r_ref, v_ref, q) = (*r_ref, *v_ref, *q);
+        let we = v.environment.earth_rate();
         for (k, seg) in v.segments.iter().enumerate() {
             let origin = r_ref + q * (seg.origin_in_stack_m - self.reference_m);
             let h = self.handles[k];

@@ -3,7 +3,10 @@
 
 use super::{Ctx, v3};
 use crate::env::{Atmosphere, Environment, Epoch, Geodetic, GravityModel, Wind};
-use crate::model::schema::{AtmosphereSpec, EarthShape, GravitySpec, InitialKind, VehicleFile};
+use crate::forces::launch_rail::LaunchRail;
+use crate::model::schema::{
+    AtmosphereSpec, EarthShape, GravitySpec, InitialKind, InitialSpec, RailSpec, VehicleFile,
+};
 use crate::model::vehicle::{Initial, SimSettings};
 use crate::table::Outside;
 
@@ -173,6 +176,7 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
         }
     }
     let initial = Initial {
+        rail: None,
         kind: init.kind,
         site,
         azimuth_rad: init.azimuth_deg.to_radians(),
@@ -191,7 +195,47 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
     if let Some(g) = init.ground_altitude_m {
         cx.finite("initial.ground_altitude_m", &[g]);
     }
+    let initial = Initial {
+        rail: init.rail.as_ref().and_then(|r| rail(cx, init, r)),
+        ..initial
+    };
     (environment, initial)
+}
+
+/// The launch rail of `[initial.rail]`, checked.
+fn rail(cx: &mut Ctx, init: &InitialSpec, r: &RailSpec) -> Option<LaunchRail> {
+    let before = cx.errors.len();
+    if init.kind != InitialKind::LaunchSite {
+        cx.err(
+            "initial.rail",
+            "a rail stands at a launch site: only for `kind = \"launch-site\"`",
+        );
+    }
+    if !(r.length_m.is_finite() && r.length_m > 0.0) {
+        cx.err(
+            "initial.rail.length_m",
+            format!("must be a positive length in metres (got {})", r.length_m),
+        );
+    }
+    if !(r.elevation_deg.is_finite() && r.elevation_deg > 0.0 && r.elevation_deg <= 90.0) {
+        cx.err(
+            "initial.rail.elevation_deg",
+            format!(
+                "must be above the horizon and at most vertical: 0 < elevation ≤ 90 degrees (got {})",
+                r.elevation_deg
+            ),
+        );
+    }
+    let heading = r.heading_deg.unwrap_or(init.azimuth_deg);
+    cx.finite("initial.rail.heading_deg", &[heading]);
+    (cx.errors.len() == before).then(|| {
+        LaunchRail::new(
+            r.length_m,
+            r.elevation_deg.to_radians(),
+            heading.to_radians(),
+            init.azimuth_deg.to_radians(),
+        )
+    })
 }
 
 /// The run's settings and envelope limits. The computer's cycle is checked here because it

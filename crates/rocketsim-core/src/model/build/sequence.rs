@@ -70,11 +70,16 @@ pub(super) fn sequence(
                 format!("the event name `{}` is used twice", ev.name),
             );
         }
-        if ev.name == crate::sim::IMPACT_EVENT {
+        let built_in = match ev.name.as_str() {
+            crate::sim::IMPACT_EVENT => Some("when the vehicle proper reaches the ground"),
+            crate::sim::RAIL_EXIT_EVENT => Some("when the vehicle leaves its launch rail"),
+            _ => None,
+        };
+        if let Some(when) = built_in {
             cx.err(
                 &format!("{key}.name"),
                 format!(
-                    "`{}` is the event every run fires when the vehicle proper reaches the ground: name this one otherwise",
+                    "`{}` is the built-in event a run fires {when}: name this one otherwise",
                     ev.name
                 ),
             );
