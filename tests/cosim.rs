@@ -254,3 +254,40 @@ fn the_guid_follows_the_resources_and_the_variables() {
         .count();
     assert_eq!(booleans, v.sequence.len());
 }
+
+#[test]
+fn the_rail_exit_is_an_output_set_when_the_flight_leaves_its_rail() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper");
+    let text = std::fs::read_to_string(dir.join("vehicle.toml"))
+        .unwrap()
+        .replacen(
+            "[simulation]",
+            "[initial.rail]\nlength_m = 20.0\n\n[simulation]",
+            1,
+        );
+    let v = Vehicle::from_toml(&text, &dir).unwrap();
+    let f = simulate(
+        &v,
+        &RunOptions {
+            until_s: Some(3.0),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let t_exit = f.event("rail_exit").unwrap().time_s;
+    let mut c = started(&v, Fidelity::RigidBody, |_| {});
+    let exit = vr(&c, "event_rail_exit");
+    // Unset on the rail, set from the first communication point after the flight's exit.
+    step_to(&mut c, 0.01, 1.6);
+    assert!(t_exit > 1.6 && !c.get_boolean(exit).unwrap());
+    step_to(&mut c, 0.01, 1.7);
+    assert!(t_exit < 1.7 && c.get_boolean(exit).unwrap());
+    // The paper vehicle has no rail, so no such output.
+    let plain = CoSimulation::new(Vehicle::paper().unwrap(), Fidelity::RigidBody);
+    assert!(
+        plain
+            .variables()
+            .iter()
+            .all(|x| x.name != "event_rail_exit")
+    );
+}

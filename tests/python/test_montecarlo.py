@@ -17,7 +17,7 @@ def assert_same(a, b):
     assert list(a) == list(b)
     for k in a:
         if k == "failure":
-            assert a[k] == b[k]
+            assert list(a[k]) == list(b[k])
         else:
             np.testing.assert_array_equal(a[k], b[k], err_msg=k)
 
@@ -37,7 +37,7 @@ def test_the_columns_are_those_of_runs_csv(local):
     np.testing.assert_array_equal(local["run"], np.arange(RUNS))
     for c in cols[1:-1]:
         assert local[c].dtype == np.float64 and local[c].shape == (RUNS,), c
-    assert local["failure"] == [""] * RUNS
+    assert local["failure"].dtype.kind == "U" and list(local["failure"]) == [""] * RUNS
     # The draws are dispersed about the nominal, the results are reached.
     thrust = local["engines.core_1.thrust_scale"]
     assert len(set(thrust)) == RUNS and np.all(np.abs(thrust - 1.0) < 0.06)

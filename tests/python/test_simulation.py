@@ -310,3 +310,20 @@ def test_the_readme_python_examples_run(tmp_path, monkeypatch):
     for code in blocks:
         exec(compile(code, "README.md", "exec"), scope)
     assert (tmp_path / "figures").is_dir()
+
+
+def test_a_run_longer_than_a_second_shows_its_progress_and_clears_it(capsys):
+    # 400 000 rigid-body steps: about 3.5 s on the 2-core machine this was written on, so
+    # more than the one second before the line appears on a machine several times faster.
+    f = rocketsim.simulate(fidelity="rigid-body", dt=1e-4, until=40.0, progress=True)
+    assert f.outcome == "completed"
+    err = capsys.readouterr().err
+    lines = [l for l in err.split("\r") if l.strip()]
+    assert lines and all("of 40.0 s (ETA" in l for l in lines), err[:200]
+    # Simulated time goes forward from line to line, and the line is wiped at the end.
+    times = [float(l.split("t = ")[1].split(" of")[0]) for l in lines]
+    assert times == sorted(times) and 0.0 < times[-1] <= 40.0
+    assert err.endswith("\r" + " " * 80 + "\r")
+    # Not asked, under pytest (stderr is not a terminal): nothing.
+    rocketsim.simulate(fidelity="point-mass", until=5.0)
+    assert capsys.readouterr().err == ""

@@ -35,7 +35,8 @@ def test_the_stub_covers_every_public_attribute_of_the_classes():
     _, classes = stub_names()
     for cls in (rocketsim.Vehicle, rocketsim.Flight, rocketsim.Simulation):
         public = {n for n in dir(cls) if not n.startswith("_")}
-        assert public == classes[cls.__name__] - {"__len__", "__init__"}, cls.__name__
+        stubbed = {n for n in classes[cls.__name__] if not n.startswith("_")}
+        assert public == stubbed, cls.__name__
 
 
 def test_the_version_is_the_installed_distributions():

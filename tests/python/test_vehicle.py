@@ -1,5 +1,6 @@
 """Vehicle loading, overrides and the errors they raise."""
 
+import numpy as np
 import pytest
 
 import rocketsim
@@ -119,3 +120,57 @@ def test_keys_get_and_to_toml_name_every_declared_value(tmp_path, repo):
     a = rocketsim.simulate(heavier, fidelity="point-mass", until=30.0)
     b = rocketsim.simulate(w, fidelity="point-mass", until=30.0)
     assert a.to_json() == b.to_json()
+
+
+def test_from_toml_reads_text_and_its_tables_from_base_dir(tmp_path, repo, monkeypatch):
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+
+    paper = repo / "data" / "paper"
+    text = (paper / "vehicle.toml").read_text()
+    v = rocketsim.Vehicle.from_toml(text, base_dir=str(paper))
+    assert v.source_path is None
+    a = rocketsim.simulate(v, fidelity="point-mass", until=20.0)
+    b = rocketsim.simulate(rocketsim.Vehicle.default(), fidelity="point-mass", until=20.0)
+    assert repr(a.at(20.0)) == repr(b.at(20.0))
+    # base_dir defaults to the current directory, taken at the call: later moves do not matter.
+    monkeypatch.chdir(paper)
+    w = rocketsim.Vehicle.from_toml(text).with_overrides({"engines.core_1.thrust_scale": 1.01})
+    monkeypatch.chdir(tmp_path)
+    u = pickle.loads(pickle.dumps(w))
+    assert u.overrides == w.overrides and u.get("engines.core_1.thrust_scale")[0] == 1.01
+    # A campaign over processes rebuilds it from its text in every worker.
+    campaign = (paper / "campaign.toml").read_text()
+    with ProcessPoolExecutor(max_workers=2) as ex:
+        spread = rocketsim.montecarlo(
+            w, campaign=campaign, runs=2, fidelity="point-mass", executor=ex
+        )
+    here = rocketsim.montecarlo(w, campaign=campaign, runs=2, fidelity="point-mass")
+    np.testing.assert_array_equal(spread["cutoff_x_m"], here["cutoff_x_m"])
+    assert np.all(np.isfinite(here["cutoff_x_m"]))
+    # Errors name the text `<string>` and its line; tables are looked for in base_dir.
+    bad = text.replace("dt_s = ", "dt_s = -", 1)
+    line = next(i for i, l in enumerate(bad.splitlines(), 1) if "dt_s = -" in l)
+    with pytest.raises(rocketsim.InputError, match=f"<string>:{line}"):
+        rocketsim.Vehicle.from_toml(bad, base_dir=str(paper))
+    with pytest.raises(FileNotFoundError, match="thrust_stage1.csv"):
+        rocketsim.Vehicle.from_toml(text, base_dir=str(tmp_path))
+
+
+def test_a_launch_rail_is_left_as_an_event_with_its_speed(repo):
+    text = (repo / "data" / "paper" / "vehicle.toml").read_text()
+    railed = text.replace("[simulation]", "[initial.rail]\nlength_m = 20.0\n\n[simulation]", 1)
+    v = rocketsim.Vehicle.from_toml(railed, base_dir=str(repo / "data" / "paper"))
+    assert v.get("initial.rail.length_m") == (20.0, "m")
+    f = rocketsim.simulate(v, fidelity="rigid-body", until=5.0)
+    t_exit = next(t for t, name, _ in f.events if name == "rail_exit")
+    s = f.summary()["rail_exit_speed_m_s"]
+    assert s["time_s"] == t_exit
+    # Off the rail 20 m above the pad: the state after the event is that high and that fast.
+    after = f.at(t_exit)
+    assert abs(after["alt_m"] - f.at(-1.0)["alt_m"] - 20.0) < 1e-6
+    assert s["value"] == pytest.approx(
+        np.hypot(np.hypot(after["v_north_m_s"], after["v_east_m_s"]), after["v_down_m_s"]), rel=1e-12
+    )
+    with pytest.raises(rocketsim.InputError, match="initial.rail.elevation_deg"):
+        v.with_overrides({"initial.rail.elevation_deg": 120.0})

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rocketsim_core::avionics::bus::network::{FaultDecl, parse_fault};
@@ -162,6 +162,26 @@ impl Vehicle {
         })
     }
 
+    /// Loads and validates a vehicle from the text of a vehicle file (named ``<string>`` in
+    /// error messages). The tables it names are read relative to ``base_dir`` (default: the
+    /// current directory, taken now).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None))]
+    fn from_toml(text: &str, base_dir: Option<std::path::PathBuf>) -> PyResult<Self> {
+        let base = match base_dir {
+            Some(d) => d,
+            None => std::env::current_dir().map_err(|e| {
+                PyOSError::new_err(format!("from_toml: the current directory: {e}"))
+            })?,
+        };
+        let base = std::path::absolute(&base).unwrap_or(base);
+        let v = rocketsim_core::Vehicle::from_toml(text, &base).map_err(input_err)?;
+        Ok(Self {
+            inner: Arc::new(v),
+            path: None,
+        })
+    }
+
     /// A copy with declared values replaced, by dotted key: {"engines.core_1.thrust_scale": 0.98}
     /// (or a sequence of (key, value) pairs, applied in order).
     fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Self> {
@@ -198,7 +218,7 @@ impl Vehicle {
     #[getter]
     fn source_path(&self) -> Option<String> {
         match &self.inner.source {
-            Source::Embedded => None,
+            Source::Embedded | Source::Text { .. } => None,
             Source::Dir { vehicle_file } => Some(
                 self.path
                     .as_ref()
@@ -219,7 +239,19 @@ impl Vehicle {
             .collect()
     }
 
-    /// Pickles as its source and overrides: unpickling loads the file again.
+    /// Where it was read from, as a campaign's worker rebuilds it: None (embedded), the file's
+    /// absolute path, or (text, base_dir) for a vehicle given as text.
+    #[getter]
+    fn _source<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match &self.inner.source {
+            Source::Text { text, base_dir } => Ok((text.as_ref(), base_dir.to_string_lossy())
+                .into_pyobject(py)?
+                .into_any()),
+            _ => Ok(self.source_path().into_pyobject(py)?.into_any()),
+        }
+    }
+
+    /// Pickles as its source and overrides: unpickling loads the file (or the text) again.
     fn __reduce__<'py>(
         &self,
         py: Python<'py>,
@@ -227,7 +259,7 @@ impl Vehicle {
         let f = py
             .import("rocketsim.campaign")?
             .getattr("_vehicle_from_parts")?;
-        let args = (self.source_path(), self.overrides(py)?).into_pyobject(py)?;
+        let args = (self._source(py)?, self.overrides(py)?).into_pyobject(py)?;
         Ok((f, args))
     }
 
@@ -756,8 +788,10 @@ impl Flight {
 
     /// The flight's summary, a dict: ``apogee_m`` (``{"value", "time_s"}``, None while still
     /// climbing at the end), ``max_altitude_m``, ``max_dynamic_pressure_pa``, ``max_mach``,
-    /// ``max_axial_load_g`` (each ``{"value", "time_s"}`` of the vehicle proper), ``impacts``,
-    /// ``end_time_s``, ``outcome`` (as :attr:`outcome`) and ``stopped_by``.
+    /// ``max_axial_load_g`` (each ``{"value", "time_s"}`` of the vehicle proper),
+    /// ``rail_exit_speed_m_s`` (the Earth-relative speed off the launch rail and when; None
+    /// without a rail), ``impacts``, ``end_time_s``, ``outcome`` (as :attr:`outcome`) and
+    /// ``stopped_by``.
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let mut v = self.inner.summary().to_json();
         v["outcome"] = serde_json::Value::String(outcome_text(&self.inner.outcome));
@@ -949,23 +983,106 @@ fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
 
 /// Steps `sim` while `more` says so and the run goes on, with the GIL released by the
 /// caller. Every ~0.1 s of wall time it takes the GIL to see whether a signal came (Ctrl-C):
-/// a long flight stops promptly with KeyboardInterrupt, the run kept where it stopped.
+/// a long flight stops promptly with KeyboardInterrupt, the run kept where it stopped; and
+/// then it draws `progress`, if any.
 fn fly_while(
     sim: &mut rocketsim_core::Simulation,
     mut more: impl FnMut(&rocketsim_core::Simulation) -> bool,
+    mut progress: Option<&mut Progress>,
 ) -> PyResult<()> {
     let mut checked = std::time::Instant::now();
     let mut n = 0u32;
-    while !sim.is_finished() && more(sim) {
-        sim.step();
-        n = n.wrapping_add(1);
-        // The clock itself is read only every 64 steps: a step is microseconds.
-        if n.is_multiple_of(64) && checked.elapsed() >= std::time::Duration::from_millis(100) {
-            checked = std::time::Instant::now();
-            Python::attach(|py| py.check_signals())?;
+    let flown = (|| {
+        while !sim.is_finished() && more(sim) {
+            sim.step();
+            n = n.wrapping_add(1);
+            // The clock itself is read only every 64 steps: a step is microseconds.
+            if n.is_multiple_of(64) && checked.elapsed() >= std::time::Duration::from_millis(100) {
+                checked = std::time::Instant::now();
+                Python::attach(|py| -> PyResult<()> {
+                    py.check_signals()?;
+                    if let Some(p) = progress.as_deref_mut() {
+                        p.draw(py, sim.time())?;
+                    }
+                    Ok(())
+                })?;
+            }
+        }
+        Ok(())
+    })();
+    if let Some(p) = progress {
+        Python::attach(|py| p.clear(py))?;
+    }
+    flown
+}
+
+/// A progress line on Python's `sys.stderr` for a run that takes more than a second of wall
+/// time: simulated time against the end time, with an estimate of what is left. It is written
+/// through `sys.stderr` (not the process's stderr) so that Jupyter shows it; the CLI draws
+/// its own with indicatif on the terminal.
+struct Progress {
+    start: std::time::Instant,
+    t0: f64,
+    t_end: f64,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(sim: &rocketsim_core::Simulation) -> Self {
+        Self {
+            start: std::time::Instant::now(),
+            t0: sim.time(),
+            t_end: sim.end_time(),
+            shown: false,
         }
     }
-    Ok(())
+
+    fn write(py: Python<'_>, text: &str) -> PyResult<()> {
+        let err = py.import("sys")?.getattr("stderr")?;
+        if err.is_none() {
+            return Ok(());
+        }
+        err.call_method1("write", (text,))?;
+        err.call_method0("flush")?;
+        Ok(())
+    }
+
+    fn draw(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
+        let wall = self.start.elapsed().as_secs_f64();
+        if wall < 1.0 {
+            return Ok(());
+        }
+        let span = self.t_end - self.t0;
+        let done = if span > 0.0 {
+            ((t - self.t0) / span).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let width = 40;
+        let filled = (done * width as f64).round() as usize;
+        let eta = if done > 0.0 {
+            format!("{:.0} s", wall * (1.0 - done) / done)
+        } else {
+            "?".into()
+        };
+        let line = format!(
+            "\r{:>5.1} s [{}{}] t = {t:.1} of {:.1} s (ETA {eta})  ",
+            wall,
+            "#".repeat(filled),
+            " ".repeat(width - filled),
+            self.t_end
+        );
+        self.shown = true;
+        Self::write(py, &line)
+    }
+
+    /// Takes the line away once the run is over (as the CLI's bar does).
+    fn clear(&mut self, py: Python<'_>) -> PyResult<()> {
+        if std::mem::take(&mut self.shown) {
+            Self::write(py, &format!("\r{}\r", " ".repeat(80)))?;
+        }
+        Ok(())
+    }
 }
 
 fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
@@ -1045,10 +1162,14 @@ impl Simulation {
         }
         let mut left = n;
         self.stepping(py, |sim| {
-            fly_while(sim, |_| {
-                left -= 1;
-                left >= 0
-            })
+            fly_while(
+                sim,
+                |_| {
+                    left -= 1;
+                    left >= 0
+                },
+                None,
+            )
         })
     }
 
@@ -1061,7 +1182,7 @@ impl Simulation {
             ));
         }
         self.stepping(py, |sim| {
-            fly_while(sim, |s| s.next_step_time() <= t + 1e-12)
+            fly_while(sim, |s| s.next_step_time() <= t + 1e-12, None)
         })
     }
 
@@ -1243,7 +1364,7 @@ impl Simulation {
 
 /// Flies a vehicle; see `rocketsim.simulate` for the documented signature.
 #[pyfunction]
-#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None, allow_long_run = false))]
+#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None, allow_long_run = false, progress = false))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -1255,6 +1376,7 @@ fn simulate(
     at: Option<Vec<f64>>,
     faults: Option<&Bound<'_, PyAny>>,
     allow_long_run: bool,
+    progress: bool,
 ) -> PyResult<Flight> {
     let fidelity = parse_fidelity(fidelity)?;
     let faults = parse_faults(faults)?;
@@ -1274,8 +1396,9 @@ fn simulate(
         .detach(move || rocketsim_core::Simulation::new(&v, &opts))
         .map_err(core_err)?;
     warn_all(py, sim.warnings())?;
+    let mut progress = progress.then(|| Progress::new(&sim));
     let flight = py.detach(move || -> PyResult<rocketsim_core::Flight> {
-        fly_while(&mut sim, |_| true)?;
+        fly_while(&mut sim, |_| true, progress.as_mut())?;
         Ok(sim.finish())
     })?;
     Ok(Flight::new(Arc::new(flight), 0))

@@ -33,6 +33,121 @@ class Impact(TypedDict):
     lon_deg: float
     speed_m_s: float
 
+class State(TypedDict):
+    """One recorded state (``Flight.at(t)``, ``Flight.cutoff()``, ``Simulation.state``): every
+    column of ``column_names()`` (units in their suffixes; NaN where not applicable) and the
+    body's name."""
+    time_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    vx_m_s: float
+    vy_m_s: float
+    vz_m_s: float
+    mass_kg: float
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    pitch_deg: float
+    yaw_deg: float
+    roll_deg: float
+    pitch_program_deg: float
+    yaw_program_deg: float
+    roll_program_deg: float
+    yaw_ned_deg: float
+    pitch_ned_deg: float
+    roll_ned_deg: float
+    q_w: float
+    q_x: float
+    q_y: float
+    q_z: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+    dynamic_pressure_pa: float
+    mach: float
+    alpha_deg: float
+    beta_deg: float
+    axial_load_factor: float
+    thrust_n: float
+    pitch_error_deg: float
+    yaw_error_deg: float
+    roll_error_deg: float
+    nav_dx_m: float
+    nav_dy_m: float
+    nav_dz_m: float
+    nav_dvx_m_s: float
+    nav_dvy_m_s: float
+    nav_dvz_m_s: float
+    cutoff_to_go_m: float
+    lateral_yaw_deg: float
+    ground_range_m: float
+    cross_range_m: float
+    v_north_m_s: float
+    v_east_m_s: float
+    v_down_m_s: float
+    vertical_speed_m_s: float
+    flight_path_angle_deg: float
+    heading_deg: float
+    body: str
+
+class States(TypedDict):
+    """States at an array of times (``Flight.at([t0, t1, ...])``): every column as an array, and
+    the body's name."""
+    time_s: npt.NDArray[np.float64]
+    x_m: npt.NDArray[np.float64]
+    y_m: npt.NDArray[np.float64]
+    z_m: npt.NDArray[np.float64]
+    vx_m_s: npt.NDArray[np.float64]
+    vy_m_s: npt.NDArray[np.float64]
+    vz_m_s: npt.NDArray[np.float64]
+    mass_kg: npt.NDArray[np.float64]
+    lat_deg: npt.NDArray[np.float64]
+    lon_deg: npt.NDArray[np.float64]
+    alt_m: npt.NDArray[np.float64]
+    pitch_deg: npt.NDArray[np.float64]
+    yaw_deg: npt.NDArray[np.float64]
+    roll_deg: npt.NDArray[np.float64]
+    pitch_program_deg: npt.NDArray[np.float64]
+    yaw_program_deg: npt.NDArray[np.float64]
+    roll_program_deg: npt.NDArray[np.float64]
+    yaw_ned_deg: npt.NDArray[np.float64]
+    pitch_ned_deg: npt.NDArray[np.float64]
+    roll_ned_deg: npt.NDArray[np.float64]
+    q_w: npt.NDArray[np.float64]
+    q_x: npt.NDArray[np.float64]
+    q_y: npt.NDArray[np.float64]
+    q_z: npt.NDArray[np.float64]
+    p_rad_s: npt.NDArray[np.float64]
+    q_rad_s: npt.NDArray[np.float64]
+    r_rad_s: npt.NDArray[np.float64]
+    dynamic_pressure_pa: npt.NDArray[np.float64]
+    mach: npt.NDArray[np.float64]
+    alpha_deg: npt.NDArray[np.float64]
+    beta_deg: npt.NDArray[np.float64]
+    axial_load_factor: npt.NDArray[np.float64]
+    thrust_n: npt.NDArray[np.float64]
+    pitch_error_deg: npt.NDArray[np.float64]
+    yaw_error_deg: npt.NDArray[np.float64]
+    roll_error_deg: npt.NDArray[np.float64]
+    nav_dx_m: npt.NDArray[np.float64]
+    nav_dy_m: npt.NDArray[np.float64]
+    nav_dz_m: npt.NDArray[np.float64]
+    nav_dvx_m_s: npt.NDArray[np.float64]
+    nav_dvy_m_s: npt.NDArray[np.float64]
+    nav_dvz_m_s: npt.NDArray[np.float64]
+    cutoff_to_go_m: npt.NDArray[np.float64]
+    lateral_yaw_deg: npt.NDArray[np.float64]
+    ground_range_m: npt.NDArray[np.float64]
+    cross_range_m: npt.NDArray[np.float64]
+    v_north_m_s: npt.NDArray[np.float64]
+    v_east_m_s: npt.NDArray[np.float64]
+    v_down_m_s: npt.NDArray[np.float64]
+    vertical_speed_m_s: npt.NDArray[np.float64]
+    flight_path_angle_deg: npt.NDArray[np.float64]
+    heading_deg: npt.NDArray[np.float64]
+    body: str
+
 class Summary(TypedDict):
     """``Flight.summary()``: the vehicle proper's extremes, the impacts and the outcome."""
     apogee_m: Optional[Extreme]
@@ -40,6 +155,7 @@ class Summary(TypedDict):
     max_dynamic_pressure_pa: Optional[Extreme]
     max_mach: Optional[Extreme]
     max_axial_load_g: Optional[Extreme]
+    rail_exit_speed_m_s: Optional[Extreme]
     impacts: List[Impact]
     end_time_s: Optional[float]
     outcome: str
@@ -70,6 +186,14 @@ class Vehicle:
     @staticmethod
     def load(path: str) -> "Vehicle":
         """Loads and validates a vehicle file (TOML and the CSV tables it names)."""
+    @staticmethod
+    def from_toml(text: str, base_dir: Optional[str] = None) -> "Vehicle":
+        """Loads and validates a vehicle from the text of a vehicle file (``<string>`` in
+        error messages); its tables are read relative to ``base_dir`` (default: the current
+        directory, taken now)."""
+    @property
+    def _source(self) -> Union[None, str, Tuple[str, str]]:
+        """Where it was read from: None (embedded), the file's path, or (text, base_dir)."""
     def with_overrides(
         self, overrides: Union[Mapping[str, object], Iterable[Tuple[str, object]]]
     ) -> "Vehicle":
@@ -194,18 +318,19 @@ class Flight:
         """The event that ended the run (its ``end`` event, or the guard's: ``guard_rate``, …),
         or None when it ran to its end time."""
     @overload
-    def at(self, t: float) -> Dict[str, float]:
+    def at(self, t: float) -> State:
         """The state at time t (s), interpolated between samples but never across an event
         (the record has a row before and a row after each; at the event's time, the state
         after), as a dict of columns; for an array of times, a dict of column arrays."""
     @overload
-    def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> Dict[str, npt.NDArray[np.float64]]: ...
-    def cutoff(self) -> Optional[Dict[str, float]]:
+    def at(self, t: Union[Sequence[float], npt.NDArray[np.float64]]) -> States: ...
+    def cutoff(self) -> Optional[State]:
         """The vehicle proper at its last engine cut-off, or None."""
     def summary(self) -> Summary:
         """Apogee (None while still climbing at the end; ``max_altitude_m`` is the highest
         point), the largest dynamic pressure (Pa), Mach number and axial load (g0), each
-        ``{"value", "time_s"}`` of the vehicle proper; the impacts, ``end_time_s``,
+        ``{"value", "time_s"}`` of the vehicle proper; ``rail_exit_speed_m_s`` (None without a
+        launch rail); the impacts, ``end_time_s``,
         ``outcome`` (as :attr:`outcome`) and ``stopped_by``."""
     def to_json(self, at: Optional[Sequence[float]] = None) -> str:
         """The ``rocketsim run --json`` document (points at the times ``at``, s)."""
@@ -254,7 +379,7 @@ class Simulation:
     def finished(self) -> bool:
         """Whether the run has ended."""
     @property
-    def state(self) -> Dict[str, object]:
+    def state(self) -> State:
         """The vehicle proper now, with the keys and units of ``Flight.at``. Between recorded
         samples the flight computer's columns (pitch_error_deg … lateral_yaw_deg) are NaN
         when the run has a computer."""
@@ -285,12 +410,14 @@ def simulate(
     at: Optional[Sequence[float]] = None,
     faults: Optional[Sequence[str]] = None,
     allow_long_run: bool = False,
+    progress: Optional[bool] = None,
 ) -> Flight:
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
     "multibody") and return its record. ``faults`` are avionics faults
     ``"TERMINAL:KIND@TIME_S"`` (e.g. ``"imu1:no-response@40"``, ``"bus-a:lost@0"``; KIND
     one of no-response, parity, message-error, lost, corrupt); a bad one raises
-    :class:`InputError`. The GIL is released while it runs; to step a run and command it
+    :class:`InputError`. ``progress`` shows a progress line on ``sys.stderr`` once the run
+    has taken a second (default: when ``sys.stderr`` is a terminal). The GIL is released while it runs; to step a run and command it
     between steps, use :class:`Simulation`."""
 
 @overload
@@ -302,7 +429,7 @@ def montecarlo(
     campaign: Union[str, "os.PathLike[str]", None] = None,
     executor: Optional[concurrent.futures.Executor] = None,
     as_pandas: Literal[False] = False,
-) -> Dict[str, Union[npt.NDArray[np.float64], npt.NDArray[np.int64], List[str]]]: ...
+) -> Dict[str, npt.NDArray[Any]]: ...
 @overload
 def montecarlo(
     vehicle: Optional[Vehicle] = None,
@@ -330,7 +457,7 @@ def montecarlo(
     ``concurrent.futures.Executor``, e.g. Dask's ``client.get_executor()``) one task per run
     is submitted. Returns a dict keyed by the ``runs.csv`` columns, rows in run order:
     ``run`` (int64), the dispersed keys and results (float64, NaN when not reached),
-    ``failure`` (list of str); a DataFrame with ``as_pandas=True`` (needs pandas)."""
+    ``failure`` (str array, "" for a completed run); a DataFrame with ``as_pandas=True`` (needs pandas)."""
 
 def atmosphere(alt_m: ArrayLike) -> Dict[str, Union[float, npt.NDArray[np.float64]]]:
     """US Standard Atmosphere 1976 at geometric altitude (m): temperature_k, pressure_pa,

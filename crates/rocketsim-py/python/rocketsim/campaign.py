@@ -5,7 +5,7 @@ any order, on any machine: the rows are the same. Without an executor the runs a
 Rust on every core (the GIL released); with one (any ``concurrent.futures.Executor``, e.g. a
 ``ThreadPoolExecutor``, a ``ProcessPoolExecutor`` or Dask's ``client.get_executor()``) one
 task per run is submitted to it. A task carries only picklable inputs (the vehicle's file
-path and overrides, the campaign text, fidelity and seed) and rebuilds the campaign in the
+path or text and overrides, the campaign text, fidelity and seed) and rebuilds the campaign in the
 worker, once per process.
 """
 
@@ -23,9 +23,13 @@ from ._rocketsim import Flight, InputError, Vehicle, _Campaign
 
 __all__ = ["montecarlo"]
 
-#: (vehicle path or None, overrides as (key, value) pairs, campaign name, campaign text or
-#: None for the paper's, fidelity, seed): what a worker needs to rebuild a campaign.
-Spec = Tuple[Optional[str], Tuple[Tuple[str, Any], ...], str, Optional[str], str, int]
+#: Where a vehicle is read from: None (the embedded one), a file path, or (TOML text, the
+#: directory its tables are relative to) for ``Vehicle.from_toml``.
+Source = Union[None, str, Tuple[str, str]]
+
+#: (vehicle source, overrides as (key, value) pairs, campaign name, campaign text or None for
+#: the paper's, fidelity, seed): what a worker needs to rebuild a campaign.
+Spec = Tuple[Source, Tuple[Tuple[str, Any], ...], str, Optional[str], str, int]
 
 _CACHE: Dict[Spec, _Campaign] = {}
 _CACHE_SIZE = 8
@@ -39,10 +43,15 @@ def _freeze(value: Any) -> Any:
     return value
 
 
-def _vehicle_from_parts(path: Optional[str], overrides: Sequence[Tuple[str, Any]]) -> Vehicle:
-    """A vehicle from its source (a file path, or None for the embedded one) and overrides;
-    ``Vehicle.__reduce__`` pickles a vehicle as these."""
-    v = Vehicle.default() if path is None else Vehicle.load(path)
+def _vehicle_from_parts(source: Source, overrides: Sequence[Tuple[str, Any]]) -> Vehicle:
+    """A vehicle from its source (see :data:`Source`) and overrides; ``Vehicle.__reduce__``
+    pickles a vehicle as these."""
+    if source is None:
+        v = Vehicle.default()
+    elif isinstance(source, tuple):
+        v = Vehicle.from_toml(source[0], base_dir=source[1])
+    else:
+        v = Vehicle.load(source)
     if overrides:
         v = v.with_overrides(list(overrides))
     return v
@@ -104,7 +113,8 @@ def _columns(header: List[str], rows: List[Tuple[int, List[float], List[float], 
     )
     for i, name in enumerate(header[1:-1]):
         out[name] = numeric[:, i].copy()
-    out[header[-1]] = [r[3] for r in rows]
+    # An array like the others (of str), so that a mask of any column selects its rows too.
+    out[header[-1]] = np.array([r[3] for r in rows], dtype=np.str_)
     return out
 
 
@@ -150,7 +160,7 @@ def montecarlo(
     (int64), each dispersed key (its drawn value), the results (``cutoff_time_s``,
     ``cutoff_x_m`` … ``iip_lat_deg``, ``iip_lon_deg``, ``max_q_pa``,
     ``max_attitude_error_deg``; float64, NaN when not reached) as numpy arrays, and
-    ``failure`` (a list of str, empty for a completed run, else why it stopped).
+    ``failure`` (an array of str, empty for a completed run, else why it stopped).
     """
     if vehicle is None:
         vehicle = Vehicle.default()
@@ -161,9 +171,10 @@ def montecarlo(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed: must be a non-negative integer (got {seed!r})")
     name, text = _read_campaign(campaign)
-    if text is None and vehicle.source_path is not None:
+    if text is None and vehicle._source is not None:
+        where = vehicle.source_path or "given as text"
         raise InputError(
-            f"campaign: the vehicle {vehicle.name!r} ({vehicle.source_path}) needs its campaign "
+            f"campaign: the vehicle {vehicle.name!r} ({where}) needs its campaign "
             "(campaign= a campaign TOML path or text with its [dispersions]); the default "
             "campaign is the paper vehicle's"
         )
@@ -172,9 +183,8 @@ def montecarlo(
             import pandas
         except ImportError as e:
             raise ImportError("montecarlo(as_pandas=True) needs pandas: pip install pandas") from e
-    path = vehicle.source_path
     spec: Spec = (
-        None if path is None else str(path),
+        vehicle._source,
         tuple((k, _freeze(v)) for k, v in vehicle.overrides),
         name,
         text,
