@@ -109,6 +109,18 @@ fn the_multibody_flight_of_the_paper_vehicle() {
     // After the separation the let-go interfaces carry nothing.
     let (_, after) = mb.loads.iter().find(|(tl, _)| *tl == 70.0).unwrap();
     assert!(after[j("core_stage2")].is_none() && after[j("core_booster_1")].is_none());
+    // Every joint is the vehicle proper's until it lets go, then nobody's (the paper's spent
+    // bodies are single segments).
+    for k in 0..mb.joints.len() {
+        assert_eq!(mb.load_owner(k, 30.0), Some(0));
+        let owner = mb.load_owner(k, 70.0);
+        assert_eq!(
+            owner.is_some(),
+            mb.joints[k] == "stage2_payload",
+            "{}",
+            mb.joints[k]
+        );
+    }
 
     // The fixed joints hold: the largest anchor separation over the flight. Issue [D] asks
     // < 1 mm; measured ~7 mm in this build (the note says where), bounded here at 1 cm.

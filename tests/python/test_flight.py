@@ -246,3 +246,37 @@ def test_columns_are_built_once_and_read_only(paper_flight):
     with pytest.raises(ValueError):
         c["x_m"][0] = 1.0
     np.testing.assert_array_equal(c["x_m"], paper_flight.position[:, 0])
+
+
+def test_a_spent_stage_that_keeps_its_boosters_has_their_joint_loads(repo):
+    # Stage 1 separates from stage 2 with its boosters still on: the spent core carries the
+    # four booster joints from 64.1 s on, and the vehicle proper no longer does.
+    text = (repo / "data/paper/vehicle.toml").read_text()
+    old = 'separate = ["core_booster_1", "core_booster_2", "core_booster_3", "core_booster_4", "core_stage2"]'
+    assert old in text
+    v = rocketsim.Vehicle.from_toml(
+        text.replace(old, 'separate = ["core_stage2"]'), base_dir=str(repo / "data/paper")
+    )
+    mb = rocketsim.simulate(v, fidelity="multibody", until=68.0)
+    boosters = [f"core_booster_{k}" for k in range(1, 5)]
+    core = mb.bodies["core"].loads
+    assert sorted(k for k in core if k != "time_s") == boosters
+    t = core["time_s"]
+    assert t[0] == pytest.approx(64.1) and t[-1] == pytest.approx(68.0)
+    proper = mb.loads
+    tp = proper["time_s"]
+    for name in boosters:
+        # The same joint, the same numbers, in whichever view holds it at the time; the vehicle
+        # proper's column is NaN once the joint is the core's.
+        assert np.all(np.isfinite(core[name][t > 64.1]))
+        after = tp > 64.1
+        assert np.all(np.isnan(proper[name][after]))
+        assert np.all(np.isfinite(proper[name][(tp > 0.0) & (tp < 64.1)]))
+        # Burnt out and coasting, the spent stack's booster joints carry almost none of the
+        # thrust-borne axial load they held before (only the drag differs between the bodies:
+        # 533 N against 986 kN, measured).
+        before = np.max(np.abs(proper[name][(tp > 50.0) & (tp < 64.0), 0]))
+        coasting = np.max(np.abs(core[name][t > 65.0, 0]))
+        assert coasting < 0.01 * before, (name, coasting, before)
+    # The stage-2 joints are the vehicle proper's only.
+    assert "stage2_payload" in proper and "stage2_payload" not in core

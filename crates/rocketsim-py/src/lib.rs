@@ -608,28 +608,43 @@ impl Flight {
         Ok(d)
     }
 
-    /// Joint loads at each sample (multibody): a dict with "time_s" (s) and, per joint name,
-    /// an N×3 array of axial force (N), shear force (N), bending moment (N·m); NaN once the
-    /// joint has let go. Empty for the other granularities, and for a spent body's view (its
-    /// joints let go when it separated).
+    /// Joint loads at each sample (multibody): a dict with "time_s" (s) and, per joint this
+    /// body holds together, an N×3 array of axial force (N), shear force (N), bending moment
+    /// (N·m); NaN while the joint is another body's or once it has let go. A spent body's view
+    /// has its own joints from its separation on (a spent stage that keeps its boosters has
+    /// theirs), and is empty when it has none; empty for the other granularities.
     #[getter]
     fn loads<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let l = &self.inner.loads;
-        if l.is_empty() || self.body != 0 {
+        let f = &self.inner;
+        // This body's joints: those it ever held together; its rows from its first.
+        let owned = |j: usize| {
+            f.load_owners
+                .iter()
+                .any(|(_, o)| o.get(j).copied().flatten() == Some(self.body))
+        };
+        let joints: Vec<usize> = (0..f.joints.len()).filter(|&j| owned(j)).collect();
+        let Some(from) = f
+            .load_owners
+            .iter()
+            .find_map(|(t, o)| o.iter().any(|b| *b == Some(self.body)).then_some(*t))
+        else {
             return Ok(d);
-        }
+        };
+        let l: Vec<_> = f.loads.iter().filter(|(t, _)| *t >= from).collect();
         d.set_item(
             "time_s",
             PyArray1::from_vec(py, l.iter().map(|(t, _)| *t).collect()),
         )?;
-        for (j, name) in self.inner.joints.iter().enumerate() {
+        for j in joints {
+            let name = &f.joints[j];
             let rows: Vec<Vec<f64>> = l
                 .iter()
-                .map(|(_, v)| {
+                .map(|(t, v)| {
                     v.get(j)
                         .copied()
                         .flatten()
+                        .filter(|_| f.load_owner(j, *t) == Some(self.body))
                         .map_or(vec![f64::NAN; 3], |x| x.to_vec())
                 })
                 .collect();

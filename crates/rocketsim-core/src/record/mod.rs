@@ -431,7 +431,7 @@ pub enum Outcome {
 }
 
 /// The version of [`Flight::to_bytes`]'s layout: raised whenever a recorded type changes.
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 
 /// The record of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -469,6 +469,10 @@ pub struct Flight {
     /// Per sample time, per joint while it holds: (axial force N, shear force N, bending
     /// moment N·m) — multibody only.
     pub loads: Vec<(f64, Vec<Option<[f64; 3]>>)>,
+    /// Which body (index into [`Flight::bodies`]) each joint holds together, per joint, `None`
+    /// once let go: from each entry's time on, an entry at the first load record and at each
+    /// change (a separation moves a spent stage's own joints to its body) — multibody only.
+    pub load_owners: Vec<(f64, Vec<Option<usize>>)>,
     /// Every bus transfer (empty without declared buses).
     pub bus: Vec<crate::avionics::bus::network::BusRecord>,
     /// Per bus: transfers, errors, retries, load (empty without declared buses).
@@ -548,6 +552,15 @@ impl Flight {
             }
         }
         out
+    }
+
+    /// The body whose joint `joint` is at time `t` (see [`Flight::load_owners`]).
+    pub fn load_owner(&self, joint: usize, t: f64) -> Option<usize> {
+        self.load_owners
+            .iter()
+            .rev()
+            .find(|(from, _)| *from <= t)
+            .and_then(|(_, owners)| owners.get(joint).copied().flatten())
     }
 
     /// The first event with this name.

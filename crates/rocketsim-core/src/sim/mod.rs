@@ -240,6 +240,7 @@ impl Simulation {
             diagnostics: Vec::new(),
             joints: v.joints.iter().map(|j| j.name.clone()).collect(),
             loads: Vec::new(),
+            load_owners: Vec::new(),
             bus: Vec::new(),
             bus_stats: Vec::new(),
         };
@@ -1007,6 +1008,27 @@ impl Simulation {
                 self.flight.loads.pop();
             }
             self.flight.loads.push((t, loads));
+            let owners: Vec<Option<usize>> = self
+                .vehicle
+                .joints
+                .iter()
+                .zip(&self.cfg.joint_active)
+                .map(|(j, &holds)| {
+                    let set = self.cfg.bodies.iter().position(|b| b.contains(&j.parent))?;
+                    let name = &self.cfg.body_names[set];
+                    holds
+                        .then(|| self.flight.bodies.iter().position(|b| b == name))
+                        .flatten()
+                })
+                .collect();
+            if self
+                .flight
+                .load_owners
+                .last()
+                .is_none_or(|(_, o)| *o != owners)
+            {
+                self.flight.load_owners.push((t, owners));
+            }
         }
         if let Some(c) = &self.computer {
             while self.flight.gimbals.last().is_some_and(|g| g.time_s == t) {

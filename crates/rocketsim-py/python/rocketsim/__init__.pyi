@@ -278,8 +278,9 @@ class Flight:
         spent body's view."""
     @property
     def loads(self) -> Dict[str, npt.NDArray[np.float64]]:
-        """"time_s" and, per joint, N×3 axial force N, shear N, bending N·m (NaN once let go); empty
-        for a spent body's view."""
+        """"time_s" and, per joint this body holds together, N×3 axial force N, shear N, bending
+        N·m (NaN while it is another body's or let go): a spent body's view has its own joints
+        from its separation on, and is empty without any; empty but for the multibody."""
     @property
     def bus_log(self) -> Dict[str, Any]:
         """Every avionics bus transfer, in order: "time_s" (float64, start on the wire, s),
