@@ -627,7 +627,7 @@ impl Flight {
         let Some(from) = f
             .load_owners
             .iter()
-            .find_map(|(t, o)| o.iter().any(|b| *b == Some(self.body)).then_some(*t))
+            .find_map(|(t, o)| o.contains(&Some(self.body)).then_some(*t))
         else {
             return Ok(d);
         };
