@@ -51,7 +51,9 @@ enum Command {
         /// Master seed of the random streams.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Write trajectory.csv and events.csv into this directory.
+        /// Write trajectory.csv, events.csv (gimbals.csv, loads.csv, bus.csv where flown) and
+        /// the globe files flight.czml (Cesium) and flight.kml (Google Earth) into this
+        /// directory.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print one JSON object instead of tables.
@@ -442,6 +444,7 @@ fn run(
     }
     if let Some(dir) = &out {
         flight.write_csv(dir)?;
+        flight.write_globe(dir, &v)?;
     }
     if as_json {
         println!(
@@ -464,6 +467,8 @@ fn run(
             if !flight.bus.is_empty() {
                 files.push(rocketsim_core::record::BUS_CSV);
             }
+            files.push(rocketsim_core::record::FLIGHT_CZML);
+            files.push(rocketsim_core::record::FLIGHT_KML);
             println!("\nwrote {} in {}", files.join(", "), dir.display());
         }
     }

@@ -119,7 +119,22 @@ fn run_out_writes_trajectory_and_events() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, ["bus.csv", "events.csv", "trajectory.csv"]);
+    assert_eq!(
+        names,
+        [
+            "bus.csv",
+            "events.csv",
+            "flight.czml",
+            "flight.kml",
+            "trajectory.csv"
+        ]
+    );
+    // The globe files (read back by real clients in tests/python/test_globe.py).
+    let czml: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("flight.czml")).unwrap()).unwrap();
+    assert_eq!(czml[0]["id"], "document");
+    let kml = std::fs::read_to_string(out.join("flight.kml")).unwrap();
+    assert!(kml.starts_with("<?xml") && kml.contains("<gx:Track>"));
 }
 
 #[test]

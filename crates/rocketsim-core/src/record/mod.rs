@@ -1,11 +1,16 @@
 //! The recorder: telemetry samples per body at a declared interval and at every event, the
 //! event log, characterized points, and the CSV / JSON writers.
 
+mod globe;
 mod summary;
 mod writers;
 
+pub use globe::iso8601;
 pub use summary::{Extreme, FlightSummary};
-pub use writers::{BUS_CSV, EVENTS_CSV, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV, write_atomic};
+pub use writers::{
+    BUS_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV,
+    write_atomic,
+};
 
 use crate::env::attitude::{euler_from_c_bl, ned_euler};
 use crate::env::constants::G0_M_S2;

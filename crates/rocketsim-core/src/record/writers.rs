@@ -19,6 +19,10 @@ pub const LOADS_CSV: &str = "loads.csv";
 pub const GIMBALS_CSV: &str = "gimbals.csv";
 /// File name of the bus transfer log.
 pub const BUS_CSV: &str = "bus.csv";
+/// File name of the flight for Cesium.
+pub const FLIGHT_CZML: &str = "flight.czml";
+/// File name of the flight for Google Earth.
+pub const FLIGHT_KML: &str = "flight.kml";
 
 /// Writes `contents` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
@@ -205,6 +209,13 @@ impl Flight {
         write_or_clear(&dir.join(GIMBALS_CSV), self.gimbals_csv())?;
         write_or_clear(&dir.join(LOADS_CSV), self.loads_csv())?;
         write_atomic(&dir.join(EVENTS_CSV), self.events_csv().as_bytes())
+    }
+
+    /// Writes `flight.czml` (Cesium) and `flight.kml` (Google Earth) into `dir`: the range's
+    /// view of the flight of `v` (see [`Flight::czml`], [`Flight::kml`]).
+    pub fn write_globe(&self, dir: &Path, v: &crate::model::Vehicle) -> Result<(), Error> {
+        write_atomic(&dir.join(FLIGHT_CZML), self.czml(v).as_bytes())?;
+        write_atomic(&dir.join(FLIGHT_KML), self.kml(v).as_bytes())
     }
 
     /// One point of the `run --json` output.
