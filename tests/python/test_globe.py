@@ -144,3 +144,52 @@ def test_the_kml_parses_and_its_coordinates_are_the_flights(out):
     names = [p.find(f"{KML}name").text for p in folders["events"].findall(f"{KML}Placemark")]
     assert names == [e["name"] for e in run["events"]]
     assert len(folders["impacts"].findall(f"{KML}Placemark")) == len(run["impacts"])
+
+
+def test_a_campaigns_impacts_and_their_ellipses_for_the_range(tmp_path):
+    d = tmp_path / "mc"
+    subprocess.run(
+        [str(CLI), "mc", "--runs", "5", "--fidelity", "point-mass", "--jobs", "2", "--out", str(d)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    runs = list(csv.DictReader(open(d / "runs.csv")))
+    lat = np.array([float(r["iip_lat_deg"]) for r in runs])
+    lon = np.array([float(r["iip_lon_deg"]) for r in runs])
+    root = ET.parse(d / "impacts.kml").getroot()
+    (folder,) = root.find(f"{KML}Document").findall(f"{KML}Folder")
+    assert folder.find(f"{KML}name").text.startswith("vehicle")
+    marks = folder.findall(f"{KML}Placemark")
+    points = [m for m in marks if m.find(f"{KML}Point") is not None]
+    got = np.array(
+        [[float(x) for x in m.find(f"{KML}Point/{KML}coordinates").text.split(",")] for m in points]
+    )
+    assert [m.find(f"{KML}name").text for m in points] == [f"run {r['run']}" for r in runs]
+    np.testing.assert_allclose(got[:, 1], lat, atol=1e-9)
+    np.testing.assert_allclose(got[:, 0], lon, atol=1e-9)
+    # The ellipse, from the five points here: every vertex is at three standard deviations,
+    # d' C^-1 d = 9 with C the points' north-east covariance on the mean sphere.
+    r_mean = 6371008.8
+    lat0, lon0 = lat.mean(), lon.mean()
+    ne = np.stack(
+        [np.radians(lat - lat0) * r_mean, np.radians(lon - lon0) * r_mean * np.cos(np.radians(lat0))]
+    )
+    c_inv = np.linalg.inv(np.cov(ne))
+    (ring,) = [m for m in marks if m.find(f"{KML}Polygon") is not None]
+    vertices = np.array(
+        [[float(x) for x in v.split(",")] for v in ring.find(f".//{KML}coordinates").text.split()]
+    )
+    assert len(vertices) == 73 and np.all(vertices[0] == vertices[-1])
+    dv = np.stack(
+        [
+            np.radians(vertices[:, 1] - lat0) * r_mean,
+            np.radians(vertices[:, 0] - lon0) * r_mean * np.cos(np.radians(lat0)),
+        ]
+    )
+    m2 = np.einsum("in,ij,jn->n", dv, c_inv, dv)
+    np.testing.assert_allclose(m2, 9.0, rtol=1e-6)
+    # The same in CZML, every packet valid.
+    packets = json.loads((d / "impacts.czml").read_text())
+    czml3.Document(packets=[czml3.Packet(**p) for p in packets])
+    assert sum("point" in p for p in packets) == 5 and sum("polygon" in p for p in packets) == 1

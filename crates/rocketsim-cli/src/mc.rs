@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rocketsim_core::campaign::{
-    Campaign, PAPER_CAMPAIGN, Row, Summary, impact_ellipse, parse_dispersions, stats,
+    Campaign, PAPER_CAMPAIGN, Row, Summary, globe, impact_ellipse, parse_dispersions, stats,
 };
 use rocketsim_core::{Error, Fidelity, InputError, Source, Vehicle};
 
@@ -215,10 +215,20 @@ pub fn mc(a: McArgs, interrupted: Arc<AtomicBool>) -> Result<std::process::ExitC
     if let Some(e) = write_err {
         return Err(e);
     }
-    let summary = summarise(&c, &path)?;
+    let (summary, impacts) = summarise(&c, &path)?;
     let text = format_summary(&summary);
     print!("{text}");
     rocketsim_core::record::write_atomic(&dir.join("summary.txt"), text.as_bytes())?;
+    let ground = c.vehicle.initial.ground_alt_m;
+    let name = format!("{} campaign", c.vehicle.name);
+    rocketsim_core::record::write_atomic(
+        &dir.join("impacts.kml"),
+        globe::impacts_kml(&name, &impacts, ground).as_bytes(),
+    )?;
+    rocketsim_core::record::write_atomic(
+        &dir.join("impacts.czml"),
+        globe::impacts_czml(&name, &impacts, ground).as_bytes(),
+    )?;
     if written < a.runs {
         eprintln!(
             "interrupted after {written} of {} runs: runs.csv holds runs 0..{written}; `--resume` continues the campaign",
@@ -226,12 +236,16 @@ pub fn mc(a: McArgs, interrupted: Arc<AtomicBool>) -> Result<std::process::ExitC
         );
         return Ok(std::process::ExitCode::from(130));
     }
-    println!("\nwrote runs.csv and summary.txt in {}", dir.display());
+    println!(
+        "\nwrote runs.csv, summary.txt, impacts.kml and impacts.czml in {}",
+        dir.display()
+    );
     Ok(std::process::ExitCode::SUCCESS)
 }
 
-/// The statistics of every numeric column of `runs.csv` and the impact ellipses.
-fn summarise(c: &Campaign, path: &Path) -> Result<Summary, Error> {
+/// The statistics of every numeric column of `runs.csv` and the impact ellipses, and each
+/// kind of impact point with every run's point.
+fn summarise(c: &Campaign, path: &Path) -> Result<(Summary, Vec<globe::ImpactSet>), Error> {
     let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
     let header = c.header();
     let numeric = header.len() - 1;
@@ -259,20 +273,37 @@ fn summarise(c: &Campaign, path: &Path) -> Result<Summary, Error> {
         .map(|(h, x)| (h.clone(), stats(x)))
         .collect();
     let at = |name: &str| header.iter().position(|h| h == name);
-    let ellipses = c
+    let impacts: Vec<globe::ImpactSet> = c
         .impact_points()
         .into_iter()
-        .filter_map(|(n, la, lo)| {
+        .filter_map(|(name, la, lo)| {
             let (i, j) = (at(&la)?, at(&lo)?);
-            impact_ellipse(&cols[i], &cols[j]).map(|e| (n, e))
+            let points = cols[0]
+                .iter()
+                .zip(cols[i].iter().zip(&cols[j]))
+                .filter(|(_, (la, lo))| la.is_finite() && lo.is_finite())
+                .map(|(run, (la, lo))| (*run as u64, *la, *lo))
+                .collect();
+            Some(globe::ImpactSet {
+                name,
+                points,
+                ellipse: impact_ellipse(&cols[i], &cols[j]),
+            })
         })
         .collect();
-    Ok(Summary {
-        runs,
-        failed,
-        columns,
-        ellipses,
-    })
+    let ellipses = impacts
+        .iter()
+        .filter_map(|s| s.ellipse.clone().map(|e| (s.name.clone(), e)))
+        .collect();
+    Ok((
+        Summary {
+            runs,
+            failed,
+            columns,
+            ellipses,
+        },
+        impacts,
+    ))
 }
 
 fn format_summary(s: &Summary) -> String {

@@ -7,6 +7,7 @@
 //! module (any executor) decide how runs are spread and where rows go.
 
 mod dispersion;
+pub mod globe;
 pub mod guidance_design;
 mod summary;
 

@@ -270,7 +270,7 @@ impl Flight {
 }
 
 /// Text escaped for an XML element.
-fn xml_text(s: &str) -> String {
+pub(crate) fn xml_text(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -6,6 +6,7 @@ mod summary;
 mod writers;
 
 pub use globe::iso8601;
+pub(crate) use globe::xml_text;
 pub use summary::{Extreme, FlightSummary};
 pub use writers::{
     BUS_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV,
