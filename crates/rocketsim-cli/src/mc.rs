@@ -293,7 +293,7 @@ fn summarise(c: &Campaign, path: &Path) -> Result<(Summary, Vec<globe::ImpactSet
         .collect();
     let ellipses = impacts
         .iter()
-        .filter_map(|s| s.ellipse.clone().map(|e| (s.name.clone(), e)))
+        .filter_map(|s| s.ellipse.map(|e| (s.name.clone(), e)))
         .collect();
     Ok((
         Summary {
