@@ -540,7 +540,9 @@ fn ctrl_c_stops_a_run_and_writes_what_it_has() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     assert!(
-        names.iter().all(|n| n.ends_with(".csv")),
+        names
+            .iter()
+            .all(|n| [".csv", ".czml", ".kml"].iter().any(|x| n.ends_with(x))),
         "no temporary file is left: {names:?}"
     );
 }
