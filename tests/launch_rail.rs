@@ -13,60 +13,26 @@ const ALL: [Fidelity; 3] = [
     Fidelity::Multibody,
 ];
 
-/// A 1 t body with a 9 t tank and a 200 kN, 300 s engine on a flat, airless Earth with
-/// constant gravity, on a rail `length` m long at `elevation` degrees heading `heading`.
+/// The tests' free-space rocket (a 1 t body with a 9 t tank and a 200 kN, 300 s engine) on a
+/// flat, airless Earth with constant gravity, standing at a launch site on the rail `rail`
+/// declares (azimuth 30°), for 3 s at 0.01 s.
 fn rail_rocket(rail: &str) -> String {
-    format!(
-        r#"
-[vehicle]
-name = "rail-rocket"
-
-[environment]
-earth = "flat"
-rotation = false
-gravity = "constant"
-atmosphere = "none"
-
-[initial]
-kind = "launch-site"
-latitude_deg = 0.0
-longitude_deg = 0.0
-azimuth_deg = 30.0
-{rail}
-
-[simulation]
-dt_s = 0.01
-end_s = 3.0
-record_interval_s = 0.01
-
-[segments.body]
-dry_mass_kg = 1000.0
-dry_cg_m = [0.0, 0.0, 0.0]
-dry_inertia_kg_m2 = {{ xx = 100.0, yy = 500.0, zz = 500.0 }}
-
-[tanks.fuel]
-segment = "body"
-propellant_kg = 9000.0
-density_kg_m3 = 1000.0
-radius_m = 1.0
-height_m = 5.0
-bottom_m = [0.0, 0.0, 0.0]
-
-[engine_types.motor]
-thrust_vac_n = 200000.0
-isp_vac_s = 300.0
-
-[engines.main]
-type = "motor"
-segment = "body"
-tank = "fuel"
-
-[[sequence]]
-name = "ignition"
-at_s = 0.0
-ignite = ["main"]
-"#
-    )
+    let mut text = common::free_space_rocket(None, "");
+    for (from, to) in [
+        ("gravity = \"none\"", "gravity = \"constant\""),
+        ("kind = \"free\"", "kind = \"launch-site\""),
+        (
+            "attitude_ned_deg = [0.0, 90.0, 0.0]",
+            &format!("azimuth_deg = 30.0\n{rail}"),
+        ),
+        ("dt_s = 0.1", "dt_s = 0.01"),
+        ("end_s = 200.0", "end_s = 3.0"),
+        ("record_interval_s = 0.1", "record_interval_s = 0.01"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    text
 }
 
 /// Travel and speed along the rail at `t` of the rocket above, closed form: the rail takes

@@ -40,9 +40,20 @@ def test_states_summaries_and_campaigns_have_the_types_the_stub_gives() -> None:
     assert times.shape == (2,)
 
 
-def test_every_column_is_a_key_of_state() -> None:
-    # The TypedDict's keys are the module's columns (and the body's name), so a column added
-    # to the record and not to the stub fails here.
-    keys = set(rocketsim.State.__annotations__)
-    assert keys == set(rocketsim.column_names()) | {"body"}
-    assert set(rocketsim.States.__annotations__) == keys
+def test_the_stubs_state_lists_every_column() -> None:
+    # The runtime TypedDicts are built from the module's columns; the stub's are written out
+    # for type checkers, so a column added to the record and not to the stub fails here.
+    import ast
+    import pathlib
+
+    stub = ast.parse(pathlib.Path(rocketsim.__file__).with_name("__init__.pyi").read_text())
+    want = set(rocketsim.column_names()) | {"body"}
+    for name in ("State", "States"):
+        (cls,) = [n for n in stub.body if isinstance(n, ast.ClassDef) and n.name == name]
+        fields = {
+            n.target.id
+            for n in cls.body
+            if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)
+        }
+        assert fields == want, name
+        assert set(getattr(rocketsim, name).__annotations__) == want

@@ -37,52 +37,35 @@ impl EventEngine {
                 .collect();
             if !fed.is_empty() {
                 events.push(Event {
-                    name: format!("{}_depleted", tank.name),
-                    trigger: Trigger::When(Condition::Depleted(ti)),
-                    cause: format!("tank `{}` ran dry: its engines flame out", tank.name),
-                    ignite: vec![],
                     cutoff: fed,
-                    separate: vec![],
-                    release: false,
-                    switch_imu: None,
-                    rcs: None,
-                    end: false,
+                    ..watched(
+                        format!("{}_depleted", tank.name),
+                        Condition::Depleted(ti),
+                        format!("tank `{}` ran dry: its engines flame out", tank.name),
+                    )
                 });
             }
         }
         // A vehicle on a launch rail flies free once it has travelled the rail's length.
         if let Some(rail) = &v.initial.rail {
-            events.push(Event {
-                name: super::RAIL_EXIT_EVENT.into(),
-                trigger: Trigger::When(Condition::RailExit),
-                cause: format!(
+            events.push(watched(
+                super::RAIL_EXIT_EVENT.into(),
+                Condition::RailExit,
+                format!(
                     "the vehicle has travelled the launch rail's {} m: it flies free",
                     rail.length_m
                 ),
-                ignite: vec![],
-                cutoff: vec![],
-                separate: vec![],
-                release: false,
-                switch_imu: None,
-                rcs: None,
-                end: false,
-            });
+            ));
         }
         // Every run watches the ground: reaching it is an impact, and the run's end.
         let ground = v.initial.ground_alt_m;
         events.push(Event {
-            name: super::IMPACT_EVENT.into(),
-            trigger: Trigger::When(Condition::Ground(ground)),
-            cause: format!(
-                "the vehicle proper reached the ground ({ground} m above the ellipsoid)"
-            ),
-            ignite: vec![],
-            cutoff: vec![],
-            separate: vec![],
-            release: false,
-            switch_imu: None,
-            rcs: None,
             end: true,
+            ..watched(
+                super::IMPACT_EVENT.into(),
+                Condition::Ground(ground),
+                format!("the vehicle proper reached the ground ({ground} m above the ellipsoid)"),
+            )
         });
         let scheduled = events
             .iter()
@@ -206,6 +189,23 @@ impl EventEngine {
                 None => f64::INFINITY,
             },
         }
+    }
+}
+
+/// An event the simulation watches for itself (not declared in the file): fired by
+/// `condition`, with no action of its own unless the caller adds one.
+fn watched(name: String, condition: Condition, cause: String) -> Event {
+    Event {
+        name,
+        trigger: Trigger::When(condition),
+        cause,
+        ignite: vec![],
+        cutoff: vec![],
+        separate: vec![],
+        release: false,
+        switch_imu: None,
+        rcs: None,
+        end: false,
     }
 }
 

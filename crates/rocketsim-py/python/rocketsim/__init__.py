@@ -72,123 +72,18 @@ class Impact(TypedDict):
     speed_m_s: float
 
 
-class State(TypedDict):
-    """One recorded state (``Flight.at(t)``, ``Flight.cutoff()``, ``Simulation.state``): every
-    column of ``column_names()`` (units in their suffixes; NaN where not applicable) and the
-    body's name."""
+# Built from the module's own columns, so that they cannot fall behind them (the stub lists
+# them for type checkers; a test compares the two).
+State = TypedDict("State", {**{c: float for c in _rocketsim.column_names()}, "body": str})
+State.__doc__ = """One recorded state (``Flight.at(t)``, ``Flight.cutoff()``, ``Simulation.state``):
+every column of ``column_names()`` (units in their suffixes; NaN where not applicable) as a
+float, and the body's name."""
 
-    time_s: float
-    x_m: float
-    y_m: float
-    z_m: float
-    vx_m_s: float
-    vy_m_s: float
-    vz_m_s: float
-    mass_kg: float
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    pitch_deg: float
-    yaw_deg: float
-    roll_deg: float
-    pitch_program_deg: float
-    yaw_program_deg: float
-    roll_program_deg: float
-    yaw_ned_deg: float
-    pitch_ned_deg: float
-    roll_ned_deg: float
-    q_w: float
-    q_x: float
-    q_y: float
-    q_z: float
-    p_rad_s: float
-    q_rad_s: float
-    r_rad_s: float
-    dynamic_pressure_pa: float
-    mach: float
-    alpha_deg: float
-    beta_deg: float
-    axial_load_factor: float
-    thrust_n: float
-    pitch_error_deg: float
-    yaw_error_deg: float
-    roll_error_deg: float
-    nav_dx_m: float
-    nav_dy_m: float
-    nav_dz_m: float
-    nav_dvx_m_s: float
-    nav_dvy_m_s: float
-    nav_dvz_m_s: float
-    cutoff_to_go_m: float
-    lateral_yaw_deg: float
-    ground_range_m: float
-    cross_range_m: float
-    v_north_m_s: float
-    v_east_m_s: float
-    v_down_m_s: float
-    vertical_speed_m_s: float
-    flight_path_angle_deg: float
-    heading_deg: float
-    body: str
-
-
-class States(TypedDict):
-    """States at an array of times (``Flight.at([t0, t1, ...])``): every column as an array, and
-    the body's name."""
-
-    time_s: npt.NDArray[np.float64]
-    x_m: npt.NDArray[np.float64]
-    y_m: npt.NDArray[np.float64]
-    z_m: npt.NDArray[np.float64]
-    vx_m_s: npt.NDArray[np.float64]
-    vy_m_s: npt.NDArray[np.float64]
-    vz_m_s: npt.NDArray[np.float64]
-    mass_kg: npt.NDArray[np.float64]
-    lat_deg: npt.NDArray[np.float64]
-    lon_deg: npt.NDArray[np.float64]
-    alt_m: npt.NDArray[np.float64]
-    pitch_deg: npt.NDArray[np.float64]
-    yaw_deg: npt.NDArray[np.float64]
-    roll_deg: npt.NDArray[np.float64]
-    pitch_program_deg: npt.NDArray[np.float64]
-    yaw_program_deg: npt.NDArray[np.float64]
-    roll_program_deg: npt.NDArray[np.float64]
-    yaw_ned_deg: npt.NDArray[np.float64]
-    pitch_ned_deg: npt.NDArray[np.float64]
-    roll_ned_deg: npt.NDArray[np.float64]
-    q_w: npt.NDArray[np.float64]
-    q_x: npt.NDArray[np.float64]
-    q_y: npt.NDArray[np.float64]
-    q_z: npt.NDArray[np.float64]
-    p_rad_s: npt.NDArray[np.float64]
-    q_rad_s: npt.NDArray[np.float64]
-    r_rad_s: npt.NDArray[np.float64]
-    dynamic_pressure_pa: npt.NDArray[np.float64]
-    mach: npt.NDArray[np.float64]
-    alpha_deg: npt.NDArray[np.float64]
-    beta_deg: npt.NDArray[np.float64]
-    axial_load_factor: npt.NDArray[np.float64]
-    thrust_n: npt.NDArray[np.float64]
-    pitch_error_deg: npt.NDArray[np.float64]
-    yaw_error_deg: npt.NDArray[np.float64]
-    roll_error_deg: npt.NDArray[np.float64]
-    nav_dx_m: npt.NDArray[np.float64]
-    nav_dy_m: npt.NDArray[np.float64]
-    nav_dz_m: npt.NDArray[np.float64]
-    nav_dvx_m_s: npt.NDArray[np.float64]
-    nav_dvy_m_s: npt.NDArray[np.float64]
-    nav_dvz_m_s: npt.NDArray[np.float64]
-    cutoff_to_go_m: npt.NDArray[np.float64]
-    lateral_yaw_deg: npt.NDArray[np.float64]
-    ground_range_m: npt.NDArray[np.float64]
-    cross_range_m: npt.NDArray[np.float64]
-    v_north_m_s: npt.NDArray[np.float64]
-    v_east_m_s: npt.NDArray[np.float64]
-    v_down_m_s: npt.NDArray[np.float64]
-    vertical_speed_m_s: npt.NDArray[np.float64]
-    flight_path_angle_deg: npt.NDArray[np.float64]
-    heading_deg: npt.NDArray[np.float64]
-    body: str
+States = TypedDict(
+    "States", {**{c: npt.NDArray[np.float64] for c in _rocketsim.column_names()}, "body": str}
+)
+States.__doc__ = """States at an array of times (``Flight.at([t0, t1, ...])``): every column as an
+array, and the body's name."""
 
 
 class Summary(TypedDict):
