@@ -199,7 +199,8 @@ impl Multibody {
         let env = &v.environment;
         let (r_ref, v_ref) = env.pad_state(t);
         let q = crate::dynamics::earth_turn(&env.earth_rate(), t) * self.pad_q;
-        self.hold_stack(v, &r_ref, &v_ref, &q);
+        let all: Vec<usize> = (0..v.segments.len()).collect();
+        self.hold_stack(v, &all, &r_ref, &v_ref, &q);
     }
 
     /// On the launch rail: the stack projected onto the rail (`forces::launch_rail`) from
@@ -210,22 +211,24 @@ impl Multibody {
         };
         let (r, vel) = self.reference(v, cfg);
         let on = rail.constrain(&v.environment, t, &r, &vel);
-        self.hold_stack(v, &on.r, &on.v, &on.q);
+        // The vehicle proper only: a body let go on the rail flies free.
+        self.hold_stack(v, &cfg.bodies[0], &on.r, &on.v, &on.q);
     }
 
-    /// Every segment moved as one body turning with the Earth, its reference point at `r_ref`
-    /// moving at `v_ref` (L), attitude `q`.
+    /// The `segments` moved as one body turning with the Earth, its reference point at
+    /// `r_ref` moving at `v_ref` (L), attitude `q`.
     fn hold_stack(
         &mut self,
         v: &Vehicle,
+        segments: &[usize],
         r_ref: &Vector3<f64>,
         v_ref: &Vector3<f64>,
         q: &UnitQuaternion<f64>,
     ) {
         let (r_ref, v_ref, q) = (*r_ref, *v_ref, *q);
         let we = v.environment.earth_rate();
-        for (k, seg) in v.segments.iter().enumerate() {
-            let origin = r_ref + q * (seg.origin_in_stack_m - self.reference_m);
+        for &k in segments {
+            let origin = r_ref + q * (v.segments[k].origin_in_stack_m - self.reference_m);
             let h = self.handles[k];
             if let Some(b) = self.world.bodies.get_mut(h) {
                 b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q)), true);
