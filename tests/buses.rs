@@ -234,3 +234,56 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
         assert!(e.contains(says) && e.contains("fault"), "{s}: {e}");
     }
 }
+
+#[test]
+fn a_retry_on_bus_b_follows_its_failed_try_on_the_one_controllers_timeline() {
+    // MIL-STD-1553B: one bus controller runs the traffic of both buses, one message at a
+    // time; it retries a message on the other bus only once the first try has failed, i.e.
+    // after the words it sent and its no-response timeout (4.3.3.9 and 4.3.3.6.2). A lost bus
+    // costs the same: the controller sends and hears nothing back.
+    let v = Vehicle::paper().unwrap();
+    let timing = v.network.as_ref().unwrap().mil1553.as_ref().unwrap().timing;
+    let failed_us = timing.word_us + timing.no_response_timeout_us + timing.intermessage_gap_us;
+    for fault in ["imu1:no-response@10", "bus-a:lost@10"] {
+        let f = fly(&[fault], Some(10.1));
+        let frame: Vec<&BusRecord> = f
+            .bus
+            .iter()
+            .filter(|r| r.bus != "link458" && r.time_s >= 10.0 && r.time_s < 10.02 - 1e-9)
+            .collect();
+        // IMU 1 on A (failed), IMU 1 again on B, then the frame's traffic goes on after it.
+        let (a, b, next) = (frame[0], frame[1], frame[2]);
+        assert_eq!(
+            (a.bus.as_str(), b.bus.as_str()),
+            ("A", "B"),
+            "{fault}: {frame:?}"
+        );
+        assert_eq!(a.command_word, b.command_word);
+        assert_eq!(a.time_s, 10.0);
+        assert!(
+            ((b.time_s - a.time_s) * 1e6 - failed_us).abs() < 1e-6,
+            "{fault}: the retry {} µs after the try, not {failed_us}",
+            (b.time_s - a.time_s) * 1e6
+        );
+        // The retry takes its whole time before the next message starts: 172 µs answered on B
+        // (bus A lost), the same failed try's time again (the IMU silent on both buses).
+        let after = if b.outcome == "ok" { 172.0 } else { failed_us };
+        assert!(
+            ((next.time_s - b.time_s) * 1e6 - after).abs() < 1e-6,
+            "{fault}: {frame:?}"
+        );
+        // Every row is in time order, its time an exact decimal of the 0.1 µs clock.
+        let csv = f.bus_csv().unwrap();
+        let times: Vec<&str> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap())
+            .collect();
+        for t in &times {
+            let decimals = t.split_once('.').map_or(0, |(_, d)| d.len());
+            assert!(decimals <= 7, "{fault}: {t}");
+        }
+        let parsed: Vec<f64> = times.iter().map(|t| t.parse().unwrap()).collect();
+        assert!(parsed.windows(2).all(|w| w[0] <= w[1]), "{fault}");
+    }
+}

@@ -69,9 +69,13 @@ def test_the_bus_log_has_the_1553b_words(nominal):
     assert log["command_word"][i] == 0x0C26
     assert (rt[i], tx[i], sa[i], count[i]) == (1, 1, 1, 6)
     assert len(log["data_words"][i]) == 6 and all(isinstance(w, int) for w in log["data_words"][i])
-    # Its status word comes from RT 1; the second IMU (RT 2) follows it.
+    # Its status word comes from RT 1; the second IMU (RT 2) follows it on the 1553B bus (the
+    # 458 frame of the same cycle starts at the same instant on its own wire).
     assert log["status_word"][i] >> 11 == 1 and log["outcome"][i] == "ok"
-    assert log["command_word"][i + 1] == 0x1426
+    j = int(np.flatnonzero(on_1553[i + 1 :])[0]) + i + 1
+    assert log["command_word"][j] == 0x1426
+    # The transfers are in time order.
+    assert np.all(np.diff(log["time_s"]) >= 0.0)
     # Every 1553B transfer has a data word per count, every status word its RT's address.
     for j in np.flatnonzero(on_1553)[:200]:
         assert len(log["data_words"][j]) == count[j] and log["status_word"][j] >> 11 == rt[j]
@@ -92,7 +96,8 @@ def test_a_stepped_run_shows_the_transfers_so_far():
     sim = rocketsim.Simulation(until=5.0)
     sim.run_until(1.0)
     so_far = sim.flight().bus_log
-    assert len(so_far["time_s"]) > 0 and so_far["time_s"][-1] <= 1.0 + 1e-9
+    # Up to the traffic of the minor frame (20 ms) the computer began at 1.0 s.
+    assert len(so_far["time_s"]) > 0 and 1.0 <= so_far["time_s"][-1] < 1.02
     done = sim.finish().bus_log
     n = len(so_far["time_s"])
     np.testing.assert_array_equal(done["command_word"][:n], so_far["command_word"])

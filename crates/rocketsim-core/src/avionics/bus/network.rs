@@ -165,6 +165,15 @@ impl FaultKind {
     }
 }
 
+/// The time `us` microseconds after `t_s`, s, counted on a 0.1 µs integer clock (the
+/// resolution of every wire time of the standard's words, gaps and responses), so that the
+/// record's times are exact decimals and a sum of wire times carries no float noise.
+pub fn wire_time(t_s: f64, us: f64) -> f64 {
+    let ticks = (t_s * 1e7).round() as i64 + (us * 10.0).round() as i64;
+    // One division of two integers exact in f64: the nearest double to the decimal.
+    ticks as f64 / 1e7
+}
+
 /// Parses `TERMINAL:KIND@TIME_S` (the CLI's `--fault`).
 pub fn parse_fault(s: &str) -> Result<FaultDecl, String> {
     let bad = || {
@@ -294,6 +303,9 @@ pub struct Network {
     /// Start of the current minor frame, s, and the bus time used in it, µs per bus.
     frame_start: f64,
     used_us: [f64; 3],
+    /// The bus controller's time used in the current minor frame, µs: one controller, one
+    /// timeline, whichever bus a transfer goes on (a retry on B waits for A's timeout).
+    controller_us: f64,
     load_sum: [f64; 3],
     stats: [BusStats; 3],
     records: Vec<BusRecord>,
@@ -331,6 +343,7 @@ impl Network {
             frame: 0,
             frame_start: f64::NAN,
             used_us: [0.0; 3],
+            controller_us: 0.0,
             load_sum: [0.0; 3],
             stats: [
                 BusStats {
@@ -361,6 +374,13 @@ impl Network {
     /// Keep every transfer (`records`) or only the statistics.
     pub fn set_recording(&mut self, on: bool) {
         self.recording = on;
+    }
+
+    /// Keeps a transfer in time order (a 458 frame starts with the minor frame, while the
+    /// 1553B traffic of that frame is already recorded; equal times keep their order).
+    fn record(&mut self, r: BusRecord) {
+        let at = self.records.partition_point(|x| x.time_s <= r.time_s);
+        self.records.insert(at, r);
     }
 
     /// Whether a real bus is declared (else the network is ideal).
@@ -436,6 +456,7 @@ impl Network {
         }
         self.frame_start = t;
         self.used_us = [0.0; 3];
+        self.controller_us = 0.0;
         self.frame += 1;
     }
 
@@ -485,16 +506,14 @@ impl Network {
         .ok()?;
         let words: Vec<u16> = data_out.map_or_else(|| rt_words.to_vec(), |d| d.to_vec());
         let mut first = true;
+        // A message of the schedule goes where the controller's traffic in the frame has got
+        // to; one the sequence asks for outside the computer's cycle goes when it is asked
+        // for. Either way its retry follows its first try on the same timeline.
+        let in_frame = self.frame_start.is_finite() && t == self.frame_start;
+        let mut elapsed_us = if in_frame { self.controller_us } else { 0.0 };
         for b in 0..2 {
             let bus_name = if b == 0 { "bus-a" } else { "bus-b" };
-            // A message of the schedule goes where the frame's traffic has got to; one the
-            // sequence asks for outside the computer's cycle goes when it is asked for.
-            let in_frame = self.frame_start.is_finite() && t == self.frame_start;
-            let start = if in_frame {
-                self.frame_start + self.used_us[b] * 1e-6
-            } else {
-                t
-            };
+            let start = wire_time(t, elapsed_us);
             let mut status = StatusWord::clear(term.rt);
             let outcome = if self.fault(bus_name, FaultKind::Lost, t) {
                 "bus-lost"
@@ -509,11 +528,10 @@ impl Network {
                 "ok"
             };
             let transfer = Transfer::new(command, None, words.clone(), vec![status]).ok()?;
-            // The wire: a no-response costs the command (and data) plus the timeout; a lost
-            // bus costs nothing on the other.
+            // The wire: a no-response costs the command (and data) plus the timeout; so does
+            // a lost bus, on which the controller sends and hears nothing back.
             let us = match outcome {
-                "bus-lost" => 0.0,
-                "no-response" => {
+                "bus-lost" | "no-response" => {
                     let sent = if data_out.is_some() {
                         1 + words.len()
                     } else {
@@ -527,8 +545,10 @@ impl Network {
             };
             // (An aperiodic message takes the slot the schedule check reserves for it; only
             // the schedule's traffic counts in the frame's load.)
+            elapsed_us += us;
             if in_frame {
                 self.used_us[b] += us;
+                self.controller_us = elapsed_us;
             }
             self.stats[b].transfers += 1;
             if !first {
@@ -557,7 +577,7 @@ impl Network {
                 _ => None,
             };
             if self.recording {
-                self.records.push(BusRecord {
+                self.record(BusRecord {
                     time_s: start,
                     bus: if b == 0 { "A".into() } else { "B".into() },
                     command_word: command.encode().map_or(0, |w| w.bits),
@@ -765,8 +785,8 @@ impl Network {
         if !self.recording {
             return;
         }
-        self.records.push(BusRecord {
-            time_s: t,
+        self.record(BusRecord {
+            time_s: wire_time(t, 0.0),
             bus: l.name.clone(),
             command_word: u16::from(l.source) << 8 | u16::from(l.destination),
             status_word: None,
