@@ -239,7 +239,7 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
 fn a_retry_on_bus_b_follows_its_failed_try_on_the_one_controllers_timeline() {
     // MIL-STD-1553B: one bus controller runs the traffic of both buses, one message at a
     // time; it retries a message on the other bus only once the first try has failed, i.e.
-    // after the words it sent and its no-response timeout (4.3.3.9 and 4.3.3.6.2). A lost bus
+    // after the words it sent and its no-response timeout (4.3.3.10). A lost bus
     // costs the same: the controller sends and hears nothing back.
     let v = Vehicle::paper().unwrap();
     let timing = v.network.as_ref().unwrap().mil1553.as_ref().unwrap().timing;

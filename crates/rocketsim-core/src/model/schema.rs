@@ -732,10 +732,12 @@ pub struct BusSpec {
     /// 1553B: minor frames in a major frame (default 1).
     #[serde(default)]
     pub minor_frames: Option<usize>,
-    /// 1553B: RT response time, µs (4..=12; default 8).
+    /// 1553B: RT response dead time (end of the last word to the status word's sync), µs
+    /// (2..=10, the standard's 4..=12 µs mid-parity to mid-sync; default 8).
     #[serde(default)]
     pub response_us: Option<f64>,
-    /// 1553B: intermessage gap, µs (default 4).
+    /// 1553B: intermessage gap as dead time, µs (at least 2, the standard's 4 µs mid-parity to
+    /// mid-sync; default 4).
     #[serde(default)]
     pub intermessage_gap_us: Option<f64>,
     /// 458: bit rate, bit/s.

@@ -745,19 +745,29 @@ impl TransferFormat {
     }
 }
 
-/// The bus's timing, µs.
+/// The bus's timing, µs. The intervals are dead times: the idle line from the end of one
+/// word to the start of the next, what the wire time adds up. MIL-STD-1553B measures the same
+/// intervals from the middle of the last word's parity bit to the middle of the next word's
+/// sync (4.3.3.8 to 4.3.3.10), which is the dead time plus 2 µs (half a bit time before the end,
+/// one and a half into the 3 µs sync); [`Timing::validate`] holds them to the standard that
+/// way.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Timing {
-    /// RT response time, µs: the standard allows 4..=12.
+    /// RT response dead time, µs: the standard's 4..=12 µs response time is 2..=10 of dead
+    /// time.
     pub response_us: f64,
-    /// Gap the BC leaves after a message before the next command, µs (the standard's
-    /// minimum is 4).
+    /// Dead time the BC leaves after a message before the next command, µs: the standard's
+    /// minimum gap of 4 µs is 2 of dead time.
     pub intermessage_gap_us: f64,
     /// One word on the wire, µs: 20 bit times at 1 Mbit/s = 20.
     pub word_us: f64,
-    /// Silence after which the BC declares a no-response, µs (14 in rocketsim).
+    /// Dead time after which the BC declares a no-response, µs (14 in rocketsim): the
+    /// standard's minimum no-response timeout of 14 µs is 12 of dead time.
     pub no_response_timeout_us: f64,
 }
+
+/// From a dead time to the interval the standard measures (mid-parity to mid-sync), µs.
+pub const MID_PARITY_TO_MID_SYNC_US: f64 = 2.0;
 
 impl Default for Timing {
     /// Response 8 µs (mid-range), gap 4 µs, word 20 µs, no-response timeout 14 µs.
@@ -772,18 +782,25 @@ impl Default for Timing {
 }
 
 impl Timing {
-    /// Checks the timing against the standard; the message says what would be valid.
+    /// Checks the timing against the standard (each dead time plus
+    /// [`MID_PARITY_TO_MID_SYNC_US`] is the interval it measures); the message says what would
+    /// be valid.
     pub fn validate(&self) -> Result<(), String> {
-        if !(4.0..=12.0).contains(&self.response_us) {
+        let d = MID_PARITY_TO_MID_SYNC_US;
+        if !(4.0 - d..=12.0 - d).contains(&self.response_us) {
             return Err(format!(
-                "response_us = {} µs: the standard allows 4..=12 µs",
-                self.response_us
+                "response_us = {} µs of dead time: a response time of {} µs mid-parity to mid-sync; the standard allows 4..=12 µs, i.e. {}..={} µs of dead time",
+                self.response_us,
+                self.response_us + d,
+                4.0 - d,
+                12.0 - d
             ));
         }
-        if !(self.intermessage_gap_us >= 0.0 && self.intermessage_gap_us.is_finite()) {
+        if !(self.intermessage_gap_us >= 4.0 - d && self.intermessage_gap_us.is_finite()) {
             return Err(format!(
-                "intermessage_gap_us = {} µs: must be finite and >= 0 (the standard's minimum is 4)",
-                self.intermessage_gap_us
+                "intermessage_gap_us = {} µs of dead time: the standard's minimum gap is 4 µs mid-parity to mid-sync, i.e. at least {} µs of dead time",
+                self.intermessage_gap_us,
+                4.0 - d
             ));
         }
         if !(self.word_us > 0.0 && self.word_us.is_finite()) {
@@ -792,12 +809,15 @@ impl Timing {
                 self.word_us
             ));
         }
-        if !(self.no_response_timeout_us > self.response_us
+        if !(self.no_response_timeout_us >= 14.0 - d
+            && self.no_response_timeout_us > self.response_us
             && self.no_response_timeout_us.is_finite())
         {
             return Err(format!(
-                "no_response_timeout_us = {} µs: must be finite and longer than the response time {} µs",
-                self.no_response_timeout_us, self.response_us
+                "no_response_timeout_us = {} µs of dead time: the standard's minimum no-response timeout is 14 µs mid-parity to mid-sync, i.e. at least {} µs of dead time, and it must be longer than the response ({} µs)",
+                self.no_response_timeout_us,
+                14.0 - d,
+                self.response_us
             ));
         }
         Ok(())
@@ -1348,10 +1368,57 @@ mod tests {
 
     #[test]
     fn timing_validation() {
+        // MIL-STD-1553B, measured mid-parity to mid-sync (dead time + 2 µs): intermessage gap
+        // at least 4 µs (4.3.3.8), response time 4..=12 µs (4.3.3.9), no-response timeout at
+        // least 14 µs (4.3.3.10).
         let ok = Timing::default();
-        for bad in [
+        assert!(ok.validate().is_ok());
+        for legal in [
             Timing {
-                response_us: 3.0,
+                response_us: 2.0,
+                ..ok
+            },
+            Timing {
+                response_us: 10.0,
+                ..ok
+            },
+            Timing {
+                intermessage_gap_us: 2.0,
+                ..ok
+            },
+            Timing {
+                no_response_timeout_us: 12.0,
+                ..ok
+            },
+        ] {
+            assert!(legal.validate().is_ok(), "{legal:?}");
+        }
+        for bad in [
+            // A 12 µs dead time is a 14 µs response, beyond the standard's 12.
+            Timing {
+                response_us: 12.0,
+                ..ok
+            },
+            Timing {
+                response_us: 1.9,
+                ..ok
+            },
+            // No gap at all, or less than 4 µs mid-parity to mid-sync.
+            Timing {
+                intermessage_gap_us: 0.0,
+                ..ok
+            },
+            Timing {
+                intermessage_gap_us: 1.5,
+                ..ok
+            },
+            // A timeout shorter than the standard's 14 µs.
+            Timing {
+                no_response_timeout_us: 11.0,
+                ..ok
+            },
+            Timing {
+                response_us: 3.0 - 1.5,
                 ..ok
             },
             Timing {
