@@ -287,3 +287,65 @@ fn a_retry_on_bus_b_follows_its_failed_try_on_the_one_controllers_timeline() {
         assert!(parsed.windows(2).all(|w| w[0] <= w[1]), "{fault}");
     }
 }
+
+#[test]
+fn a_failed_transfer_holds_only_the_words_that_crossed_and_takes_their_time() {
+    // By MIL-STD-1553B an RT that receives a data word with a parity error suppresses its
+    // status word (the controller times out); an RT answering a transmit command with its
+    // message-error bit set sends the status word alone; an RT that does not answer sends
+    // nothing. The controller's own words always crossed.
+    let v = Vehicle::paper().unwrap();
+    let timing = v.network.as_ref().unwrap().mil1553.as_ref().unwrap().timing;
+    let word = timing.word_us;
+    for (fault, outcome, status, data, wire_us) in [
+        // The servo controller's commands: BC→RT, 8 data words, no answer.
+        (
+            "servo2:parity@10",
+            "parity-error",
+            false,
+            8,
+            9.0 * word + timing.no_response_timeout_us + timing.intermessage_gap_us,
+        ),
+        // The IMU's increments: RT→BC; its status word alone.
+        (
+            "imu1:message-error@10",
+            "message-error",
+            true,
+            0,
+            2.0 * word + timing.response_us + timing.intermessage_gap_us,
+        ),
+        // The IMU silent: only the command crossed.
+        (
+            "imu1:no-response@10",
+            "no-response",
+            false,
+            0,
+            word + timing.no_response_timeout_us + timing.intermessage_gap_us,
+        ),
+    ] {
+        let f = fly(&[fault], Some(10.1));
+        let i = f
+            .bus
+            .iter()
+            .position(|r| r.outcome == outcome)
+            .unwrap_or_else(|| panic!("{fault}: no {outcome}"));
+        let bad = &f.bus[i];
+        let retry = f.bus[i + 1..].iter().find(|r| r.bus != "link458").unwrap();
+        assert_eq!(bad.status_word.is_some(), status, "{fault}: {bad:?}");
+        assert_eq!(bad.data_words.len(), data, "{fault}: {bad:?}");
+        if status {
+            let s = StatusWord::decode(Word::command_status(bad.status_word.unwrap())).unwrap();
+            assert!(s.message_error, "{fault}");
+        }
+        // The retry on B starts when the failed try's words and silences are over.
+        assert_eq!(
+            (retry.bus.as_str(), retry.command_word),
+            ("B", bad.command_word)
+        );
+        assert!(
+            ((retry.time_s - bad.time_s) * 1e6 - wire_us).abs() < 1e-6,
+            "{fault}: {} µs, want {wire_us}",
+            (retry.time_s - bad.time_s) * 1e6
+        );
+    }
+}

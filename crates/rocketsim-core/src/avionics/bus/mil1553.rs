@@ -112,12 +112,6 @@ pub enum WordError {
         /// The kind given.
         found: WordKind,
     },
-    /// A status word had one of its reserved bits 7–5 set.
-    #[error("status word {bits:#06x} has reserved bits 7-5 set")]
-    ReservedBitsSet {
-        /// The 16 data bits of the status word.
-        bits: u16,
-    },
 }
 
 fn check_field(field: &'static str, value: u8, min: u8, max: u8) -> Result<(), WordError> {
@@ -480,6 +474,9 @@ pub struct StatusWord {
     pub dynamic_bus_control: bool,
     /// Bit 0: the RT itself has a fault.
     pub terminal_flag: bool,
+    /// Bits 7–5, reserved: an RT sends them 0, but a monitor reads what arrives (a value
+    /// 0..=7, bit 7 its most significant).
+    pub reserved: u8,
 }
 
 impl StatusWord {
@@ -491,9 +488,15 @@ impl StatusWord {
         }
     }
 
-    /// The command/status word; refuses an RT address above 31.
+    /// Whether it is a status word an RT may send (its reserved bits clear).
+    pub fn is_standard(&self) -> bool {
+        self.reserved == 0
+    }
+
+    /// The command/status word; refuses an RT address above 31 and reserved bits above 7.
     pub fn encode(&self) -> Result<Word, WordError> {
         check_field("RT address", self.rt, 0, 31)?;
+        check_field("reserved bits", self.reserved, 0, 7)?;
         let flag = |set: bool, bit: u16| if set { 1u16 << bit } else { 0 };
         Ok(Word::command_status(
             u16::from(self.rt) << RT_SHIFT
@@ -504,11 +507,13 @@ impl StatusWord {
                 | flag(self.busy, 3)
                 | flag(self.subsystem_flag, 2)
                 | flag(self.dynamic_bus_control, 1)
-                | flag(self.terminal_flag, 0),
+                | flag(self.terminal_flag, 0)
+                | u16::from(self.reserved) << 5,
         ))
     }
 
-    /// The status in a word; refuses a data word and a word with reserved bits 7–5 set.
+    /// The status in a word, reserved bits 7–5 kept as they arrived ([`StatusWord::is_standard`]
+    /// tells whether they are clear); refuses a data word.
     pub fn decode(word: Word) -> Result<Self, WordError> {
         if word.kind != WordKind::CommandStatus {
             return Err(WordError::WrongKind {
@@ -517,9 +522,6 @@ impl StatusWord {
             });
         }
         let b = word.bits;
-        if b & STATUS_RESERVED != 0 {
-            return Err(WordError::ReservedBitsSet { bits: b });
-        }
         let bit = |n: u16| (b >> n) & 1 == 1;
         Ok(Self {
             rt: ((b >> RT_SHIFT) & FIVE) as u8,
@@ -531,6 +533,7 @@ impl StatusWord {
             subsystem_flag: bit(2),
             dynamic_bus_control: bit(1),
             terminal_flag: bit(0),
+            reserved: ((b & STATUS_RESERVED) >> 5) as u8,
         })
     }
 }
@@ -987,7 +990,7 @@ mod tests {
     }
 
     fn status_strategy() -> impl Strategy<Value = StatusWord> {
-        (0u8..32, any::<[bool; 8]>()).prop_map(|(rt, f)| StatusWord {
+        (0u8..32, any::<[bool; 8]>(), 0u8..8).prop_map(|(rt, f, reserved)| StatusWord {
             rt,
             message_error: f[0],
             instrumentation: f[1],
@@ -997,6 +1000,7 @@ mod tests {
             subsystem_flag: f[5],
             dynamic_bus_control: f[6],
             terminal_flag: f[7],
+            reserved,
         })
     }
 
@@ -1110,7 +1114,7 @@ mod tests {
     }
 
     #[test]
-    fn decoders_refuse_the_wrong_kind_and_reserved_bits() {
+    fn decoders_refuse_the_wrong_kind_and_keep_reserved_bits_for_a_monitor() {
         let d = Word::data(0x2822);
         assert!(matches!(
             CommandWord::decode(d),
@@ -1120,13 +1124,19 @@ mod tests {
             StatusWord::decode(d),
             Err(WordError::WrongKind { .. })
         ));
+        // An RT sends its reserved bits 7–5 clear (MIL-STD-1553B); a monitor still reads a word
+        // that has them set, and says it is not one an RT may send.
         for bit in 5..8 {
             let w = Word::command_status(0x2800 | 1 << bit);
-            assert_eq!(
-                StatusWord::decode(w),
-                Err(WordError::ReservedBitsSet { bits: w.bits })
-            );
+            let s = StatusWord::decode(w).unwrap();
+            assert_eq!((s.rt, s.reserved), (5, 1 << (bit - 5)));
+            assert!(!s.is_standard() && s.encode() == Ok(w));
         }
+        assert!(
+            StatusWord::decode(Word::command_status(0x2800))
+                .unwrap()
+                .is_standard()
+        );
         assert!(matches!(
             Word::from_manchester(1 << 40 | Word::data(0).manchester()),
             Err(WordError::BeyondWord { .. })

@@ -528,20 +528,34 @@ impl Network {
                 "ok"
             };
             let transfer = Transfer::new(command, None, words.clone(), vec![status]).ok()?;
-            // The wire: a no-response costs the command (and data) plus the timeout; so does
-            // a lost bus, on which the controller sends and hears nothing back.
-            let us = match outcome {
-                "bus-lost" | "no-response" => {
-                    let sent = if data_out.is_some() {
-                        1 + words.len()
-                    } else {
-                        1
-                    };
-                    sent as f64 * m.timing.word_us
-                        + m.timing.no_response_timeout_us
-                        + m.timing.intermessage_gap_us
-                }
-                _ => transfer.duration_us(&m.timing),
+            let receive = data_out.is_some();
+            // What an RT does by the standard: a data word it receives with
+            // a parity error makes it suppress its status word, so the controller hears
+            // nothing; asked to transmit after a message error, it sends its status word
+            // alone, without the data.
+            let silent = matches!(outcome, "bus-lost" | "no-response")
+                || (outcome == "parity-error" && receive);
+            let status_only = outcome == "message-error" && !receive;
+            // The wire: a silence costs what the controller sent (the command, and its data)
+            // plus the timeout, on a lost bus too; a status alone its command, the response
+            // and the status word.
+            let timing = &m.timing;
+            let us = if silent {
+                let sent = if receive { 1 + words.len() } else { 1 };
+                sent as f64 * timing.word_us
+                    + timing.no_response_timeout_us
+                    + timing.intermessage_gap_us
+            } else if status_only {
+                2.0 * timing.word_us + timing.response_us + timing.intermessage_gap_us
+            } else {
+                transfer.duration_us(timing)
+            };
+            // The data words that crossed: the controller's always (it sent them); the RT's
+            // only when it answered with them.
+            let crossed = if receive || !(silent || status_only) {
+                words.clone()
+            } else {
+                Vec::new()
             };
             // (An aperiodic message takes the slot the schedule check reserves for it; only
             // the schedule's traffic counts in the frame's load.)
@@ -558,6 +572,7 @@ impl Network {
             // What the receiver decodes: every word through its parity check; the faulted
             // word arrives with its parity bit flipped.
             let received: Result<Vec<u16>, ()> = match outcome {
+                _ if silent || status_only => Err(()),
                 "ok" | "parity-error" | "message-error" => transfer
                     .data()
                     .iter()
@@ -572,9 +587,10 @@ impl Network {
                     .collect(),
                 _ => Err(()),
             };
-            let status_word = match outcome {
-                "ok" | "parity-error" | "message-error" => status.encode().ok().map(|w| w.bits),
-                _ => None,
+            let status_word = if silent {
+                None
+            } else {
+                status.encode().ok().map(|w| w.bits)
             };
             if self.recording {
                 self.record(BusRecord {
@@ -582,7 +598,7 @@ impl Network {
                     bus: if b == 0 { "A".into() } else { "B".into() },
                     command_word: command.encode().map_or(0, |w| w.bits),
                     status_word,
-                    data_words: words.clone(),
+                    data_words: crossed,
                     outcome,
                 });
             }
