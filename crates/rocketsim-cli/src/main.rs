@@ -100,7 +100,8 @@ enum Command {
         /// Continue the campaign whose runs.csv is in --out.
         #[arg(long)]
         resume: bool,
-        /// Fly run K alone and print its row (the same row the campaign writes).
+        /// Fly run K alone and print its row (the same row the campaign writes); with --out
+        /// DIR, also write its whole record (the files `run --out` writes) into DIR/run-K/.
         #[arg(long = "run", value_name = "K")]
         only: Option<u64>,
         /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,

@@ -121,9 +121,21 @@ pub fn mc(a: McArgs, interrupted: Arc<AtomicBool>) -> Result<std::process::ExitC
     let c = campaign(&a)?;
     let header = c.header().join(",");
     if let Some(k) = a.only {
-        // One run alone: the same row the campaign writes for it.
+        // One run alone: the same row the campaign writes for it, and with --out its whole
+        // record (the files `run --out` writes) in DIR/run-K/.
         println!("{header}");
-        println!("{}", c.run(k).csv_line());
+        let Some(dir) = &a.out else {
+            println!("{}", c.run(k).csv_line());
+            return Ok(std::process::ExitCode::SUCCESS);
+        };
+        let (row, flown) = c.run_flight(k);
+        println!("{}", row.csv_line());
+        if let Some((v, f)) = flown {
+            let d = dir.join(format!("run-{k}"));
+            f.write_csv(&d)?;
+            f.write_globe(&d, &v)?;
+            eprintln!("wrote run {k}'s record in {}", d.display());
+        }
         return Ok(std::process::ExitCode::SUCCESS);
     }
     let Some(dir) = a.out.clone() else {

@@ -842,3 +842,44 @@ fn a_reader_that_stops_early_ends_the_output_quietly() {
     let o = child.wait_with_output().unwrap();
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
 }
+
+#[test]
+fn mc_run_k_with_out_writes_that_runs_whole_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["mc", "--run", "3", "--fidelity", "point-mass"];
+    let alone = rocketsim(&args);
+    assert!(alone.status.success(), "{}", stderr(&alone));
+    let mut with_out = args.to_vec();
+    let d = dir.path().to_str().unwrap();
+    with_out.extend(["--out", d]);
+    let o = rocketsim(&with_out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same row either way.
+    assert_eq!(stdout(&o), stdout(&alone));
+    let lines: Vec<String> = stdout(&o).lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let row: Vec<&str> = lines[1].split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    // Its record is that run's: its trajectory passes through the row's cut-off state.
+    let run = dir.path().join("run-3");
+    for f in [
+        "trajectory.csv",
+        "events.csv",
+        "bus.csv",
+        "flight.czml",
+        "flight.kml",
+    ] {
+        assert!(run.join(f).is_file(), "{f}");
+    }
+    let traj = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    let t_cut: f64 = col("cutoff_time_s").parse().unwrap();
+    let x_cut: f64 = col("cutoff_x_m").parse().unwrap();
+    let at_cut = traj
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next().unwrap().parse::<f64>().unwrap() == t_cut)
+        .last()
+        .unwrap_or_else(|| panic!("no row at the cut-off {t_cut}"));
+    let x: f64 = at_cut.split(',').nth(2).unwrap().parse().unwrap();
+    assert!((x - x_cut).abs() < 1e-3, "{x} vs {x_cut}");
+}

@@ -142,6 +142,16 @@ impl Campaign {
     /// Flies run `run`: its values drawn, the vehicle overridden with them, its own seed.
     /// A run that cannot be built or flown is a row with its failure, not an error.
     pub fn run(&self, run: u64) -> Row {
+        self.fly(run, false).0
+    }
+
+    /// Run `run` flown whole, its bus traffic recorded: its row (the same as [`Campaign::run`]'s)
+    /// and, when it could be flown, its vehicle (the drawn values applied) and its flight.
+    pub fn run_flight(&self, run: u64) -> (Row, Option<(Vehicle, Flight)>) {
+        self.fly(run, true)
+    }
+
+    fn fly(&self, run: u64, record_bus: bool) -> (Row, Option<(Vehicle, Flight)>) {
         let values = draw(&self.dispersions, self.seed, run);
         let n = self.result_columns().len();
         let fail = |msg: String| Row {
@@ -161,13 +171,18 @@ impl Campaign {
         } else {
             match self.vehicle.with_overrides(&overrides) {
                 Ok(v) => v,
-                Err(e) => return fail(format!("the drawn values do not make a vehicle: {e}")),
+                Err(e) => {
+                    return (
+                        fail(format!("the drawn values do not make a vehicle: {e}")),
+                        None,
+                    );
+                }
             }
         };
         let opts = RunOptions {
             fidelity: self.fidelity,
             seed: run_seed(self.seed, run),
-            record_bus: false,
+            record_bus,
             ..RunOptions::default()
         };
         match simulate(&v, &opts) {
@@ -177,14 +192,15 @@ impl Campaign {
                     Outcome::Completed => String::new(),
                     Outcome::Stopped(m) => m.clone(),
                 };
-                Row {
+                let row = Row {
                     run,
                     values,
                     results,
                     failure,
-                }
+                };
+                (row, Some((v, f)))
             }
-            Err(e) => fail(e.to_string()),
+            Err(e) => (fail(e.to_string()), None),
         }
     }
 
