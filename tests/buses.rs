@@ -223,7 +223,14 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
     for (s, says) in [
         ("imu9:parity@3", "known: bus-a, bus-b, imu1"),
         ("bus-a:parity@3", "`lost` is for bus-a/bus-b"),
-        ("imu1:corrupt@3", "`corrupt` for the 458 link"),
+        (
+            "imu1:corrupt@3",
+            "`corrupt`, `drop` and `dead` for the 458 link",
+        ),
+        (
+            "bus-b:drop@3",
+            "`corrupt`, `drop` and `dead` for the 458 link",
+        ),
     ] {
         let opts = RunOptions {
             fidelity: Fidelity::RigidBody,
@@ -348,4 +355,30 @@ fn a_failed_transfer_holds_only_the_words_that_crossed_and_takes_their_time() {
             (retry.time_s - bad.time_s) * 1e6
         );
     }
+}
+
+#[test]
+fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_the_boosters() {
+    // The boosters' end resynchronises on the byte stream: a character lost mid-frame leaves
+    // that frame not whole, the next frame's bytes show it, and reading resumes at their
+    // sync: one frame lost, not the link.
+    let f = fly(&["link458:drop@10"], Some(12.0));
+    let link: Vec<&BusRecord> = f.bus.iter().filter(|r| r.bus == "link458").collect();
+    let bad: Vec<&&BusRecord> = link.iter().filter(|r| r.outcome != "ok").collect();
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "incomplete"));
+    // 22 bytes a frame, one fewer on the wire for the one that lost its byte.
+    assert_eq!(bad[0].data_words.len(), link[0].data_words.len() - 1);
+    assert_eq!(f.bus_stats[2].errors, 1);
+    // A dead line: nothing arrives from then on, and the boosters hold their last angles.
+    let g = fly(&["link458:dead@10"], Some(12.0));
+    for r in g.bus.iter().filter(|r| r.bus == "link458") {
+        let want = if r.time_s < 10.0 { "ok" } else { "line-dead" };
+        assert_eq!(r.outcome, want, "{r:?}");
+    }
+    // Separated at 64.1 s, the boosters are no longer at the line's end: no frame after.
+    let h = fly(&[], Some(70.0));
+    let last = h.bus.iter().rev().find(|r| r.bus == "link458").unwrap();
+    assert!(last.time_s <= 64.1, "{last:?}");
+    assert!(h.bus.iter().any(|r| r.bus == "A" && r.time_s > 65.0));
 }

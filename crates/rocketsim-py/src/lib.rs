@@ -667,8 +667,9 @@ impl Flight {
     /// list of str), "command_word" (uint16: the 1553B command word, or source << 8 |
     /// destination on the 458 link), "status_word" (int32, -1 where none came back),
     /// "data_words" (list of lists of int: 1553B data words or 458 payload bytes) and
-    /// "outcome" (list of str: ok, no-response, parity-error, message-error, bus-lost,
-    /// crc-error). Empty arrays for a vehicle without `[buses]`.
+    /// "outcome" (list of str: ok, no-response, parity-error, message-error, bus-lost; on the
+    /// 458 link crc-error, incomplete, line-dead). Empty arrays for a vehicle without
+    /// `[buses]`.
     #[getter]
     fn bus_log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let b = &self.inner.bus;

@@ -825,8 +825,13 @@ impl Simulation {
             .navigation()
             .map_or(0.0, |n| v.environment.altitude(&n.r_m, t));
         let commands = c.commands().to_vec();
+        let on_vehicle: Vec<bool> = v
+            .engines
+            .iter()
+            .map(|e| self.cfg.bodies[0].contains(&e.segment))
+            .collect();
         self.network
-            .servo_commands(t, &commands, &c.measured(), height);
+            .servo_commands(t, &commands, &c.measured(), height, &on_vehicle);
         c.set_servo_inputs(self.network.servo_inputs());
         if c.apply(&mut self.cfg) {
             self.dynamics.reconfigured();

@@ -12,7 +12,7 @@
 //! A vehicle that declares no `[buses]` gets an *ideal* network: the same path, with no
 //! quantisation, no wire time and nothing recorded.
 
-use crate::avionics::bus::link458::{Frame, LinkFraming};
+use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
     CommandWord, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
 };
@@ -145,12 +145,23 @@ pub enum FaultKind {
     Lost,
     /// The next 458 frame has a flipped bit.
     Corrupt,
+    /// One byte of the next 458 frame is lost on the line.
+    Drop,
+    /// The 458 line is dead (for good): nothing reaches the boosters.
+    Dead,
 }
 
 impl FaultKind {
     /// The names `--fault` and the vehicle file use.
-    pub const NAMES: [&'static str; 5] =
-        ["no-response", "parity", "message-error", "lost", "corrupt"];
+    pub const NAMES: [&'static str; 7] = [
+        "no-response",
+        "parity",
+        "message-error",
+        "lost",
+        "corrupt",
+        "drop",
+        "dead",
+    ];
 
     /// From its name.
     pub fn parse(s: &str) -> Option<FaultKind> {
@@ -160,6 +171,8 @@ impl FaultKind {
             "message-error" => FaultKind::MessageError,
             "lost" => FaultKind::Lost,
             "corrupt" => FaultKind::Corrupt,
+            "drop" => FaultKind::Drop,
+            "dead" => FaultKind::Dead,
             _ => return None,
         })
     }
@@ -209,18 +222,22 @@ pub struct BusRecord {
     pub status_word: Option<u16>,
     /// Data words (1553B) or payload bytes (458).
     pub data_words: Vec<u16>,
-    /// `ok`, `no-response`, `parity-error`, `message-error`, `bus-lost`, `crc-error`.
+    /// `ok`, `no-response`, `parity-error`, `message-error`, `bus-lost` (1553B);
+    /// `crc-error` (the boosters refused the frame), `incomplete` (bytes lost on the line: the
+    /// frame is not whole), `line-dead` (458).
     pub outcome: &'static str,
 }
 
 /// Every [`BusRecord::outcome`].
-pub const BUS_OUTCOMES: [&str; 6] = [
+pub const BUS_OUTCOMES: [&str; 8] = [
     "ok",
     "no-response",
     "parity-error",
     "message-error",
     "bus-lost",
     "crc-error",
+    "incomplete",
+    "line-dead",
 ];
 
 /// A [`BusRecord`] as stored: its outcome a string, read back as the one of
@@ -319,6 +336,8 @@ pub struct Network {
     /// Per engine: the swing angles its servo controller last received, rad.
     servo_input: Vec<[f64; 2]>,
     sequence_458: u8,
+    /// The boosters' end of the 458 line: the byte stream resynchronised into frames.
+    reader_458: FrameReader,
     notices: Vec<NetworkNotice>,
     recording: bool,
 }
@@ -366,6 +385,7 @@ impl Network {
             pending_dt: vec![0.0; n_imus],
             servo_input: vec![[0.0; 2]; n_engines],
             sequence_458: 0,
+            reader_458: FrameReader::new(),
             notices: Vec::new(),
             recording: true,
         }
@@ -470,7 +490,10 @@ impl Network {
 
     /// An active fault of `kind` on `target` at `t`; one-shot kinds are consumed.
     fn fault(&mut self, target: &str, kind: FaultKind, t: f64) -> bool {
-        let one_shot = !matches!(kind, FaultKind::NoResponse | FaultKind::Lost);
+        let one_shot = !matches!(
+            kind,
+            FaultKind::NoResponse | FaultKind::Lost | FaultKind::Dead
+        );
         for (f, used) in self.faults.iter_mut() {
             if f.target == target && f.kind == kind && t >= f.at_s && !*used {
                 if one_shot {
@@ -685,13 +708,15 @@ impl Network {
     /// The bus controller sends the computer's swing-angle commands (rad, per engine) to the
     /// servo controllers and the 458 link, and reads back the measured angles (`measured`,
     /// per engine, for the record). An engine's servo input changes only when a message
-    /// carried its command; `height_m` goes to the boosters on the 458 link.
+    /// carried its command; `height_m` goes to the boosters on the 458 link, while any of its
+    /// engines is still on the vehicle (`on_vehicle`, per engine).
     pub fn servo_commands(
         &mut self,
         t: f64,
         commands: &[[f64; 2]],
         measured: &[[f64; 2]],
         height_m: f64,
+        on_vehicle: &[bool],
     ) {
         let Some(decl) = self.decl.clone() else {
             self.servo_input.copy_from_slice(commands);
@@ -734,7 +759,10 @@ impl Network {
             for &e in &l.engines {
                 on_bus[e] = true;
             }
-            self.link458(t, l, commands, height_m, &decl.scaling);
+            // Separated, the boosters are no longer at the line's end: nothing is sent.
+            if l.engines.iter().any(|&e| on_vehicle.get(e) != Some(&false)) {
+                self.link458(t, l, commands, height_m, &decl.scaling);
+            }
         }
         // Engines no bus carries (no servo, or not wired): their nozzles take the command as
         // it is (validation refuses a gimballed engine off the buses when buses are declared).
@@ -774,30 +802,56 @@ impl Network {
         let Ok(mut bytes) = frame.encode() else {
             return;
         };
-        let corrupt = self.fault(&l.name, FaultKind::Corrupt, t);
-        if corrupt {
+        if self.fault(&l.name, FaultKind::Corrupt, t) {
             // One flipped bit in the middle of the payload.
             let k = bytes.len() / 2;
             bytes[k] ^= 0x10;
         }
+        if self.fault(&l.name, FaultKind::Drop, t) {
+            // One character lost on the line, in the middle of the frame.
+            bytes.remove(bytes.len() / 2);
+        }
+        let dead = self.fault(&l.name, FaultKind::Dead, t);
         self.stats[2].transfers += 1;
         // The link's latency: every character with its start, parity and stop bits.
         self.used_us[2] += l.framing.transmit_time_s(bytes.len()) * 1e6;
-        let outcome = match Frame::decode(&bytes) {
-            Ok(rx) if rx.id == ID_BOOSTER_COMMAND && rx.payload.len() == frame.payload.len() => {
-                for (n, &e) in l.engines.iter().enumerate() {
-                    let at = 2 + 4 * n;
-                    let w =
-                        |o: usize| u16::from_be_bytes([rx.payload[at + o], rx.payload[at + o + 1]]);
-                    self.servo_input[e] = [sc.gimbal.decode(w(0)), sc.gimbal.decode(w(2))];
+        // The boosters' end reads the line as a byte stream and resynchronises on it: a frame
+        // cut short is held until the bytes after it show it is not whole, then the search
+        // resumes at the next sync, so a lost byte costs its frame alone.
+        let mut outcome = if dead { "line-dead" } else { "incomplete" };
+        let mut refused = false;
+        if !dead {
+            self.reader_458.push(&bytes);
+            while let Some(read) = self.reader_458.next_frame() {
+                match read {
+                    Ok(rx)
+                        if rx.id == ID_BOOSTER_COMMAND
+                            && rx.payload.len() == frame.payload.len() =>
+                    {
+                        for (n, &e) in l.engines.iter().enumerate() {
+                            let at = 2 + 4 * n;
+                            let w = |o: usize| {
+                                u16::from_be_bytes([rx.payload[at + o], rx.payload[at + o + 1]])
+                            };
+                            self.servo_input[e] = [sc.gimbal.decode(w(0)), sc.gimbal.decode(w(2))];
+                        }
+                        if rx.sequence == frame.sequence {
+                            outcome = "ok";
+                        }
+                    }
+                    // Another node's message.
+                    Ok(_) => {}
+                    Err(_) => refused = true,
                 }
-                "ok"
             }
-            _ => {
-                self.stats[2].errors += 1;
-                "crc-error"
-            }
-        };
+        }
+        // Not decoded: refused by its CRC, or still held as not whole.
+        if outcome == "incomplete" && refused {
+            outcome = "crc-error";
+        }
+        if outcome != "ok" {
+            self.stats[2].errors += 1;
+        }
         if !self.recording {
             return;
         }
@@ -911,12 +965,12 @@ pub fn check_fault_parts(
     let is_link = link.is_some_and(|l| l.name == t);
     let ok = match fault.kind {
         FaultKind::Lost => is_bus,
-        FaultKind::Corrupt => is_link,
+        FaultKind::Corrupt | FaultKind::Drop | FaultKind::Dead => is_link,
         _ => !is_bus && !is_link,
     };
     if !ok {
         return Err(format!(
-            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt` for the 458 link, the others for a terminal",
+            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt`, `drop` and `dead` for the 458 link, the others for a terminal",
             FaultKind::NAMES[fault.kind as usize]
         ));
     }
