@@ -552,10 +552,9 @@ impl Network {
             };
             let transfer = Transfer::new(command, None, words.clone(), vec![status]).ok()?;
             let receive = data_out.is_some();
-            // What an RT does by the standard: a data word it receives with
-            // a parity error makes it suppress its status word, so the controller hears
-            // nothing; asked to transmit after a message error, it sends its status word
-            // alone, without the data.
+            // What an RT does by the standard: a data word it receives with a parity error
+            // makes it suppress its status word, so the controller hears nothing; asked to
+            // transmit after a message error, it sends its status word alone, without data.
             let silent = matches!(outcome, "bus-lost" | "no-response")
                 || (outcome == "parity-error" && receive);
             let status_only = outcome == "message-error" && !receive;
