@@ -3,7 +3,7 @@
 //! impose, and each fault against the behaviour the standard prescribes (retry on the other
 //! bus, flag the terminal, fall back to the other IMU, or end the flight with the cause).
 
-use rocketsim::avionics::bus::network::{BusRecord, FaultDecl, parse_fault};
+use rocketsim::avionics::bus::network::{BusRecord, FaultDecl, FaultKind, parse_fault};
 use rocketsim::avionics::bus::{Frame, StatusWord, Word};
 use rocketsim::record::Outcome;
 use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
@@ -219,17 +219,25 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
         let e = parse_fault(s).unwrap_err();
         assert!(e.contains(says), "{s}: {e}");
     }
+    // Each name parses to the kind whose messages it names.
+    for (i, name) in FaultKind::NAMES.iter().enumerate() {
+        assert_eq!(
+            FaultKind::parse(name).map(|k| k as usize),
+            Some(i),
+            "{name}"
+        );
+    }
     let v = Vehicle::paper().unwrap();
     for (s, says) in [
         ("imu9:parity@3", "known: bus-a, bus-b, imu1"),
         ("bus-a:parity@3", "`lost` is for bus-a/bus-b"),
         (
             "imu1:corrupt@3",
-            "`corrupt`, `drop` and `dead` for the 458 link",
+            "`corrupt`, `drop`, `insert` and `dead` for the 458 link",
         ),
         (
             "bus-b:drop@3",
-            "`corrupt`, `drop` and `dead` for the 458 link",
+            "`corrupt`, `drop`, `insert` and `dead` for the 458 link",
         ),
     ] {
         let opts = RunOptions {
@@ -370,6 +378,17 @@ fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_t
     // 22 bytes a frame, one fewer on the wire for the one that lost its byte.
     assert_eq!(bad[0].data_words.len(), link[0].data_words.len() - 1);
     assert_eq!(f.bus_stats[2].errors, 1);
+    // A spurious character: the frame fails its CRC, the reader skips its tail to the next
+    // sync, and the next frame decodes.
+    let f = fly(&["link458:insert@10"], Some(12.0));
+    let bad: Vec<&BusRecord> = f
+        .bus
+        .iter()
+        .filter(|r| r.bus == "link458" && r.outcome != "ok")
+        .collect();
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "crc-error"));
+    assert_eq!(bad[0].data_words.len(), link[0].data_words.len() + 1);
     // A dead line: nothing arrives from then on, and the boosters hold their last angles.
     let g = fly(&["link458:dead@10"], Some(12.0));
     for r in g.bus.iter().filter(|r| r.bus == "link458") {

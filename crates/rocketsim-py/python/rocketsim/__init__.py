@@ -175,7 +175,7 @@ def simulate(
         ``"TERMINAL:KIND@TIME_S"``: TERMINAL a 1553B terminal (``imu1``, ``sequencer`` …),
         ``bus-a``/``bus-b`` or the 458 link's name; KIND ``no-response``, ``parity``,
         ``message-error`` (terminals), ``lost`` (buses) or ``corrupt``, ``drop`` (a byte lost),
-        ``dead`` (the 458 link); from
+        ``insert`` (a spurious byte), ``dead`` (the 458 link); from
         TIME_S s on, e.g. ``["imu1:no-response@40"]``. A string that does not parse, or names
         nothing the vehicle declares, raises :class:`InputError` (a ``ValueError``) saying what
         is valid. The transfers are in ``flight.bus_log``, the load summary in

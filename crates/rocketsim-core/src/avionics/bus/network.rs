@@ -147,19 +147,24 @@ pub enum FaultKind {
     Corrupt,
     /// One byte of the next 458 frame is lost on the line.
     Drop,
+    /// A spurious byte appears in the middle of the next 458 frame (a glitch read as a
+    /// character).
+    Insert,
     /// The 458 line is dead (for good): nothing reaches the boosters.
     Dead,
 }
 
 impl FaultKind {
-    /// The names `--fault` and the vehicle file use.
-    pub const NAMES: [&'static str; 7] = [
+    /// The names `--fault` and the vehicle file use, in the order of the variants (`kind as
+    /// usize` indexes it).
+    pub const NAMES: [&'static str; 8] = [
         "no-response",
         "parity",
         "message-error",
         "lost",
         "corrupt",
         "drop",
+        "insert",
         "dead",
     ];
 
@@ -173,6 +178,7 @@ impl FaultKind {
             "corrupt" => FaultKind::Corrupt,
             "drop" => FaultKind::Drop,
             "dead" => FaultKind::Dead,
+            "insert" => FaultKind::Insert,
             _ => return None,
         })
     }
@@ -810,6 +816,10 @@ impl Network {
             // One character lost on the line, in the middle of the frame.
             bytes.remove(bytes.len() / 2);
         }
+        if self.fault(&l.name, FaultKind::Insert, t) {
+            // One spurious character in the middle of the frame.
+            bytes.insert(bytes.len() / 2, 0x5A);
+        }
         let dead = self.fault(&l.name, FaultKind::Dead, t);
         self.stats[2].transfers += 1;
         // The link's latency: every character with its start, parity and stop bits.
@@ -964,12 +974,12 @@ pub fn check_fault_parts(
     let is_link = link.is_some_and(|l| l.name == t);
     let ok = match fault.kind {
         FaultKind::Lost => is_bus,
-        FaultKind::Corrupt | FaultKind::Drop | FaultKind::Dead => is_link,
+        FaultKind::Corrupt | FaultKind::Drop | FaultKind::Insert | FaultKind::Dead => is_link,
         _ => !is_bus && !is_link,
     };
     if !ok {
         return Err(format!(
-            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt`, `drop` and `dead` for the 458 link, the others for a terminal",
+            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt`, `drop`, `insert` and `dead` for the 458 link, the others for a terminal",
             FaultKind::NAMES[fault.kind as usize]
         ));
     }
