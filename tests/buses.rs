@@ -378,6 +378,20 @@ fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_t
     // 22 bytes a frame, one fewer on the wire for the one that lost its byte.
     assert_eq!(bad[0].data_words.len(), link[0].data_words.len() - 1);
     assert_eq!(f.bus_stats[2].errors, 1);
+    // The boosters see the gap in the frames' sequence numbers at the next frame.
+    let gaps: Vec<_> = f
+        .events
+        .iter()
+        .filter(|e| e.name == "link458_sequence_gap")
+        .collect();
+    assert_eq!(gaps.len(), 1, "{gaps:?}");
+    assert!((gaps[0].time_s - 10.02).abs() < 1e-9 && gaps[0].cause.contains("1 frame(s)"));
+    assert!(
+        !fly(&[], Some(12.0))
+            .events
+            .iter()
+            .any(|e| e.name.ends_with("sequence_gap"))
+    );
     // A spurious character: the frame fails its CRC, the reader skips its tail to the next
     // sync, and the next frame decodes.
     let f = fly(&["link458:insert@10"], Some(12.0));

@@ -342,8 +342,10 @@ pub struct Network {
     /// Per engine: the swing angles its servo controller last received, rad.
     servo_input: Vec<[f64; 2]>,
     sequence_458: u8,
-    /// The boosters' end of the 458 line: the byte stream resynchronised into frames.
+    /// The boosters' end of the 458 line: the byte stream resynchronised into frames, and the
+    /// sequence number of the last frame it took.
     reader_458: FrameReader,
+    last_sequence_458: Option<u8>,
     notices: Vec<NetworkNotice>,
     recording: bool,
 }
@@ -392,6 +394,7 @@ impl Network {
             servo_input: vec![[0.0; 2]; n_engines],
             sequence_458: 0,
             reader_458: FrameReader::new(),
+            last_sequence_458: None,
             notices: Vec::new(),
             recording: true,
         }
@@ -847,6 +850,23 @@ impl Network {
                         if rx.sequence == frame.sequence {
                             outcome = "ok";
                         }
+                        // Frames are numbered: a jump says how many never arrived (a frame
+                        // older than the last, a jump of more than half the count, is late,
+                        // not a gap).
+                        if let Some(last) = self.last_sequence_458 {
+                            let missing = rx.sequence.wrapping_sub(last).wrapping_sub(1);
+                            if missing != 0 && missing < 128 {
+                                self.notices.push(NetworkNotice {
+                                    time_s: t,
+                                    name: format!("{}_sequence_gap", l.name),
+                                    cause: format!(
+                                        "the boosters took frame {} after frame {last}: {missing} frame(s) never arrived",
+                                        rx.sequence
+                                    ),
+                                });
+                            }
+                        }
+                        self.last_sequence_458 = Some(rx.sequence);
                     }
                     // Another node's message.
                     Ok(_) => {}
