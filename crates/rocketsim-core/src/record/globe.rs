@@ -240,33 +240,40 @@ impl Flight {
             let Some(s) = self.at(0, e.time_s) else {
                 continue;
             };
-            let _ = writeln!(
-                k,
-                "<Placemark><name>{}</name><description>{}</description><TimeStamp><when>{}</when></TimeStamp><Point><altitudeMode>absolute</altitudeMode><coordinates>{:.9},{:.9},{:.3}</coordinates></Point></Placemark>",
-                xml_text(&e.name),
-                xml_text(&format!("t = {:.6} s: {}", e.time_s, e.cause)),
-                iso8601(&epoch, e.time_s),
-                s.lon_rad.to_degrees(),
-                s.lat_rad.to_degrees(),
-                s.alt_m
+            point_placemark(
+                &mut k,
+                &e.name,
+                &format!("t = {:.6} s: {}", e.time_s, e.cause),
+                &iso8601(&epoch, e.time_s),
+                [s.lon_rad.to_degrees(), s.lat_rad.to_degrees(), s.alt_m],
             );
         }
         k.push_str("</Folder>\n<Folder><name>impacts</name>\n");
         for i in &self.impacts {
-            let _ = writeln!(
-                k,
-                "<Placemark><name>{} impact</name><description>{}</description><TimeStamp><when>{}</when></TimeStamp><Point><altitudeMode>absolute</altitudeMode><coordinates>{:.9},{:.9},{:.3}</coordinates></Point></Placemark>",
-                xml_text(&i.body),
-                xml_text(&format!("t = {:.6} s, {:.1} m/s", i.time_s, i.speed_m_s)),
-                iso8601(&epoch, i.time_s),
-                i.lon_deg,
-                i.lat_deg,
-                v.initial.ground_alt_m
+            point_placemark(
+                &mut k,
+                &format!("{} impact", i.body),
+                &format!("t = {:.6} s, {:.1} m/s", i.time_s, i.speed_m_s),
+                &iso8601(&epoch, i.time_s),
+                [i.lon_deg, i.lat_deg, v.initial.ground_alt_m],
             );
         }
         k.push_str("</Folder>\n</Document>\n</kml>\n");
         k
     }
+}
+
+/// A KML placemark at one point (longitude, latitude deg, height m, `absolute`) at one time.
+fn point_placemark(k: &mut String, name: &str, description: &str, when: &str, at: [f64; 3]) {
+    let _ = writeln!(
+        k,
+        "<Placemark><name>{}</name><description>{}</description><TimeStamp><when>{when}</when></TimeStamp><Point><altitudeMode>absolute</altitudeMode><coordinates>{:.9},{:.9},{:.3}</coordinates></Point></Placemark>",
+        xml_text(name),
+        xml_text(description),
+        at[0],
+        at[1],
+        at[2]
+    );
 }
 
 /// Text escaped for an XML element.

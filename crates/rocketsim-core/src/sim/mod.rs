@@ -825,11 +825,8 @@ impl Simulation {
             .navigation()
             .map_or(0.0, |n| v.environment.altitude(&n.r_m, t));
         let commands = c.commands().to_vec();
-        let on_vehicle: Vec<bool> = v
-            .engines
-            .iter()
-            .map(|e| self.cfg.bodies[0].contains(&e.segment))
-            .collect();
+        let proper = &self.cfg.bodies[0];
+        let on_vehicle = |e: usize| proper.contains(&v.engines[e].segment);
         self.network
             .servo_commands(t, &commands, &c.measured(), height, &on_vehicle);
         c.set_servo_inputs(self.network.servo_inputs());

@@ -717,14 +717,14 @@ impl Network {
     /// servo controllers and the 458 link, and reads back the measured angles (`measured`,
     /// per engine, for the record). An engine's servo input changes only when a message
     /// carried its command; `height_m` goes to the boosters on the 458 link, while any of its
-    /// engines is still on the vehicle (`on_vehicle`, per engine).
+    /// engines is still on the vehicle (`on_vehicle` of an engine's index).
     pub fn servo_commands(
         &mut self,
         t: f64,
         commands: &[[f64; 2]],
         measured: &[[f64; 2]],
         height_m: f64,
-        on_vehicle: &[bool],
+        on_vehicle: &dyn Fn(usize) -> bool,
     ) {
         let Some(decl) = self.decl.clone() else {
             self.servo_input.copy_from_slice(commands);
@@ -768,7 +768,7 @@ impl Network {
                 on_bus[e] = true;
             }
             // Separated, the boosters are no longer at the line's end: nothing is sent.
-            if l.engines.iter().any(|&e| on_vehicle.get(e) != Some(&false)) {
+            if l.engines.iter().any(|&e| on_vehicle(e)) {
                 self.link458(t, l, commands, height_m, &decl.scaling);
             }
         }
