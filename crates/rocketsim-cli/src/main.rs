@@ -443,10 +443,10 @@ fn run(
         let t = flight.samples.last().map_or(f64::NAN, |s| s.time_s);
         flight.outcome = Outcome::Stopped(format!("interrupted by the user at {t:.3} s"));
     }
-    if let Some(dir) = &out {
-        flight.write_csv(dir)?;
-        flight.write_globe(dir, &v)?;
-    }
+    let written = match &out {
+        Some(dir) => Some((dir, flight.write_outputs(dir, &v)?)),
+        None => None,
+    };
     if as_json {
         println!(
             "{}",
@@ -454,22 +454,7 @@ fn run(
         );
     } else {
         print_report(&v, &flight, &at);
-        if let Some(dir) = &out {
-            let mut files = vec![
-                rocketsim_core::record::TRAJECTORY_CSV,
-                rocketsim_core::record::EVENTS_CSV,
-            ];
-            if !flight.gimbals.is_empty() {
-                files.push(rocketsim_core::record::GIMBALS_CSV);
-            }
-            if !flight.loads.is_empty() {
-                files.push(rocketsim_core::record::LOADS_CSV);
-            }
-            if !flight.bus.is_empty() {
-                files.push(rocketsim_core::record::BUS_CSV);
-            }
-            files.push(rocketsim_core::record::FLIGHT_CZML);
-            files.push(rocketsim_core::record::FLIGHT_KML);
+        if let Some((dir, files)) = written {
             println!("\nwrote {} in {}", files.join(", "), dir.display());
         }
     }

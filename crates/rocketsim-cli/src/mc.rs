@@ -132,8 +132,7 @@ pub fn mc(a: McArgs, interrupted: Arc<AtomicBool>) -> Result<std::process::ExitC
         println!("{}", row.csv_line());
         if let Some((v, f)) = flown {
             let d = dir.join(format!("run-{k}"));
-            f.write_csv(&d)?;
-            f.write_globe(&d, &v)?;
+            f.write_outputs(&d, &v)?;
             eprintln!("wrote run {k}'s record in {}", d.display());
         }
         return Ok(std::process::ExitCode::SUCCESS);

@@ -122,6 +122,7 @@ fn run_out_writes_trajectory_and_events() {
     assert_eq!(
         names,
         [
+            "bus.ch10",
             "bus.csv",
             "events.csv",
             "flight.czml",
@@ -241,6 +242,42 @@ fn guidance_design_writes_the_gains_and_the_nominal_cross_range() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let cut = v["cutoff"]["time_s"].as_f64().unwrap();
     assert!((cut - 120.043).abs() < 1e-6, "{cut}");
+}
+
+#[test]
+fn a_run_without_buses_removes_the_bus_files_an_earlier_run_left_in_its_out_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = rocketsim(&["run", "--until", "1", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("bus.csv").is_file() && out.join("bus.ch10").is_file());
+    // The paper vehicle with its `[buses]` and `[scaling]` taken out.
+    let src = std::path::Path::new(PAPER).parent().unwrap();
+    let plain = dir.path().join("plain");
+    std::fs::create_dir(&plain).unwrap();
+    for e in std::fs::read_dir(src).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), plain.join(e.file_name())).unwrap();
+    }
+    let text = std::fs::read_to_string(PAPER).unwrap();
+    let (a, b) = (
+        text.find("[buses.main]").unwrap(),
+        text.find("[aero.full]").unwrap(),
+    );
+    let vehicle = plain.join("vehicle.toml");
+    std::fs::write(&vehicle, format!("{}{}", &text[..a], &text[b..])).unwrap();
+    let o = rocketsim(&[
+        "run",
+        vehicle.to_str().unwrap(),
+        "--until",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Files of another flight would be read as this one's.
+    assert!(!out.join("bus.csv").exists() && !out.join("bus.ch10").exists());
+    assert!(stdout(&o).contains("wrote trajectory.csv, events.csv, flight.czml, flight.kml"));
 }
 
 #[test]
@@ -456,7 +493,13 @@ fn the_same_run_writes_byte_identical_files_in_separate_processes() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         outs.push(d);
     }
-    for f in ["trajectory.csv", "events.csv", "gimbals.csv", "bus.csv"] {
+    for f in [
+        "trajectory.csv",
+        "events.csv",
+        "gimbals.csv",
+        "bus.csv",
+        "bus.ch10",
+    ] {
         let a = std::fs::read(outs[0].join(f)).unwrap();
         let b = std::fs::read(outs[1].join(f)).unwrap();
         assert!(!a.is_empty() && a == b, "{f} differs");
@@ -540,9 +583,9 @@ fn ctrl_c_stops_a_run_and_writes_what_it_has() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     assert!(
-        names
+        names.iter().all(|n| [".csv", ".ch10", ".czml", ".kml"]
             .iter()
-            .all(|n| [".csv", ".czml", ".kml"].iter().any(|x| n.ends_with(x))),
+            .any(|x| n.ends_with(x))),
         "no temporary file is left: {names:?}"
     );
 }
@@ -866,6 +909,7 @@ fn mc_run_k_with_out_writes_that_runs_whole_record() {
         "trajectory.csv",
         "events.csv",
         "bus.csv",
+        "bus.ch10",
         "flight.czml",
         "flight.kml",
     ] {

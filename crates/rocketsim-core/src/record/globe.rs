@@ -21,14 +21,20 @@ pub fn iso8601(epoch: &Epoch, seconds: f64) -> String {
     // The offset in whole microseconds: a flight's times are multiples of its nanosecond grid,
     // and a globe's clock needs no finer.
     let micros = ((s + seconds) * 1e6).round() as i64;
-    let t = chrono::NaiveDate::from_ymd_opt(y, mo, d)
-        .and_then(|day| day.and_hms_opt(h, mi, 0))
+    let t = epoch_minute(epoch)
         .and_then(|start| start.checked_add_signed(chrono::TimeDelta::microseconds(micros)));
     match t {
         Some(t) => t.format("%Y-%m-%dT%H:%M:%S%.6fZ").to_string(),
         // Outside chrono's ±262 000 years: no flight gets there from a valid epoch.
         None => format!("{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:00Z"),
     }
+}
+
+/// The start of the epoch's minute (UTC), to which a time's seconds are added; `None` only
+/// outside chrono's ±262 000 years.
+pub(crate) fn epoch_minute(epoch: &Epoch) -> Option<chrono::NaiveDateTime> {
+    let (y, mo, d, h, mi, _) = epoch.calendar();
+    chrono::NaiveDate::from_ymd_opt(y, mo, d).and_then(|day| day.and_hms_opt(h, mi, 0))
 }
 
 /// The ECEF position of a sample, m.

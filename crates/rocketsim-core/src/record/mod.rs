@@ -1,15 +1,17 @@
 //! The recorder: telemetry samples per body at a declared interval and at every event, the
 //! event log, characterized points, and the CSV / JSON writers.
 
+mod ch10;
 mod globe;
 mod summary;
 mod writers;
 
+pub use ch10::{block_status, data_type as ch10_data_type};
 pub use globe::iso8601;
 pub(crate) use globe::xml_text;
 pub use summary::{Extreme, FlightSummary};
 pub use writers::{
-    BUS_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV,
+    BUS_CH10, BUS_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV,
     write_atomic,
 };
 

@@ -19,6 +19,8 @@ pub const LOADS_CSV: &str = "loads.csv";
 pub const GIMBALS_CSV: &str = "gimbals.csv";
 /// File name of the bus transfer log.
 pub const BUS_CSV: &str = "bus.csv";
+/// File name of the buses' IRIG 106 Chapter 10 recording.
+pub const BUS_CH10: &str = "bus.ch10";
 /// File name of the flight for Cesium.
 pub const FLIGHT_CZML: &str = "flight.czml";
 /// File name of the flight for Google Earth.
@@ -216,6 +218,38 @@ impl Flight {
     pub fn write_globe(&self, dir: &Path, v: &crate::model::Vehicle) -> Result<(), Error> {
         write_atomic(&dir.join(FLIGHT_CZML), self.czml(v).as_bytes())?;
         write_atomic(&dir.join(FLIGHT_KML), self.kml(v).as_bytes())
+    }
+
+    /// Writes every file of a flight of `v` into `dir` (what `run --out` writes): the CSV
+    /// files ([`Flight::write_csv`]), `bus.ch10` when the vehicle has buses
+    /// ([`Flight::ch10`]) and the globe files ([`Flight::write_globe`]). Returns the names of
+    /// the files written.
+    pub fn write_outputs(
+        &self,
+        dir: &Path,
+        v: &crate::model::Vehicle,
+    ) -> Result<Vec<&'static str>, Error> {
+        self.write_csv(dir)?;
+        let mut files = vec![TRAJECTORY_CSV, EVENTS_CSV];
+        for (name, written) in [
+            (GIMBALS_CSV, !self.gimbals.is_empty()),
+            (LOADS_CSV, !self.loads.is_empty()),
+            (BUS_CSV, !self.bus.is_empty()),
+        ] {
+            if written {
+                files.push(name);
+            }
+        }
+        match self.ch10(v) {
+            Some(bytes) => {
+                write_atomic(&dir.join(BUS_CH10), &bytes)?;
+                files.push(BUS_CH10);
+            }
+            None => write_or_clear(&dir.join(BUS_CH10), None)?,
+        }
+        self.write_globe(dir, v)?;
+        files.extend([FLIGHT_CZML, FLIGHT_KML]);
+        Ok(files)
     }
 
     /// One point of the `run --json` output.

@@ -48,6 +48,8 @@ pub struct NetworkDecl {
 /// message in each minor frame the terminal is due (a minor frame is one computer cycle).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mil1553Decl {
+    /// Its name in `[buses]` (the recorder's channel name).
+    pub name: String,
     /// Wire timing, µs.
     pub timing: Timing,
     /// Minor frames in a major frame.

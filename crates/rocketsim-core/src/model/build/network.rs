@@ -180,6 +180,7 @@ pub(super) fn network(
                     });
                 }
                 let m = Mil1553Decl {
+                    name: bus_name.clone(),
                     timing,
                     minor_frames: minor_frames.max(1),
                     minor_frame_s,
