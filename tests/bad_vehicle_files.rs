@@ -570,8 +570,8 @@ fn a_gimballed_engine_no_bus_carries() {
 #[test]
 fn a_fault_in_the_vehicle_file_on_something_that_is_not_there() {
     let (t, e) = paper_errors(
-        "[scaling]",
-        "[[faults]]\ntarget = \"imu7\"\nkind = \"no-response\"\nat_s = 10.0\n\n[scaling]",
+        "[aero.full]",
+        "[[faults]]\ntarget = \"imu7\"\nkind = \"no-response\"\nat_s = 10.0\n\n[aero.full]",
     );
     has(
         &e,
@@ -751,4 +751,126 @@ fn a_device_a_directory_or_a_huge_file_is_refused_not_read() {
         THRUST_CSV,
     );
     assert!(errs.iter().any(|e| e.message.contains("MiB")), "{errs:?}");
+}
+
+/// The first IMU message of the paper's ICD, as the file declares it up to its fields.
+const IMU1_MESSAGE: &str = "name = \"imu1_increments\"\npayload = \"imu-increments\"\nterminal = \"imu1\"\nsubaddress = 1\ndirection = \"rt-to-bc\"\nrate_hz = 50.0";
+const DV_X: &str = "{ name = \"dv_x\", word = 0, lsb = 1.0e-4, signed = true, unit = \"m/s\" }";
+
+#[test]
+fn an_icd_field_that_does_not_fit_its_word_or_its_message() {
+    for (field, key, says) in [
+        (
+            "{ name = \"dv_x\", word = 0, bits = [16, 1], lsb = 1.0e-4, signed = true, unit = \"m/s\" }",
+            "bits",
+            "[16, 1] does not fit a 16-bit word",
+        ),
+        (
+            "{ name = \"dv_x\", word = 40, lsb = 1.0e-4, signed = true, unit = \"m/s\" }",
+            "word",
+            "word 40 is past the largest message of 32 data words",
+        ),
+        (
+            "{ name = \"dv_x\", word = 3, bits = [3, 0], lsb = 1.0e-4, signed = true, unit = \"m/s\" }",
+            "bits",
+            "overlaps field `dv_x` in word 3",
+        ),
+        (
+            "{ name = \"dv_x\", word = 0, lsb = 1.0e-4, signed = true, unit = \"km/h\" }",
+            "unit",
+            "`km/h` is not a unit of `dv_x` (valid: m/s, ft/s)",
+        ),
+        (
+            "{ name = \"dv_w\", word = 0, lsb = 1.0e-4, signed = true, unit = \"m/s\" }",
+            "name",
+            "`dv_w` is not a value of a `imu-increments` message (its values: dv_x, dv_y, dv_z",
+        ),
+    ] {
+        let (t, e) = paper_errors(
+            &format!("{IMU1_MESSAGE}\nfields = [\n  {DV_X}"),
+            &format!("{IMU1_MESSAGE}\nfields = [\n  {field}"),
+        );
+        // The overlap is found at the later field; the others at the field itself.
+        let (line, k) = if key == "bits" && says.starts_with("overlaps") {
+            (
+                line_of(&t, "{ name = \"dtheta_x\", word = 3"),
+                "buses.main.messages[0].fields[3].bits".to_string(),
+            )
+        } else {
+            (
+                line_of(&t, field),
+                format!("buses.main.messages[0].fields[0].{key}"),
+            )
+        };
+        has(&e, "vehicle.toml", line, &k, says);
+    }
+    // A value left out is named.
+    let (t, e) = paper_errors(
+        &format!("{IMU1_MESSAGE}\nfields = [\n  {DV_X},\n"),
+        &format!("{IMU1_MESSAGE}\nfields = [\n"),
+    );
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "fields = ["),
+        "buses.main.messages[0].fields",
+        "missing dv_x",
+    );
+}
+
+#[test]
+fn two_icd_messages_on_one_subaddress_or_a_rate_that_does_not_divide_the_frame() {
+    // imu2's increments declared on imu1's terminal: RT 1, subaddress 1, RT→BC twice.
+    let (t, e) = paper_errors(
+        "name = \"imu2_increments\"\npayload = \"imu-increments\"\nterminal = \"imu2\"",
+        "name = \"imu2_increments\"\npayload = \"imu-increments\"\nterminal = \"imu1\"",
+    );
+    let second = t.find("name = \"imu2_increments\"").unwrap();
+    let sa_line = t[..second].lines().count() + 4;
+    has(
+        &e,
+        "vehicle.toml",
+        sa_line,
+        "buses.main.messages[1].subaddress",
+        "RT 1 subaddress 1 rt-to-bc is already message `imu1_increments`",
+    );
+    // And imu2 is left without its message.
+    has(
+        &e,
+        "vehicle.toml",
+        line_of(&t, "[[buses.main.messages]]"),
+        "buses.main.messages",
+        "terminal `imu2` has no `imu-increments` message",
+    );
+    // 30 Hz is not 50 Hz over a whole number of 20 ms minor frames.
+    let (t, e) = paper_errors(IMU1_MESSAGE, &IMU1_MESSAGE.replace("50.0", "30.0"));
+    let first = t.find("name = \"imu1_increments\"").unwrap();
+    has(
+        &e,
+        "vehicle.toml",
+        t[..first].lines().count() + 6,
+        "buses.main.messages[0].rate_hz",
+        "30 Hz is not the computer's 50.000000 Hz over a whole number of minor frames",
+    );
+    // A subaddress of the mode codes, and a direction the payload does not have.
+    let (t, e) = paper_errors(
+        IMU1_MESSAGE,
+        &IMU1_MESSAGE
+            .replace("subaddress = 1", "subaddress = 31")
+            .replace("rt-to-bc", "bc-to-rt"),
+    );
+    has(
+        &e,
+        "vehicle.toml",
+        t[..first].lines().count() + 4,
+        "buses.main.messages[0].subaddress",
+        "subaddress 31: valid is 1..=30 (0 and 31 are mode codes)",
+    );
+    has(
+        &e,
+        "vehicle.toml",
+        t[..first].lines().count() + 5,
+        "buses.main.messages[0].direction",
+        "a `imu-increments` message is rt-to-bc, not bc-to-rt",
+    );
 }

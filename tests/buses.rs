@@ -3,13 +3,18 @@
 //! impose, and each fault against the behaviour the standard prescribes (retry on the other
 //! bus, flag the terminal, fall back to the other IMU, or end the flight with the cause).
 
+mod common;
+
 use rocketsim::avionics::bus::network::{BusRecord, FaultDecl, FaultKind, parse_fault};
 use rocketsim::avionics::bus::{Frame, StatusWord, Word};
 use rocketsim::record::Outcome;
 use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
 
 fn fly(faults: &[&str], until: Option<f64>) -> Flight {
-    let v = Vehicle::paper().unwrap();
+    fly_vehicle(&Vehicle::paper().unwrap(), faults, until)
+}
+
+fn fly_vehicle(v: &Vehicle, faults: &[&str], until: Option<f64>) -> Flight {
     let faults: Vec<FaultDecl> = faults.iter().map(|f| parse_fault(f).unwrap()).collect();
     let opts = RunOptions {
         fidelity: Fidelity::RigidBody,
@@ -17,7 +22,7 @@ fn fly(faults: &[&str], until: Option<f64>) -> Flight {
         faults,
         ..RunOptions::default()
     };
-    simulate(&v, &opts).unwrap()
+    simulate(v, &opts).unwrap()
 }
 
 fn same_trajectory(a: &Flight, b: &Flight) -> bool {
@@ -414,4 +419,158 @@ fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_t
     let last = h.bus.iter().rev().find(|r| r.bus == "link458").unwrap();
     assert!(last.time_s <= 64.1, "{last:?}");
     assert!(h.bus.iter().any(|r| r.bus == "A" && r.time_s > 65.0));
+}
+
+/// The paper's vehicle file with each of its `[[buses.*.messages]]` blocks (a block runs to the
+/// next table that is not one) replaced by `replace(block)`.
+fn paper_with_messages(replace: impl Fn(&str) -> String) -> (common::Scratch, Vehicle) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/paper/vehicle.toml"
+    ))
+    .unwrap();
+    let mut edits = Vec::new();
+    let mut at = 0;
+    while let Some(k) = text[at..].find("[[buses.") {
+        let start = at + k;
+        let end = text[start + 1..]
+            .find("\n[")
+            .map_or(text.len(), |e| start + 1 + e + 1);
+        edits.push(text[start..end].to_string());
+        at = end;
+    }
+    assert_eq!(edits.len(), 6, "the paper declares six messages");
+    let edits: Vec<(String, String)> = edits.iter().map(|b| (b.clone(), replace(b))).collect();
+    let refs: Vec<(&str, &str, &str)> = edits
+        .iter()
+        .map(|(f, r)| ("vehicle.toml", f.as_str(), r.as_str()))
+        .collect();
+    let (s, p) = common::paper_copy(&refs);
+    let v = Vehicle::load(&p).unwrap_or_else(|e| panic!("{e}"));
+    (s, v)
+}
+
+#[test]
+fn the_paper_icd_flies_bit_identically_with_the_default_layout() {
+    // The declared messages against none declared (the default layout, `[scaling]`'s defaults
+    // being the paper's values), with a fault of each kind on the way.
+    let (_s, plain) = paper_with_messages(|_| String::new());
+    let declared = Vehicle::paper().unwrap();
+    let faults = [
+        "servo2:parity@10",
+        "imu2:message-error@15",
+        "link458:corrupt@11",
+        "imu1:no-response@40",
+    ];
+    let a = fly_vehicle(&declared, &faults, Some(70.0));
+    let b = fly_vehicle(&plain, &faults, Some(70.0));
+    assert!(same_trajectory(&a, &b));
+    assert_eq!(a.bus, b.bus);
+    assert_eq!(a.gimbals, b.gimbals);
+    assert!(a.bus.len() > 10_000);
+}
+
+#[test]
+fn a_declared_icd_packs_its_fields_and_the_servos_feel_their_resolution() {
+    // The stage-2 servo commands re-declared in degrees, 0.01° per count in 14 bits (13..0) of
+    // each word: a 14-bit signed field spans ±81.91°.
+    let (_s, v) = paper_with_messages(|block| {
+        if !block.contains("\"servo2_commands\"") {
+            return block.to_string();
+        }
+        block
+            .lines()
+            .map(|l| {
+                if l.contains("lsb = 1.0e-4") {
+                    l.replace("lsb = 1.0e-4", "bits = [13, 0], lsb = 0.01")
+                        .replace("\"rad\"", "\"deg\"")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n"
+    });
+    let f = fly_vehicle(&v, &[], Some(90.0));
+    let e = f.engines.iter().position(|n| n == "stage2_1").unwrap();
+    let mut checked = 0;
+    for r in f.bus.iter().filter(|r| r.command_word == 0x1848) {
+        // The two bits above each field are never set.
+        assert!(r.data_words.iter().all(|w| w & 0xC000 == 0), "{r:?}");
+        let raw = r.data_words[0];
+        let counts = if raw & 0x2000 != 0 {
+            i32::from(raw) - 0x4000
+        } else {
+            i32::from(raw)
+        };
+        let sent_deg = f64::from(counts) * 0.01;
+        if let Some(g) = f
+            .gimbals
+            .iter()
+            .find(|g| (g.time_s - r.time_s).abs() < 1e-3)
+        {
+            let cmd_deg = g.commanded_rad[e][0].to_degrees();
+            assert!(
+                (sent_deg - cmd_deg).abs() <= 0.005 + 1e-9,
+                "{sent_deg} vs {cmd_deg}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 500, "{checked}");
+    // The decoded view states each field in its declared unit, to its LSB's places.
+    let csv = f.bus_decoded_csv(&v).unwrap();
+    assert!(csv.starts_with("time_s,bus,message,field,value,unit\n"));
+    let row = csv
+        .lines()
+        .find(|l| l.contains(",servo2_commands,stage2_1.dy,") && !l.contains(",0.00,"))
+        .unwrap();
+    let cells: Vec<&str> = row.split(',').collect();
+    assert_eq!(cells[5], "deg");
+    let decimals = cells[4].split('.').nth(1).unwrap();
+    assert_eq!(decimals.len(), 2, "{row}");
+}
+
+#[test]
+fn the_decoded_view_has_every_field_of_every_transfer_whose_words_crossed() {
+    let v = Vehicle::paper().unwrap();
+    let f = fly_vehicle(&v, &["imu1:no-response@30"], Some(31.0));
+    let csv = f.bus_decoded_csv(&v).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // Fields per message: IMU 6, servo 8 each way, sequencer 2, the 458 frame 9.
+    let expected: usize = f
+        .bus
+        .iter()
+        .map(|r| match r.command_word {
+            _ if r.bus == "link458" => 9,
+            _ if r.data_words.is_empty() => 0,
+            0x0C26 | 0x1426 => 6,
+            0x1848 | 0x1C68 => 8,
+            _ => 2,
+        })
+        .sum();
+    assert_eq!(rows.len(), expected);
+    // imu1's silent polls have no rows; its last decoded increments are from before 30 s.
+    let last_imu1 = rows
+        .iter()
+        .filter(|r| r[2] == "imu1_increments")
+        .map(|r| r[0].parse::<f64>().unwrap())
+        .fold(f64::MIN, f64::max);
+    assert!(last_imu1 < 30.0, "{last_imu1}");
+    // Each servo command value is the word's count times 1e-4 rad, to four places.
+    let cmd: Vec<&BusRecord> = f.bus.iter().filter(|r| r.command_word == 0x1848).collect();
+    let first = rows
+        .iter()
+        .find(|r| r[2] == "servo2_commands" && r[0] == format!("{}", cmd[500].time_s))
+        .unwrap();
+    assert_eq!(first[3], "stage2_1.dy");
+    assert_eq!(
+        first[4],
+        format!("{:.4}", f64::from(cmd[500].data_words[0] as i16) * 1e-4)
+    );
 }

@@ -124,6 +124,7 @@ fn run_out_writes_trajectory_and_events() {
         [
             "bus.ch10",
             "bus.csv",
+            "bus_decoded.csv",
             "events.csv",
             "flight.czml",
             "flight.kml",
@@ -276,7 +277,9 @@ fn a_run_without_buses_removes_the_bus_files_an_earlier_run_left_in_its_out_dir(
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // Files of another flight would be read as this one's.
-    assert!(!out.join("bus.csv").exists() && !out.join("bus.ch10").exists());
+    for f in ["bus.csv", "bus.ch10", "bus_decoded.csv", "gimbals.csv"] {
+        assert!(!out.join(f).exists(), "{f}");
+    }
     assert!(stdout(&o).contains("wrote trajectory.csv, events.csv, flight.czml, flight.kml"));
 }
 

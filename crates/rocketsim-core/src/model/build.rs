@@ -17,6 +17,7 @@ use super::vehicle::*;
 mod aero;
 mod avionics;
 mod environment;
+mod icd;
 mod joints;
 mod network;
 mod propulsion;

@@ -761,6 +761,66 @@ pub struct BusSpec {
     /// 458: the engines whose swing angles it carries.
     #[serde(default)]
     pub engines: Vec<String>,
+    /// The bus's interface control document: every message it carries (`[[buses.NAME.messages]]`).
+    /// None declared: the default layout (one 16-bit word per value, scaled by `[scaling]`).
+    #[serde(default)]
+    pub messages: Vec<MessageSpec>,
+}
+
+/// `[[buses.NAME.messages]]`: one message of a bus's interface control document.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MessageSpec {
+    /// The message's name (the ICD's; `bus_decoded.csv` names it).
+    pub name: String,
+    /// What it carries: `imu-increments`, `servo-commands`, `servo-measured`, `sequencer`
+    /// (1553B) or `booster-commands` (458).
+    pub payload: String,
+    /// 1553B: the terminal it goes to or comes from.
+    #[serde(default)]
+    pub terminal: Option<String>,
+    /// 1553B: the subaddress, 1..=30.
+    #[serde(default)]
+    pub subaddress: Option<u8>,
+    /// 1553B: `bc-to-rt` or `rt-to-bc` (what the payload is: an IMU's increments and the
+    /// measured angles come from the RT).
+    #[serde(default)]
+    pub direction: Option<String>,
+    /// 458: the frame's message id.
+    #[serde(default)]
+    pub id: Option<u8>,
+    /// Data words (default: up to the last field's word).
+    #[serde(default)]
+    pub words: Option<usize>,
+    /// 1553B: how often it is sent, Hz: the computer's rate over a whole number of minor
+    /// frames that divides the major frame (default the terminal's `every`).
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+    /// 1553B: the first minor frame it is sent in (default the terminal's `offset`).
+    #[serde(default)]
+    pub offset: Option<usize>,
+    /// Its fields: every value of the payload, each once.
+    pub fields: Vec<FieldSpec>,
+}
+
+/// One field of a declared message.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldSpec {
+    /// The payload value it carries (`dv_x`, `ENGINE.dy`, `height`, `event`...).
+    pub name: String,
+    /// Its data word, 0-based (458: the payload's 16-bit big-endian words).
+    pub word: usize,
+    /// Its most and least significant bits in the word, `[msb, lsb]`, 15..=0 (default
+    /// `[15, 0]`, the whole word).
+    #[serde(default)]
+    pub bits: Option<[u8; 2]>,
+    /// Value of one count, in `unit`.
+    pub lsb: f64,
+    /// Two's complement (true) or unsigned (false).
+    pub signed: bool,
+    /// The value's unit: `m/s`, `ft/s`; `rad`, `mrad`, `urad`, `deg`; `m`, `km`, `ft`; `1`.
+    pub unit: String,
 }
 
 /// Bus kinds.

@@ -630,6 +630,25 @@ impl Vehicle {
             names(self.aero.iter().map(|x| x.name.as_str()).collect())
         );
         let _ = writeln!(s, "joints    {}", self.joints.len());
+        if let Some(net) = &self.network {
+            let mut buses = Vec::new();
+            if let Some(m) = &net.mil1553 {
+                buses.push(format!(
+                    "{} (MIL-STD-1553B, {} terminals, {} messages: {})",
+                    m.name,
+                    m.terminals.len(),
+                    m.messages.len(),
+                    names(m.messages.iter().map(|x| x.name.as_str()).collect())
+                ));
+            }
+            if let Some(l) = &net.link458 {
+                buses.push(format!(
+                    "{} (458, {} bit/s, message {} of {} words)",
+                    l.name, l.framing.baud, l.message.name, l.message.words
+                ));
+            }
+            let _ = writeln!(s, "buses     {}", buses.join("; "));
+        }
         let _ = writeln!(
             s,
             "sequence  {} events ({})",

@@ -11,8 +11,8 @@ pub use globe::iso8601;
 pub(crate) use globe::xml_text;
 pub use summary::{Extreme, FlightSummary};
 pub use writers::{
-    BUS_CH10, BUS_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV, LOADS_CSV, TRAJECTORY_CSV,
-    write_atomic,
+    BUS_CH10, BUS_CSV, BUS_DECODED_CSV, EVENTS_CSV, FLIGHT_CZML, FLIGHT_KML, GIMBALS_CSV,
+    LOADS_CSV, TRAJECTORY_CSV, write_atomic,
 };
 
 use crate::env::attitude::{euler_from_c_bl, ned_euler};

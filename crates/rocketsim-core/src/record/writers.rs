@@ -19,6 +19,8 @@ pub const LOADS_CSV: &str = "loads.csv";
 pub const GIMBALS_CSV: &str = "gimbals.csv";
 /// File name of the bus transfer log.
 pub const BUS_CSV: &str = "bus.csv";
+/// File name of the bus transfers decoded field by field.
+pub const BUS_DECODED_CSV: &str = "bus_decoded.csv";
 /// File name of the buses' IRIG 106 Chapter 10 recording.
 pub const BUS_CH10: &str = "bus.ch10";
 /// File name of the flight for Cesium.
@@ -202,6 +204,60 @@ impl Flight {
         Some(out)
     }
 
+    /// Every bus transfer decoded field by field with the vehicle `v`'s declared messages (its
+    /// ICD, or the default layout): `time_s,bus,message,field,value,unit`, one row per field,
+    /// each value in its declared unit. A transfer whose data words did not cross (a silent or
+    /// status-only RT) or a 458 frame that does not decode has no rows; `None` without buses.
+    pub fn bus_decoded_csv(&self, v: &crate::model::Vehicle) -> Option<String> {
+        let net = v.network.as_ref()?;
+        if self.bus.is_empty() {
+            return None;
+        }
+        let mut out = String::from("time_s,bus,message,field,value,unit\n");
+        let mut row = |r: &crate::avionics::bus::network::BusRecord,
+                       m: &crate::avionics::bus::icd::MessageDecl,
+                       words: &[u16]| {
+            if words.len() != m.words {
+                return;
+            }
+            for (f, value) in m.decode_fields(words) {
+                out.push_str(&format!(
+                    "{},{},{},{},{},{}\n",
+                    num(r.time_s),
+                    r.bus,
+                    m.name,
+                    f.name,
+                    f.format(value),
+                    f.unit
+                ));
+            }
+        };
+        for r in &self.bus {
+            if r.bus == "A" || r.bus == "B" {
+                if let Some(m) = net
+                    .mil1553
+                    .as_ref()
+                    .and_then(|mil| mil.message_of_command(r.command_word))
+                {
+                    row(r, m, &r.data_words);
+                }
+            } else if let Some(l) = net.link458.as_ref().filter(|l| l.name == r.bus) {
+                let bytes: Vec<u8> = r.data_words.iter().map(|&b| b as u8).collect();
+                if let Ok(frame) = crate::avionics::bus::Frame::decode(&bytes)
+                    && frame.id == l.message.subaddress
+                {
+                    let words: Vec<u16> = frame
+                        .payload
+                        .chunks(2)
+                        .map(|b| u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)]))
+                        .collect();
+                    row(r, &l.message, &words);
+                }
+            }
+        }
+        Some(out)
+    }
+
     /// Writes `trajectory.csv` and `events.csv` into `dir`, `gimbals.csv` when a flight
     /// computer flew, `loads.csv` when the joints' loads were measured (multibody) and
     /// `bus.csv` when the vehicle has buses.
@@ -221,7 +277,8 @@ impl Flight {
     }
 
     /// Writes every file of a flight of `v` into `dir` (what `run --out` writes): the CSV
-    /// files ([`Flight::write_csv`]), `bus.ch10` when the vehicle has buses
+    /// files ([`Flight::write_csv`]), `bus_decoded.csv` ([`Flight::bus_decoded_csv`]) and
+    /// `bus.ch10` when the vehicle has buses
     /// ([`Flight::ch10`]) and the globe files ([`Flight::write_globe`]). Returns the names of
     /// the files written.
     pub fn write_outputs(
@@ -231,10 +288,14 @@ impl Flight {
     ) -> Result<Vec<&'static str>, Error> {
         self.write_csv(dir)?;
         let mut files = vec![TRAJECTORY_CSV, EVENTS_CSV];
+        let decoded = self.bus_decoded_csv(v);
+        let has_decoded = decoded.is_some();
+        write_or_clear(&dir.join(BUS_DECODED_CSV), decoded)?;
         for (name, written) in [
             (GIMBALS_CSV, !self.gimbals.is_empty()),
             (LOADS_CSV, !self.loads.is_empty()),
             (BUS_CSV, !self.bus.is_empty()),
+            (BUS_DECODED_CSV, has_decoded),
         ] {
             if written {
                 files.push(name);

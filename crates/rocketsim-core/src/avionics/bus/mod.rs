@@ -6,12 +6,15 @@
 //! - [`link458`]: the "458" serial link frame (sync, length, addresses, id, sequence,
 //!   payload, CRC-16/CCITT-FALSE), a streaming reader that resynchronises after a bad frame,
 //!   and the asynchronous framing that turns bytes into seconds.
+//! - [`icd`]: the messages as an interface control document declares them, the one typed
+//!   codec of every payload.
 //! - [`scaling`]: fixed-point scaling of a physical quantity into a raw field, declared once
 //!   so that the encoder and the decoder cannot disagree.
 //!
 //! This module knows nothing of the simulation's clock or of which message goes where: it
 //! is the codec and timing layer that a bus controller and the recorder are built on.
 
+pub mod icd;
 pub mod link458;
 pub mod mil1553;
 pub mod network;

@@ -12,6 +12,7 @@
 //! A vehicle that declares no `[buses]` gets an *ideal* network: the same path, with no
 //! quantisation, no wire time and nothing recorded.
 
+use crate::avionics::bus::icd::{MessageDecl, PayloadKind};
 use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
     CommandWord, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
@@ -20,15 +21,15 @@ use crate::avionics::bus::scaling::FixedPoint;
 use crate::na::Vector3;
 use crate::parts::imu::ImuIncrements;
 
-/// Subaddress of the IMU increments (RT→BC).
+/// Subaddress of the IMU increments (RT→BC) when no message is declared.
 pub const SA_IMU: u8 = 1;
-/// Subaddress of the swing-angle commands (BC→RT).
+/// Subaddress of the swing-angle commands (BC→RT) when no message is declared.
 pub const SA_SERVO_COMMAND: u8 = 2;
-/// Subaddress of the measured swing angles (RT→BC).
+/// Subaddress of the measured swing angles (RT→BC) when no message is declared.
 pub const SA_SERVO_MEASURED: u8 = 3;
-/// Subaddress of the sequencer's discretes (BC→RT).
+/// Subaddress of the sequencer's discretes (BC→RT) when no message is declared.
 pub const SA_SEQUENCER: u8 = 4;
-/// 458 message id of the boosters' swing angles and the height.
+/// 458 message id of the boosters' swing angles and the height when no message is declared.
 pub const ID_BOOSTER_COMMAND: u8 = 1;
 /// Consecutive failed cycles after which the computer declares a terminal lost.
 pub const LOST_AFTER_CYCLES: u32 = 3;
@@ -40,8 +41,6 @@ pub struct NetworkDecl {
     pub mil1553: Option<Mil1553Decl>,
     /// The 458 link, if declared.
     pub link458: Option<Link458Decl>,
-    /// The scaling of each quantity on the wire.
-    pub scaling: Scaling,
 }
 
 /// The 1553B bus: its timing and its terminals; the schedule is one slot per terminal
@@ -58,6 +57,31 @@ pub struct Mil1553Decl {
     pub minor_frame_s: f64,
     /// The remote terminals, in schedule order.
     pub terminals: Vec<TerminalDecl>,
+    /// The messages: per terminal in schedule order, what its role exchanges (an IMU its
+    /// increments; a servo controller its commands then its measured angles; the sequencer
+    /// its discretes).
+    pub messages: Vec<MessageDecl>,
+}
+
+impl Mil1553Decl {
+    /// Terminal `terminal`'s message of `kind`.
+    pub fn message(&self, terminal: usize, kind: PayloadKind) -> Option<&MessageDecl> {
+        self.messages
+            .iter()
+            .find(|m| m.terminal == terminal && m.kind == kind)
+    }
+
+    /// The message a command word addresses: its RT, subaddress and direction.
+    pub fn message_of_command(&self, command: u16) -> Option<&MessageDecl> {
+        let rt = (command >> 11) as u8;
+        let transmit = command & 0x0400 != 0;
+        let sa = ((command >> 5) & 0x1F) as u8;
+        self.messages.iter().find(|m| {
+            self.terminals.get(m.terminal).is_some_and(|t| t.rt == rt)
+                && m.subaddress == sa
+                && m.kind.rt_transmits() == transmit
+        })
+    }
 }
 
 /// A remote terminal and when the bus controller polls it.
@@ -108,6 +132,8 @@ pub struct Link458Decl {
     pub destination: u8,
     /// The engines whose swing angles it carries.
     pub engines: Vec<usize>,
+    /// The frame's payload: the height and the carried engines' swing angles.
+    pub message: MessageDecl,
 }
 
 /// The fixed-point scaling of every quantity on the wire.
@@ -491,12 +517,11 @@ impl Network {
         self.frame += 1;
     }
 
-    /// Whether terminal `i` is due in the current minor frame.
-    fn due(&self, i: usize) -> bool {
+    /// Whether message `msg` is due in the current minor frame.
+    fn due(&self, msg: &MessageDecl) -> bool {
         let Some(m) = self.mil() else { return false };
-        let t = &m.terminals[i];
         let n = (self.frame.saturating_sub(1) as usize) % m.minor_frames.max(1);
-        t.due_in(n)
+        msg.due_in(n)
     }
 
     /// An active fault of `kind` on `target` at `t`; one-shot kinds are consumed.
@@ -684,27 +709,34 @@ impl Network {
         else {
             return Some(read());
         };
-        if !self.due(i) {
+        let Some(msg) = decl
+            .mil1553
+            .as_ref()
+            .and_then(|m| m.message(i, PayloadKind::ImuIncrements))
+        else {
+            return Some(read());
+        };
+        if !self.due(msg) {
             return None;
         }
         // The RT accumulates: what it could not send (below one count, held back by
         // saturation, or on a failed poll) goes out with the next poll.
-        let sc = decl.scaling;
         let inc = read();
         let (mut dv, mut dth) = self.residue[k];
         dv += inc.dv_m_s;
         dth += inc.dtheta_rad;
         self.pending_dt[k] += inc.dt_s;
-        let (dv_raw, dv_sent) = encode3(&sc.delta_v, &dv);
-        let (dth_raw, dth_sent) = encode3(&sc.delta_theta, &dth);
-        let words: Vec<u16> = dv_raw.iter().chain(&dth_raw).copied().collect();
-        match self.message(t, i, SA_IMU, None, &words) {
-            Some(rx) if rx.len() == 6 => {
-                self.residue[k] = (dv - dv_sent, dth - dth_sent);
+        let values = [dv.x, dv.y, dv.z, dth.x, dth.y, dth.z];
+        let words = msg.encode(&values);
+        let sent = msg.decode(&words, values.len());
+        match self.message(t, i, msg.subaddress, None, &words) {
+            Some(rx) if rx.len() == words.len() => {
+                self.residue[k] = (dv - vec3(&sent[0..3]), dth - vec3(&sent[3..6]));
+                let got = msg.decode(&rx, values.len());
                 let dt_s = std::mem::take(&mut self.pending_dt[k]);
                 Some(ImuIncrements {
-                    dv_m_s: decode3(&sc.delta_v, &rx[0..3]),
-                    dtheta_rad: decode3(&sc.delta_theta, &rx[3..6]),
+                    dv_m_s: vec3(&got[0..3]),
+                    dtheta_rad: vec3(&got[3..6]),
                     dt_s,
                 })
             }
@@ -732,8 +764,6 @@ impl Network {
             self.servo_input.copy_from_slice(commands);
             return;
         };
-        let q = decl.scaling.gimbal;
-        let raw = |x: f64| q.encode(x).map_or(0, |e| e.raw);
         let mut on_bus = vec![false; commands.len()];
         if let Some(m) = &decl.mil1553 {
             for (i, term) in m.terminals.iter().enumerate() {
@@ -743,26 +773,28 @@ impl Network {
                 for &e in engines {
                     on_bus[e] = true;
                 }
-                if !self.due(i) {
-                    continue;
-                }
-                let words: Vec<u16> = engines
-                    .iter()
-                    .flat_map(|&e| [raw(commands[e][0]), raw(commands[e][1])])
-                    .collect();
-                if self
-                    .message(t, i, SA_SERVO_COMMAND, Some(&words), &[])
-                    .is_some()
+                let flat =
+                    |a: &[[f64; 2]]| -> Vec<f64> { engines.iter().flat_map(|&e| a[e]).collect() };
+                if let Some(msg) = m.message(i, PayloadKind::ServoCommands)
+                    && self.due(msg)
                 {
-                    for (&e, w) in engines.iter().zip(words.chunks(2)) {
-                        self.servo_input[e] = [q.decode(w[0]), q.decode(w[1])];
+                    let words = msg.encode(&flat(commands));
+                    if self
+                        .message(t, i, msg.subaddress, Some(&words), &[])
+                        .is_some()
+                    {
+                        let got = msg.decode(&words, 2 * engines.len());
+                        for (&e, w) in engines.iter().zip(got.chunks(2)) {
+                            self.servo_input[e] = [w[0], w[1]];
+                        }
                     }
                 }
-                let back: Vec<u16> = engines
-                    .iter()
-                    .flat_map(|&e| [raw(measured[e][0]), raw(measured[e][1])])
-                    .collect();
-                let _ = self.message(t, i, SA_SERVO_MEASURED, None, &back);
+                if let Some(msg) = m.message(i, PayloadKind::ServoMeasured)
+                    && self.due(msg)
+                {
+                    let back = msg.encode(&flat(measured));
+                    let _ = self.message(t, i, msg.subaddress, None, &back);
+                }
             }
         }
         if let Some(l) = &decl.link458 {
@@ -771,7 +803,7 @@ impl Network {
             }
             // Separated, the boosters are no longer at the line's end: nothing is sent.
             if l.engines.iter().any(|&e| on_vehicle(e)) {
-                self.link458(t, l, commands, height_m, &decl.scaling);
+                self.link458(t, l, commands, height_m);
             }
         }
         // Engines no bus carries (no servo, or not wired): their nozzles take the command as
@@ -784,27 +816,21 @@ impl Network {
     }
 
     /// One 458 frame: the height (unsigned) and each carried engine's two swing angles.
-    fn link458(
-        &mut self,
-        t: f64,
-        l: &Link458Decl,
-        commands: &[[f64; 2]],
-        height_m: f64,
-        sc: &Scaling,
-    ) {
-        let mut payload = Vec::with_capacity(2 + 4 * l.engines.len());
-        let h = sc.height.encode(height_m.max(0.0)).map_or(0, |e| e.raw);
-        payload.extend_from_slice(&h.to_be_bytes());
-        for &e in &l.engines {
-            for &angle in &commands[e] {
-                let r = sc.gimbal.encode(angle).map_or(0, |e| e.raw);
-                payload.extend_from_slice(&r.to_be_bytes());
-            }
-        }
+    fn link458(&mut self, t: f64, l: &Link458Decl, commands: &[[f64; 2]], height_m: f64) {
+        let msg = &l.message;
+        let n_slots = 1 + 2 * l.engines.len();
+        let mut values = Vec::with_capacity(n_slots);
+        values.push(height_m.max(0.0));
+        values.extend(l.engines.iter().flat_map(|&e| commands[e]));
+        let payload: Vec<u8> = msg
+            .encode(&values)
+            .iter()
+            .flat_map(|w| w.to_be_bytes())
+            .collect();
         let frame = Frame {
             source: l.source,
             destination: l.destination,
-            id: ID_BOOSTER_COMMAND,
+            id: msg.subaddress,
             sequence: self.sequence_458,
             payload,
         };
@@ -839,15 +865,16 @@ impl Network {
             while let Some(read) = self.reader_458.next_frame() {
                 match read {
                     Ok(rx)
-                        if rx.id == ID_BOOSTER_COMMAND
-                            && rx.payload.len() == frame.payload.len() =>
+                        if rx.id == msg.subaddress && rx.payload.len() == frame.payload.len() =>
                     {
+                        let words: Vec<u16> = rx
+                            .payload
+                            .chunks(2)
+                            .map(|b| u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)]))
+                            .collect();
+                        let got = msg.decode(&words, n_slots);
                         for (n, &e) in l.engines.iter().enumerate() {
-                            let at = 2 + 4 * n;
-                            let w = |o: usize| {
-                                u16::from_be_bytes([rx.payload[at + o], rx.payload[at + o + 1]])
-                            };
-                            self.servo_input[e] = [sc.gimbal.decode(w(0)), sc.gimbal.decode(w(2))];
+                            self.servo_input[e] = [got[1 + 2 * n], got[2 + 2 * n]];
                         }
                         if rx.sequence == frame.sequence {
                             outcome = "ok";
@@ -900,15 +927,17 @@ impl Network {
     /// 2 cut-off, 4 release, 8 separate): true when a bus delivered them (always, without a
     /// sequencer terminal).
     pub fn sequencer(&mut self, t: f64, event: usize, actions: u16) -> bool {
-        let Some(i) = self.mil().and_then(|m| {
-            m.terminals
+        let Some((i, msg)) = self.mil().and_then(|m| {
+            let i = m
+                .terminals
                 .iter()
-                .position(|term| term.role == Role::Sequencer)
+                .position(|term| term.role == Role::Sequencer)?;
+            Some((i, m.message(i, PayloadKind::Sequencer)?.clone()))
         }) else {
             return true;
         };
-        let words = [event as u16, actions];
-        self.message(t, i, SA_SEQUENCER, Some(&words), &[])
+        let words = msg.encode(&[event as f64, f64::from(actions)]);
+        self.message(t, i, msg.subaddress, Some(&words), &[])
             .is_some()
     }
 
@@ -926,22 +955,21 @@ impl Network {
                 .filter(|t| t.role != Role::Sequencer)
                 .chain(m.terminals.iter().filter(|t| t.role == Role::Sequencer));
             for t in order {
-                let due = t.due_in(n);
-                let transfers: Vec<(bool, usize)> = match &t.role {
-                    Role::Imu(_) => vec![(false, 6)],
-                    Role::Servo(e) => vec![(true, 2 * e.len()), (false, 2 * e.len())],
+                let i = m
+                    .terminals
+                    .iter()
+                    .position(|x| x.name == t.name)
+                    .unwrap_or(0);
+                for msg in m.messages.iter().filter(|msg| msg.terminal == i) {
                     // Reserve one message in every frame for the sequence's commands.
-                    Role::Sequencer => vec![(true, 2)],
-                };
-                if !due && t.role != Role::Sequencer {
-                    continue;
-                }
-                for (receive, n_words) in transfers {
-                    let n_words = n_words.clamp(1, 32) as u8;
-                    let c = if receive {
-                        CommandWord::new_receive(t.rt, 1, n_words)
+                    if msg.kind != PayloadKind::Sequencer && !msg.due_in(n) {
+                        continue;
+                    }
+                    let n_words = msg.words.clamp(1, 32) as u8;
+                    let c = if msg.kind.rt_transmits() {
+                        CommandWord::new_transmit(t.rt, msg.subaddress, n_words)
                     } else {
-                        CommandWord::new_transmit(t.rt, 1, n_words)
+                        CommandWord::new_receive(t.rt, msg.subaddress, n_words)
                     };
                     let Ok(c) = c else { continue };
                     let Ok(tr) = Transfer::new(
@@ -1017,18 +1045,6 @@ pub fn check_fault(decl: Option<&NetworkDecl>, fault: &FaultDecl) -> Result<(), 
     )
 }
 
-/// A vector into three raw words, and the value they stand for.
-fn encode3(q: &FixedPoint, x: &Vector3<f64>) -> ([u16; 3], Vector3<f64>) {
-    let mut raw = [0u16; 3];
-    let mut sent = Vector3::zeros();
-    for a in 0..3 {
-        // NaN cannot be sent: the word goes as zero and the value stays in the residue.
-        raw[a] = q.encode(x[a]).map_or(0, |e| e.raw);
-        sent[a] = q.decode(raw[a]);
-    }
-    (raw, sent)
-}
-
-fn decode3(q: &FixedPoint, w: &[u16]) -> Vector3<f64> {
-    Vector3::new(q.decode(w[0]), q.decode(w[1]), q.decode(w[2]))
+fn vec3(v: &[f64]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
 }

@@ -179,12 +179,23 @@ pub(super) fn network(
                         offset,
                     });
                 }
+                let messages = super::icd::mil1553_messages(
+                    cx,
+                    &key,
+                    &b.messages,
+                    &terminals,
+                    &engine_names,
+                    &scaling,
+                    minor_frames.max(1),
+                    minor_frame_s,
+                );
                 let m = Mil1553Decl {
                     name: bus_name.clone(),
                     timing,
                     minor_frames: minor_frames.max(1),
                     minor_frame_s,
                     terminals,
+                    messages,
                 };
                 if let Err((slot, used)) = Network::schedule_check(&m) {
                     cx.err(
@@ -236,7 +247,11 @@ pub(super) fn network(
                         es.push(k);
                     }
                 }
-                let payload = 2 + 4 * es.len();
+                let carried_names: Vec<String> =
+                    es.iter().map(|&e| engine_names[e].clone()).collect();
+                let message =
+                    super::icd::link458_message(cx, &key, &b.messages, &carried_names, &scaling);
+                let payload = 2 * message.words;
                 if payload > crate::avionics::bus::link458::MAX_PAYLOAD {
                     cx.err(
                         &format!("{key}.engines"),
@@ -263,6 +278,7 @@ pub(super) fn network(
                     source: b.source.unwrap_or(1),
                     destination: b.destination.unwrap_or(2),
                     engines: es,
+                    message,
                 });
             }
         }
@@ -326,10 +342,6 @@ pub(super) fn network(
         }
         faults.push(fault);
     }
-    let decl = declared.then_some(NetworkDecl {
-        mil1553,
-        link458,
-        scaling,
-    });
+    let decl = declared.then_some(NetworkDecl { mil1553, link458 });
     (decl, faults)
 }
