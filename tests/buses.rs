@@ -126,10 +126,19 @@ fn a_swing_angle_command_arrives_at_the_resolution_of_its_word() {
 }
 
 #[test]
-fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_is_the_same() {
+fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_differs_by_the_latency_alone() {
     let nominal = fly(&[], None);
     let f = fly(&["bus-a:lost@0"], None);
-    assert!(same_trajectory(&nominal, &f));
+    // Each message first fails on A (its words, the timeout and the gap), so every frame's
+    // servo commands arrive 274 µs later (two IMU polls of 38 µs, the command's 198 µs): the
+    // wire's latency is flown, and it is all that changes. Measured: 0.42 m and 0.052 m/s at
+    // the cut-off. The bound, 1 m and 0.1 m/s (a tenth of [D]'s 10 m and half its 0.2 m/s
+    // between granularities), is what 0.27 ms more latency may do; anything else would show
+    // as more.
+    assert!(!same_trajectory(&nominal, &f));
+    let (ca, cb) = (nominal.cutoff().unwrap(), f.cutoff().unwrap());
+    assert!((ca.position_m - cb.position_m).norm() < 1.0);
+    assert!((ca.velocity_m_s - cb.velocity_m_s).norm() < 0.1);
     let (a, b) = (&f.bus_stats[0], &f.bus_stats[1]);
     // From t = 0 every message fails on A and is retried, successfully, on B.
     assert_eq!(a.errors, b.transfers);
@@ -162,7 +171,11 @@ fn a_parity_error_or_a_message_error_is_retried_on_the_other_bus() {
             let s = StatusWord::decode(Word::command_status(bad[0].status_word.unwrap())).unwrap();
             assert!(s.message_error);
         }
-        assert!(same_trajectory(&nominal, &f), "{fault}");
+        // The retry delays that frame's servo commands by the failed try (38 or 52 µs): the
+        // stage-2 servos, at rest on a zero command before stage-2 ignition, do not feel it.
+        let (a, b) = (nominal.samples.last().unwrap(), f.samples.last().unwrap());
+        assert!((a.position_m - b.position_m).norm() < 1e-6, "{fault}");
+        assert!((a.velocity_m_s - b.velocity_m_s).norm() < 1e-6, "{fault}");
     }
 }
 
@@ -238,11 +251,11 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
         ("bus-a:parity@3", "`lost` is for bus-a/bus-b"),
         (
             "imu1:corrupt@3",
-            "`corrupt`, `drop`, `insert` and `dead` for the 458 link",
+            "`corrupt`, `drop`, `insert`, `framing` and `dead` for the 458 link",
         ),
         (
             "bus-b:drop@3",
-            "`corrupt`, `drop`, `insert` and `dead` for the 458 link",
+            "`corrupt`, `drop`, `insert`, `framing` and `dead` for the 458 link",
         ),
     ] {
         let opts = RunOptions {
@@ -408,6 +421,22 @@ fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_t
     assert_eq!(bad.len(), 1, "{bad:?}");
     assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "crc-error"));
     assert_eq!(bad[0].data_words.len(), link[0].data_words.len() + 1);
+    // A character with a framing error: it was on the line (the frame keeps its 28 bytes),
+    // the receiver discards it, and that frame alone is lost.
+    let f = fly(&["link458:framing@10"], Some(12.0));
+    let bad: Vec<&BusRecord> = f
+        .bus
+        .iter()
+        .filter(|r| r.bus == "link458" && r.outcome != "ok")
+        .collect();
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "framing-error"));
+    assert_eq!(bad[0].data_words.len(), link[0].data_words.len());
+    assert!(
+        f.events
+            .iter()
+            .any(|e| e.name == "link458_sequence_gap" && (e.time_s - 10.02).abs() < 1e-9)
+    );
     // A dead line: nothing arrives from then on, and the boosters hold their last angles.
     let g = fly(&["link458:dead@10"], Some(12.0));
     for r in g.bus.iter().filter(|r| r.bus == "link458") {
@@ -524,7 +553,7 @@ fn a_declared_icd_packs_its_fields_and_the_servos_feel_their_resolution() {
     assert!(csv.starts_with("time_s,bus,message,field,value,unit\n"));
     let row = csv
         .lines()
-        .find(|l| l.contains(",servo2_commands,stage2_1.dy,") && !l.contains(",0.00,"))
+        .find(|l| l.contains(",servo2_commands,stage2_1_dy,") && !l.contains(",0.00,"))
         .unwrap();
     let cells: Vec<&str> = row.split(',').collect();
     assert_eq!(cells[5], "deg");
@@ -568,9 +597,61 @@ fn the_decoded_view_has_every_field_of_every_transfer_whose_words_crossed() {
         .iter()
         .find(|r| r[2] == "servo2_commands" && r[0] == format!("{}", cmd[500].time_s))
         .unwrap();
-    assert_eq!(first[3], "stage2_1.dy");
+    assert_eq!(first[3], "stage2_1_dy");
     assert_eq!(
         first[4],
         format!("{:.4}", f64::from(cmd[500].data_words[0] as i16) * 1e-4)
     );
+}
+
+#[test]
+fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
+    use rocketsim::avionics::bus::network::{Network, wire_time};
+    use rocketsim::na::Vector3;
+    use rocketsim::parts::imu::ImuIncrements;
+    let v = Vehicle::paper().unwrap();
+    let decl = v.network.as_ref().unwrap();
+    let stage2: Vec<usize> = (0..v.engines.len())
+        .filter(|&e| v.engines[e].name.starts_with("stage2"))
+        .collect();
+    let boosters: Vec<usize> = (0..v.engines.len())
+        .filter(|&e| v.engines[e].name.starts_with("booster"))
+        .collect();
+    // By hand: two IMU polls of 172 µs, then the servo command's command word and 8 data
+    // words, 9 × 20 µs: the servo controller has its data 524 µs into the frame. Retried
+    // after a parity error (its try on A: 9 words, the 14 µs timeout, the 4 µs gap = 198 µs),
+    // 722 µs. The 458 frame of 28 characters of 11 bits (start, 8 data, odd parity, stop) at
+    // 115 200 bit/s: 2673.6 µs.
+    for (faults, servo_us) in [(vec![], 524.0), (vec!["servo2:parity@0"], 722.0)] {
+        let faults: Vec<FaultDecl> = faults.iter().map(|f| parse_fault(f).unwrap()).collect();
+        let mut n = Network::new(Some(decl), &faults, v.imus.len(), v.engines.len());
+        let t = 10.0;
+        n.begin_frame(t);
+        for k in 0..v.imus.len() {
+            let _ = n.imu(t, k, &mut || ImuIncrements {
+                dv_m_s: Vector3::new(0.2, 0.0, 0.0),
+                dtheta_rad: Vector3::zeros(),
+                dt_s: 0.02,
+            });
+        }
+        let commands = vec![[0.01, -0.02]; v.engines.len()];
+        let measured = vec![[0.0; 2]; v.engines.len()];
+        n.servo_commands(t, &commands, &measured, 1000.0, &|_| true);
+        let got: Vec<_> = n.deliveries().collect();
+        assert_eq!(got.len(), v.engines.len());
+        for d in &got {
+            let want = if stage2.contains(&d.engine) {
+                wire_time(t, servo_us)
+            } else if boosters.contains(&d.engine) {
+                wire_time(t, 2673.6)
+            } else {
+                // An engine no bus carries (the core's, fixed) takes its command at once.
+                t
+            };
+            assert_eq!(d.time_s, want, "engine {}", v.engines[d.engine].name);
+            // The words' resolution, 1e-4 rad.
+            assert!((d.angles_rad[0] - 0.01).abs() < 0.5e-4);
+            assert!((d.angles_rad[1] + 0.02).abs() < 0.5e-4);
+        }
+    }
 }

@@ -8,6 +8,7 @@
 //! what the sensors sample, and the navigation error is reported for the recorder and for the
 //! cut-off functional (which the event engine evaluates on the navigated state).
 
+use crate::avionics::bus::network::ServoDelivery;
 use crate::avionics::control::{Allocation, AttitudeController};
 use crate::avionics::navigation::Strapdown;
 use crate::dynamics::Sensed;
@@ -50,6 +51,8 @@ pub struct FlightComputer {
     command_override: Vec<Option<[f64; 2]>>,
     /// Per engine, the command its servo controller last received over the buses, rad.
     servo_input: Vec<[f64; 2]>,
+    /// Commands on their way: received by a servo controller at a time after the present.
+    servo_pending: Vec<ServoDelivery>,
     rcs_on: bool,
     cycle_s: f64,
     status: ComputerStatus,
@@ -104,6 +107,7 @@ impl FlightComputer {
             command: vec![[0.0; 2]; v.engines.len()],
             command_override: vec![None; v.engines.len()],
             servo_input: vec![[0.0; 2]; v.engines.len()],
+            servo_pending: Vec::with_capacity(2 * v.engines.len()),
             rcs_on: false,
             cycle_s: decl.cycle_s,
             status: ComputerStatus::default(),
@@ -152,9 +156,10 @@ impl FlightComputer {
         self.start = Some(s);
     }
 
-    /// A committed sub-step of `h` seconds ended with the sensing `end`: the IMUs on the vehicle
-    /// proper accumulate their increments and the servos move toward their commands.
-    pub fn end_step(&mut self, v: &Vehicle, cfg: &Config, h: f64, end: &Sensed) {
+    /// A committed sub-step of `h` seconds ended at `t` with the sensing `end`: the IMUs on the
+    /// vehicle proper accumulate their increments and the servos move toward their commands,
+    /// each command from when its servo controller received it.
+    pub fn end_step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64, end: &Sensed) {
         if let Some(start) = self.start.take() {
             for (k, imu) in self.imus.iter_mut().enumerate() {
                 if !cfg.bodies[0].contains(&v.imus[k].segment) {
@@ -176,12 +181,14 @@ impl FlightComputer {
                 imu.sample(h, &f_mid, &w_mid);
             }
         }
-        for (i, s) in self.servos.iter_mut().enumerate() {
-            if let Some([sy, sz]) = s {
-                sy.step(self.servo_input[i][0], h);
-                sz.step(self.servo_input[i][1], h);
-            }
-        }
+        let taken = step_servos(
+            &mut self.servos,
+            &mut self.servo_input,
+            &self.servo_pending,
+            t,
+            h,
+        );
+        self.servo_pending.drain(..taken);
     }
 
     /// The phase manager switches navigation to IMU `k`: the old IMU's increments since the
@@ -364,9 +371,21 @@ impl FlightComputer {
         self.active
     }
 
-    /// The commands the servo controllers received over the buses (rad, per engine).
-    pub fn set_servo_inputs(&mut self, inputs: &[[f64; 2]]) {
-        self.servo_input.copy_from_slice(inputs);
+    /// The commands the servo controllers received over the buses at `now`: each holds from
+    /// the time its words arrived (at once for one already there).
+    pub fn receive_servo_commands(
+        &mut self,
+        now: f64,
+        received: impl Iterator<Item = ServoDelivery>,
+    ) {
+        for d in received {
+            if d.time_s <= now {
+                self.servo_input[d.engine] = d.angles_rad;
+            } else {
+                let at = self.servo_pending.partition_point(|p| p.time_s <= d.time_s);
+                self.servo_pending.insert(at, d);
+            }
+        }
     }
 
     /// The swing angles the servos hold now (rad, per engine; the received command for an
@@ -405,5 +424,81 @@ impl FlightComputer {
     /// The attitude quaternion the navigation holds (body → L), if any.
     pub fn navigated_attitude(&self) -> Option<UnitQuaternion<f64>> {
         self.nav.as_ref().map(|n| n.q)
+    }
+}
+
+/// Moves the servos over the step [t − h, t] in pieces: each engine's input switches to a
+/// command of `pending` (in time order) at the time it arrived. Returns how many of `pending`
+/// arrived inside the step (taken; one arriving at `t` waits for the next step).
+fn step_servos(
+    servos: &mut [Option<[Servo; 2]>],
+    input: &mut [[f64; 2]],
+    pending: &[ServoDelivery],
+    t: f64,
+    h: f64,
+) -> usize {
+    let due = pending.partition_point(|d| d.time_s < t);
+    let mut at = t - h;
+    for k in 0..=due {
+        let until = if k < due { pending[k].time_s } else { t };
+        let piece = until - at;
+        if piece > 0.0 {
+            for (i, s) in servos.iter_mut().enumerate() {
+                if let Some([sy, sz]) = s {
+                    sy.step(input[i][0], piece);
+                    sz.step(input[i][1], piece);
+                }
+            }
+            at = until;
+        }
+        if k < due {
+            input[pending[k].engine] = pending[k].angles_rad;
+        }
+    }
+    due
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parts::servo::ServoParams;
+
+    fn servo() -> Servo {
+        Servo::new(ServoParams {
+            natural_frequency_rad_s: 50.0,
+            damping: 0.7,
+            rate_limit_rad_s: f64::INFINITY,
+            limit_rad: 0.2,
+        })
+    }
+
+    #[test]
+    fn a_command_arriving_inside_a_step_moves_the_servo_from_its_arrival_on() {
+        let h = 1e-3;
+        let t = 10.0;
+        let mut servos = vec![Some([servo(), servo()])];
+        let mut input = vec![[0.0, 0.0]];
+        // δy's command arrives 0.4 ms into the step: before it the servo rests on zero.
+        let pending = [ServoDelivery {
+            time_s: t - h + 0.4e-3,
+            engine: 0,
+            angles_rad: [0.1, 0.0],
+        }];
+        assert_eq!(step_servos(&mut servos, &mut input, &pending, t, h), 1);
+        let mut late = servo();
+        late.step(0.1, h - 0.4e-3);
+        let mut whole = servo();
+        whole.step(0.1, h);
+        let got = servos[0].as_ref().map_or(f64::NAN, |s| s[0].position_rad());
+        assert!((got - late.position_rad()).abs() < 1e-15, "{got}");
+        assert!(whole.position_rad() > got * 1.5, "the latency is felt");
+        assert_eq!(input[0], [0.1, 0.0]);
+        // One arriving at the step's end waits for the next step.
+        let at_end = [ServoDelivery {
+            time_s: t + h,
+            engine: 0,
+            angles_rad: [0.0, 0.0],
+        }];
+        assert_eq!(step_servos(&mut servos, &mut input, &at_end, t + h, h), 0);
     }
 }

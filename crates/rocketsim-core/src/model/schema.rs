@@ -807,7 +807,7 @@ pub struct MessageSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FieldSpec {
-    /// The payload value it carries (`dv_x`, `ENGINE.dy`, `height`, `event`...).
+    /// The payload value it carries (`dv_x`, `ENGINE_dy`, `height`, `event`...).
     pub name: String,
     /// Its data word, 0-based (458: the payload's 16-bit big-endian words).
     pub word: usize,

@@ -747,7 +747,7 @@ impl Simulation {
         if let Some(c) = self.computer.as_mut()
             && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
         {
-            c.end_step(&self.vehicle, &self.cfg, h, &s);
+            c.end_step(&self.vehicle, &self.cfg, t, h, &s);
         }
     }
 
@@ -755,7 +755,8 @@ impl Simulation {
     ///
     /// The cycle is one minor frame of the bus schedule: the IMUs on the vehicle proper are
     /// polled, the computer works on what arrived, and its commands go out to the servo
-    /// controllers and the 458 link; the servos take what those received.
+    /// controllers and the 458 link; the servos take what those received, from when its last
+    /// word arrived.
     fn computer_cycle(&mut self, t: f64) {
         self.network.begin_frame(t);
         let Some(c) = self.computer.as_mut() else {
@@ -829,7 +830,7 @@ impl Simulation {
         let on_vehicle = |e: usize| proper.contains(&v.engines[e].segment);
         self.network
             .servo_commands(t, &commands, &c.measured(), height, &on_vehicle);
-        c.set_servo_inputs(self.network.servo_inputs());
+        c.receive_servo_commands(t, self.network.deliveries());
         if c.apply(&mut self.cfg) {
             self.dynamics.reconfigured();
         }

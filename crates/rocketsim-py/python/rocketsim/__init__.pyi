@@ -288,7 +288,7 @@ class Flight:
         1553B command word, or source << 8 | destination on the 458 link), "status_word"
         (int32, -1 where none came back), "data_words" (list of lists of int: data words or
         458 payload bytes), "outcome" (list of str: ok, no-response, parity-error,
-        message-error, bus-lost; crc-error, incomplete, line-dead on the 458 link)."""
+        message-error, bus-lost; crc-error, incomplete, framing-error, line-dead on the 458 link)."""
     @property
     def bus_stats(self) -> List[Dict[str, object]]:
         """Per bus: bus, transfers, errors, retries, mean_load, peak_load (fractions of a
@@ -416,7 +416,7 @@ def simulate(
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
     "multibody") and return its record. ``faults`` are avionics faults
     ``"TERMINAL:KIND@TIME_S"`` (e.g. ``"imu1:no-response@40"``, ``"bus-a:lost@0"``; KIND
-    one of no-response, parity, message-error, lost, corrupt, drop, insert, dead); a bad one raises
+    one of no-response, parity, message-error, lost, corrupt, drop, insert, framing, dead); a bad one raises
     :class:`InputError`. ``progress`` shows a progress line on ``sys.stderr`` once the run
     has taken a second (default: when ``sys.stderr`` is a terminal). The GIL is released while it runs; to step a run and command it
     between steps, use :class:`Simulation`."""

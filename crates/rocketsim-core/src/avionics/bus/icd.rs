@@ -20,7 +20,7 @@ pub enum PayloadKind {
     /// An IMU's velocity and angle increments (RT→BC): `dv_x`, `dv_y`, `dv_z` (m/s),
     /// `dtheta_x`, `dtheta_y`, `dtheta_z` (rad).
     ImuIncrements,
-    /// A servo controller's swing-angle commands (BC→RT): `ENGINE.dy`, `ENGINE.dz` (rad) per
+    /// A servo controller's swing-angle commands (BC→RT): `ENGINE_dy`, `ENGINE_dz` (rad) per
     /// engine it drives.
     ServoCommands,
     /// A servo controller's measured swing angles (RT→BC), fields as the commands'.
@@ -28,7 +28,7 @@ pub enum PayloadKind {
     /// The sequencer's discretes (BC→RT, sent when the sequence commands): `event` (the
     /// event's number) and `actions` (bits: 1 ignite, 2 cut-off, 4 release, 8 separate).
     Sequencer,
-    /// The 458 frame to the boosters: `height` (m), then `ENGINE.dy`, `ENGINE.dz` (rad) per
+    /// The 458 frame to the boosters: `height` (m), then `ENGINE_dy`, `ENGINE_dz` (rad) per
     /// engine it carries.
     BoosterCommands,
 }
@@ -112,8 +112,8 @@ impl PayloadKind {
         let per_engine = || {
             engines.iter().flat_map(|e| {
                 [
-                    (format!("{e}.dy"), Dimension::Angle),
-                    (format!("{e}.dz"), Dimension::Angle),
+                    (format!("{e}_dy"), Dimension::Angle),
+                    (format!("{e}_dz"), Dimension::Angle),
                 ]
             })
         };
@@ -301,8 +301,8 @@ mod tests {
             subaddress: 2,
             words: 1,
             fields: vec![
-                field("e.dy", 0, 0, 8, 8, 0.1),
-                field("e.dz", 1, 0, 0, 8, 0.1),
+                field("e_dy", 0, 0, 8, 8, 0.1),
+                field("e_dz", 1, 0, 0, 8, 0.1),
             ],
             every: 1,
             offset: 0,
@@ -314,7 +314,7 @@ mod tests {
         let back = m.decode(&w, 2);
         assert!((back[0] - 1.3 * deg).abs() < 1e-15 && (back[1] + 0.3 * deg).abs() < 1e-15);
         let fields = m.decode_fields(&w);
-        assert_eq!(fields[0].0.name, "e.dy");
+        assert_eq!(fields[0].0.name, "e_dy");
         assert_eq!(fields[0].0.format(fields[0].1), "1.3");
         assert_eq!(fields[1].0.format(fields[1].1), "-0.3");
         // Saturation stays inside the field: it cannot spill into its neighbour.

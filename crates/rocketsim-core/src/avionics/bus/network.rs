@@ -180,12 +180,15 @@ pub enum FaultKind {
     Insert,
     /// The 458 line is dead (for good): nothing reaches the boosters.
     Dead,
+    /// One character of the next 458 frame arrives with a framing error (no stop bit where
+    /// one is due): it crossed the line, and the boosters' receiver discards it.
+    Framing,
 }
 
 impl FaultKind {
     /// The names `--fault` and the vehicle file use, in the order of the variants (`kind as
     /// usize` indexes it).
-    pub const NAMES: [&'static str; 8] = [
+    pub const NAMES: [&'static str; 9] = [
         "no-response",
         "parity",
         "message-error",
@@ -194,6 +197,7 @@ impl FaultKind {
         "drop",
         "insert",
         "dead",
+        "framing",
     ];
 
     /// From its name.
@@ -207,6 +211,7 @@ impl FaultKind {
             "drop" => FaultKind::Drop,
             "dead" => FaultKind::Dead,
             "insert" => FaultKind::Insert,
+            "framing" => FaultKind::Framing,
             _ => return None,
         })
     }
@@ -258,12 +263,13 @@ pub struct BusRecord {
     pub data_words: Vec<u16>,
     /// `ok`, `no-response`, `parity-error`, `message-error`, `bus-lost` (1553B);
     /// `crc-error` (the boosters refused the frame), `incomplete` (bytes lost on the line: the
-    /// frame is not whole), `line-dead` (458).
+    /// frame is not whole), `framing-error` (a character discarded by the receiver for its
+    /// framing: the frame is not whole), `line-dead` (458).
     pub outcome: &'static str,
 }
 
 /// Every [`BusRecord::outcome`].
-pub const BUS_OUTCOMES: [&str; 8] = [
+pub const BUS_OUTCOMES: [&str; 9] = [
     "ok",
     "no-response",
     "parity-error",
@@ -271,6 +277,7 @@ pub const BUS_OUTCOMES: [&str; 8] = [
     "bus-lost",
     "crc-error",
     "incomplete",
+    "framing-error",
     "line-dead",
 ];
 
@@ -331,6 +338,17 @@ pub struct BusStats {
     pub mean_load: f64,
 }
 
+/// A swing-angle command as a servo controller received it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoDelivery {
+    /// When its last word or character arrived, s.
+    pub time_s: f64,
+    /// The engine.
+    pub engine: usize,
+    /// The commanded swing angles (δy, δz), rad, as the words carried them.
+    pub angles_rad: [f64; 2],
+}
+
 /// What happened on the network that the flight must hear of.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NetworkNotice {
@@ -369,6 +387,8 @@ pub struct Network {
     pending_dt: Vec<f64>,
     /// Per engine: the swing angles its servo controller last received, rad.
     servo_input: Vec<[f64; 2]>,
+    /// The commands received and not yet taken by the servos.
+    deliveries: Vec<ServoDelivery>,
     sequence_458: u8,
     /// The boosters' end of the 458 line: the byte stream resynchronised into frames, and the
     /// sequence number of the last frame it took.
@@ -420,6 +440,7 @@ impl Network {
             residue: vec![(Vector3::zeros(), Vector3::zeros()); n_imus],
             pending_dt: vec![0.0; n_imus],
             servo_input: vec![[0.0; 2]; n_engines],
+            deliveries: Vec::with_capacity(2 * n_engines),
             sequence_458: 0,
             reader_458: FrameReader::new(),
             last_sequence_458: None,
@@ -469,6 +490,22 @@ impl Network {
     /// The swing angles each engine's servo controller last received, rad.
     pub fn servo_inputs(&self) -> &[[f64; 2]] {
         &self.servo_input
+    }
+
+    /// A swing-angle command reaches engine `e`'s servo controller at `time_s`.
+    fn deliver(&mut self, time_s: f64, e: usize, angles_rad: [f64; 2]) {
+        self.servo_input[e] = angles_rad;
+        self.deliveries.push(ServoDelivery {
+            time_s,
+            engine: e,
+            angles_rad,
+        });
+    }
+
+    /// The commands the servo controllers received since the last call, in the order they
+    /// arrived, each with its time: the servos take each from then (the wire's latency).
+    pub fn deliveries(&mut self) -> std::vec::Drain<'_, ServoDelivery> {
+        self.deliveries.drain(..)
     }
 
     /// Whether terminal `name` has been declared lost.
@@ -543,16 +580,17 @@ impl Network {
 
     /// One 1553B message with terminal `i`, on bus A and, if it fails, retried on bus B:
     /// `data_out` the words the BC sends (BC→RT) or `n_in` words the RT sends (RT→BC, from
-    /// `rt_words`). Returns the data words received (RT→BC) or an empty Vec (BC→RT) when a
-    /// bus carried it, None when neither did.
-    fn message(
+    /// `rt_words`). Returns, when a bus carried it, the data words received (RT→BC; an empty
+    /// Vec BC→RT) and when its last data word ended, s (the receiver has the data from then);
+    /// None when neither bus did.
+    fn transfer(
         &mut self,
         t: f64,
         i: usize,
         subaddress: u8,
         data_out: Option<&[u16]>,
         rt_words: &[u16],
-    ) -> Option<Vec<u16>> {
+    ) -> Option<(Vec<u16>, f64)> {
         let decl = self.decl.clone()?;
         let m = decl.mil1553.as_ref()?;
         let term = &m.terminals[i];
@@ -667,10 +705,16 @@ impl Network {
                     .is_some_and(|s| !s.message_error && s.rt == term.rt);
             if good {
                 self.failures[i] = 0;
+                let timing = &m.timing;
+                let n_data = words.len() as f64;
                 return Some(if data_out.is_some() {
-                    Vec::new()
+                    (
+                        Vec::new(),
+                        wire_time(start, (1.0 + n_data) * timing.word_us),
+                    )
                 } else {
-                    received.unwrap_or_default()
+                    let end_us = (2.0 + n_data) * timing.word_us + timing.response_us;
+                    (received.unwrap_or_default(), wire_time(start, end_us))
                 });
             }
             self.stats[b].errors += 1;
@@ -729,8 +773,8 @@ impl Network {
         let values = [dv.x, dv.y, dv.z, dth.x, dth.y, dth.z];
         let words = msg.encode(&values);
         let sent = msg.decode(&words, values.len());
-        match self.message(t, i, msg.subaddress, None, &words) {
-            Some(rx) if rx.len() == words.len() => {
+        match self.transfer(t, i, msg.subaddress, None, &words) {
+            Some((rx, _)) if rx.len() == words.len() => {
                 self.residue[k] = (dv - vec3(&sent[0..3]), dth - vec3(&sent[3..6]));
                 let got = msg.decode(&rx, values.len());
                 let dt_s = std::mem::take(&mut self.pending_dt[k]);
@@ -761,7 +805,9 @@ impl Network {
         on_vehicle: &dyn Fn(usize) -> bool,
     ) {
         let Some(decl) = self.decl.clone() else {
-            self.servo_input.copy_from_slice(commands);
+            for (e, c) in commands.iter().enumerate() {
+                self.deliver(t, e, *c);
+            }
             return;
         };
         let mut on_bus = vec![false; commands.len()];
@@ -779,13 +825,11 @@ impl Network {
                     && self.due(msg)
                 {
                     let words = msg.encode(&flat(commands));
-                    if self
-                        .message(t, i, msg.subaddress, Some(&words), &[])
-                        .is_some()
+                    if let Some((_, at_s)) = self.transfer(t, i, msg.subaddress, Some(&words), &[])
                     {
                         let got = msg.decode(&words, 2 * engines.len());
                         for (&e, w) in engines.iter().zip(got.chunks(2)) {
-                            self.servo_input[e] = [w[0], w[1]];
+                            self.deliver(at_s, e, [w[0], w[1]]);
                         }
                     }
                 }
@@ -793,7 +837,7 @@ impl Network {
                     && self.due(msg)
                 {
                     let back = msg.encode(&flat(measured));
-                    let _ = self.message(t, i, msg.subaddress, None, &back);
+                    let _ = self.transfer(t, i, msg.subaddress, None, &back);
                 }
             }
         }
@@ -810,7 +854,7 @@ impl Network {
         // it is (validation refuses a gimballed engine off the buses when buses are declared).
         for (e, c) in commands.iter().enumerate() {
             if !on_bus[e] {
-                self.servo_input[e] = *c;
+                self.deliver(t, e, *c);
             }
         }
     }
@@ -851,6 +895,14 @@ impl Network {
             // One spurious character in the middle of the frame.
             bytes.insert(bytes.len() / 2, 0x5A);
         }
+        // A character with a framing error crossed the line (the record and the wire time
+        // have it); the receiver discards it.
+        let mut received = None;
+        if self.fault(&l.name, FaultKind::Framing, t) {
+            let mut r = bytes.clone();
+            r.remove(r.len() / 2);
+            received = Some(r);
+        }
         let dead = self.fault(&l.name, FaultKind::Dead, t);
         self.stats[2].transfers += 1;
         // The link's latency: every character with its start, parity and stop bits.
@@ -858,10 +910,12 @@ impl Network {
         // The boosters' end reads the line as a byte stream and resynchronises on it: a frame
         // cut short is held until the bytes after it show it is not whole, then the search
         // resumes at the next sync, so a lost byte costs its frame alone.
+        // The boosters have a frame when its last character has arrived.
+        let arrived_s = wire_time(t, l.framing.transmit_time_s(bytes.len()) * 1e6);
         let mut outcome = if dead { "line-dead" } else { "incomplete" };
         let mut refused = false;
         if !dead {
-            self.reader_458.push(&bytes);
+            self.reader_458.push(received.as_deref().unwrap_or(&bytes));
             while let Some(read) = self.reader_458.next_frame() {
                 match read {
                     Ok(rx)
@@ -874,7 +928,7 @@ impl Network {
                             .collect();
                         let got = msg.decode(&words, n_slots);
                         for (n, &e) in l.engines.iter().enumerate() {
-                            self.servo_input[e] = [got[1 + 2 * n], got[2 + 2 * n]];
+                            self.deliver(arrived_s, e, [got[1 + 2 * n], got[2 + 2 * n]]);
                         }
                         if rx.sequence == frame.sequence {
                             outcome = "ok";
@@ -907,6 +961,9 @@ impl Network {
         if outcome == "incomplete" && refused {
             outcome = "crc-error";
         }
+        if outcome == "incomplete" && received.is_some() {
+            outcome = "framing-error";
+        }
         if outcome != "ok" {
             self.stats[2].errors += 1;
         }
@@ -937,7 +994,7 @@ impl Network {
             return true;
         };
         let words = msg.encode(&[event as f64, f64::from(actions)]);
-        self.message(t, i, msg.subaddress, Some(&words), &[])
+        self.transfer(t, i, msg.subaddress, Some(&words), &[])
             .is_some()
     }
 
@@ -1024,12 +1081,16 @@ pub fn check_fault_parts(
     let is_link = link.is_some_and(|l| l.name == t);
     let ok = match fault.kind {
         FaultKind::Lost => is_bus,
-        FaultKind::Corrupt | FaultKind::Drop | FaultKind::Insert | FaultKind::Dead => is_link,
+        FaultKind::Corrupt
+        | FaultKind::Drop
+        | FaultKind::Insert
+        | FaultKind::Dead
+        | FaultKind::Framing => is_link,
         _ => !is_bus && !is_link,
     };
     if !ok {
         return Err(format!(
-            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt`, `drop`, `insert` and `dead` for the 458 link, the others for a terminal",
+            "`{t}` cannot have a `{}` fault: `lost` is for bus-a/bus-b, `corrupt`, `drop`, `insert`, `framing` and `dead` for the 458 link, the others for a terminal",
             FaultKind::NAMES[fault.kind as usize]
         ));
     }
