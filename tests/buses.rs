@@ -130,11 +130,11 @@ fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_differs_by_the_latenc
     let nominal = fly(&[], None);
     let f = fly(&["bus-a:lost@0"], None);
     // Each message first fails on A (its words, the timeout and the gap), so every frame's
-    // servo commands arrive 274 µs later (two IMU polls of 38 µs, the command's 198 µs): the
-    // wire's latency is flown, and it is all that changes. Measured: 0.42 m and 0.052 m/s at
-    // the cut-off. The bound, 1 m and 0.1 m/s (a tenth of [D]'s 10 m and half its 0.2 m/s
-    // between granularities), is what 0.27 ms more latency may do; anything else would show
-    // as more.
+    // servo commands arrive 312 µs later (two IMU polls of 38 µs, the command's 198 µs and
+    // its status inquiry's 38 µs): the wire's latency is flown, and it is all that changes.
+    // Measured: 0.27 m and 0.024 m/s at the cut-off. The bound, 1 m and 0.1 m/s (a tenth of
+    // [D]'s 10 m and half its 0.2 m/s between granularities), is what 0.3 ms more latency
+    // may do; anything else would show as more.
     assert!(!same_trajectory(&nominal, &f));
     let (ca, cb) = (nominal.cutoff().unwrap(), f.cutoff().unwrap());
     assert!((ca.position_m - cb.position_m).norm() < 1.0);
@@ -363,7 +363,22 @@ fn a_failed_transfer_holds_only_the_words_that_crossed_and_takes_their_time() {
             .position(|r| r.outcome == outcome)
             .unwrap_or_else(|| panic!("{fault}: no {outcome}"));
         let bad = &f.bus[i];
-        let retry = f.bus[i + 1..].iter().find(|r| r.bus != "link458").unwrap();
+        let mut rest = f.bus[i + 1..].iter().filter(|r| r.bus != "link458");
+        let mut retry = rest.next().unwrap();
+        let mut wire_us = wire_us;
+        if !status && bad.command_word & 0x0400 == 0 {
+            // Silence after a BC→RT message: before the retry the controller asks the RT
+            // for its status word on the same bus (mode code 2: RT 3, transmit, subaddress
+            // 0, code 2 = 0x1C02), and the RT that refused a word says so with its
+            // message-error bit: command, response, status, gap = 52 µs.
+            let inquiry = retry;
+            assert_eq!((inquiry.bus.as_str(), inquiry.command_word), ("A", 0x1C02));
+            assert!(((inquiry.time_s - bad.time_s) * 1e6 - wire_us).abs() < 1e-6);
+            let s = StatusWord::decode(Word::command_status(inquiry.status_word.unwrap())).unwrap();
+            assert!(s.message_error && s.rt == 3 && inquiry.data_words.is_empty());
+            wire_us += 2.0 * word + timing.response_us + timing.intermessage_gap_us;
+            retry = rest.next().unwrap();
+        }
         assert_eq!(bad.status_word.is_some(), status, "{fault}: {bad:?}");
         assert_eq!(bad.data_words.len(), data, "{fault}: {bad:?}");
         if status {
@@ -619,10 +634,10 @@ fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
         .collect();
     // By hand: two IMU polls of 172 µs, then the servo command's command word and 8 data
     // words, 9 × 20 µs: the servo controller has its data 524 µs into the frame. Retried
-    // after a parity error (its try on A: 9 words, the 14 µs timeout, the 4 µs gap = 198 µs),
-    // 722 µs. The 458 frame of 28 characters of 11 bits (start, 8 data, odd parity, stop) at
+    // after a parity error (its try on A: 9 words, the 14 µs timeout, the 4 µs gap = 198 µs;
+    // the status inquiry by mode code 2: 52 µs), 774 µs. The 458 frame of 28 characters of 11 bits (start, 8 data, odd parity, stop) at
     // 115 200 bit/s: 2673.6 µs.
-    for (faults, servo_us) in [(vec![], 524.0), (vec!["servo2:parity@0"], 722.0)] {
+    for (faults, servo_us) in [(vec![], 524.0), (vec!["servo2:parity@0"], 774.0)] {
         let faults: Vec<FaultDecl> = faults.iter().map(|f| parse_fault(f).unwrap()).collect();
         let mut n = Network::new(Some(decl), &faults, v.imus.len(), v.engines.len());
         let t = 10.0;

@@ -149,6 +149,7 @@ def test_every_1553_transfer_of_bus_csv_reads_back_with_its_words_and_time(recor
     msgs = mil1553_messages(raw, packets)
     assert len(msgs) == len(mil)
     outcomes = collections.Counter()
+    inquiries = 0
     for r, m in zip(mil, msgs):
         assert m.ipts == ticks(r["time_s"])
         utc = EPOCH + datetime.timedelta(seconds=float(decimal.Decimal(r["time_s"])))
@@ -173,14 +174,21 @@ def test_every_1553_transfer_of_bus_csv_reads_back_with_its_words_and_time(recor
         elif o == "parity-error":
             assert bits == ME | WORD_ERROR | (0 if transmit else TIMEOUT)
         elif o == "message-error":
-            # The RT's status word says it: bit 10.
+            # The RT's status word says it: bit 10. A transmit command answered by the status
+            # alone lacks its data words; a receive command, or the controller's status
+            # inquiry after a silence (mode code 2, transmit status word: subaddress 0, code
+            # 2, no data), is a well-formed message.
             assert status and status[0] & 0x0400
-            assert bits == (ME | WORD_COUNT_ERROR if transmit else 0)
+            inquiry = (command >> 5) & 0x1F == 0 and command & 0x1F == 2
+            inquiries += inquiry
+            assert bits == (ME | WORD_COUNT_ERROR if transmit and not inquiry else 0)
             assert not (transmit and data)
     # The faulted flight's read-back (the closing note quotes it).
-    print("\n1553 messages", len(msgs), dict(outcomes))
+    print("\n1553 messages", len(msgs), dict(outcomes), "status inquiries answered", inquiries)
     print("time packets", sum(p.data_type == 0x11 for p in packets))
     assert set(outcomes) == {"ok", "no-response", "bus-lost", "parity-error", "message-error"}
+    # The servo controller's parity error: its status read by mode code 2.
+    assert inquiries == 1
 
 
 def test_every_458_frame_reads_back_as_uart_data(recording):

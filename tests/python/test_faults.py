@@ -14,9 +14,9 @@ def nominal():
 def test_a_lost_bus_a_costs_the_flight_its_retries_latency_alone(nominal):
     f = rocketsim.simulate(until=60.0, faults=["bus-a:lost@0"])
     np.testing.assert_array_equal(f.time, nominal.time)
-    # Each message fails on A before B carries it: the servo commands arrive 274 µs later
-    # in every frame, and that latency is flown. Measured by 60 s: 9 mm and 3.8 mm/s; the
-    # bound is ten times that, far below what a message lost for good would do.
+    # Each message fails on A before B carries it: the servo commands arrive 312 µs later
+    # in every frame, and that latency is flown. Measured by 60 s: about 1 cm and 4 mm/s;
+    # the bound is ten times that, far below what a message lost for good would do.
     np.testing.assert_allclose(f.position, nominal.position, atol=0.1, rtol=0)
     np.testing.assert_allclose(f.velocity, nominal.velocity, atol=0.04, rtol=0)
     assert not np.array_equal(f.position, nominal.position)
@@ -26,13 +26,18 @@ def test_a_lost_bus_a_costs_the_flight_its_retries_latency_alone(nominal):
     on_a = (bus == "A") & (log["time_s"] >= 0.0)
     assert on_a.sum() > 1000
     assert set(outcome[on_a]) == {"bus-lost"}
-    # Every transfer is retried on bus B, and gets through there.
+    # After a silent BC→RT message the controller asks the RT for its status word on the
+    # same bus (mode code 2: subaddress 0), before the retry; on the lost bus, silence too.
+    command = np.asarray(log["command_word"])
+    inquiry = ((command >> 5) & 0x1F == 0) & (command & 0x1F == 2)
+    assert (on_a & inquiry).sum() > 0 and not (inquiry & (bus == "B")).any()
+    # Every other transfer is retried on bus B, and gets through there.
     on_b = (bus == "B") & (log["time_s"] >= 0.0)
-    assert on_b.sum() == on_a.sum()
+    assert on_b.sum() == (on_a & ~inquiry).sum()
     assert set(outcome[on_b]) == {"ok"}
     stats = {s["bus"]: s for s in f.bus_stats}
     # Before lift-off (on the pad, t < 0) bus A still worked.
-    assert stats["A"]["errors"] == on_a.sum()
+    assert stats["A"]["errors"] == (on_a & ~inquiry).sum()
     assert stats["A"]["transfers"] == (bus == "A").sum()
     assert stats["B"]["retries"] > 0 and stats["B"]["errors"] == 0
 

@@ -126,8 +126,9 @@ fn ticks(t_s: f64, start_ticks: i64) -> i64 {
     (t_s * 1e7).round() as i64 - start_ticks
 }
 
-/// The block status word of a transfer from its outcome and the bus it was on.
-pub fn block_status_of(bus: &str, outcome: &str, transmit: bool) -> u16 {
+/// The block status word of a transfer from its outcome, the bus it was on and whether the
+/// RT was to send data words (a transmit command that is not a mode code without data).
+pub fn block_status_of(bus: &str, outcome: &str, rt_sends_data: bool) -> u16 {
     use block_status::*;
     let bus_bit = if bus == "B" { BUS_B } else { 0 };
     bus_bit
@@ -136,12 +137,13 @@ pub fn block_status_of(bus: &str, outcome: &str, transmit: bool) -> u16 {
             // Nothing answered the command.
             "no-response" | "bus-lost" => MESSAGE_ERROR | TIMEOUT,
             // A received data word failed its parity check: the RT suppressed its status word.
-            "parity-error" if !transmit => MESSAGE_ERROR | WORD_ERROR | TIMEOUT,
+            "parity-error" if !rt_sends_data => MESSAGE_ERROR | WORD_ERROR | TIMEOUT,
             "parity-error" => MESSAGE_ERROR | WORD_ERROR,
             // Asked to transmit, the RT sent its status alone: no data words.
-            "message-error" if transmit => MESSAGE_ERROR | WORD_COUNT_ERROR,
-            // A receive command answered with message error is a well-formed message: the
-            // recorder sees the status word's bit, not an error of its own.
+            "message-error" if rt_sends_data => MESSAGE_ERROR | WORD_COUNT_ERROR,
+            // A receive command (or a mode code without data) answered with message error is
+            // a well-formed message: the recorder sees the status word's bit, not an error of
+            // its own.
             "message-error" => 0,
             _ => MESSAGE_ERROR,
         }
@@ -150,6 +152,11 @@ pub fn block_status_of(bus: &str, outcome: &str, transmit: bool) -> u16 {
 /// One 1553 message: time stamp, block status, gap, length, then the words in bus order.
 fn mil1553_message(r: &BusRecord, rtc: i64, gap_ticks: u16, out: &mut Vec<u8>) {
     let transmit = r.command_word & 0x0400 != 0;
+    // Subaddress 0 or 31: a mode code, whose transmit form without data is the status alone.
+    let sa = (r.command_word >> 5) & 0x1F;
+    let mode_code = sa == 0 || sa == 31;
+    // Mode codes 16..=31 carry a data word; the others none.
+    let rt_sends_data = transmit && (!mode_code || r.command_word & 0x1F >= 16);
     let mut words = Vec::with_capacity(2 + r.data_words.len());
     words.push(r.command_word);
     // BC→RT: command, data, status; RT→BC: command, status, data; a silent RT: what the
@@ -162,7 +169,7 @@ fn mil1553_message(r: &BusRecord, rtc: i64, gap_ticks: u16, out: &mut Vec<u8>) {
         words.extend(r.status_word);
     }
     out.extend_from_slice(&rtc_bytes(rtc));
-    out.extend_from_slice(&block_status_of(&r.bus, r.outcome, transmit).to_le_bytes());
+    out.extend_from_slice(&block_status_of(&r.bus, r.outcome, rt_sends_data).to_le_bytes());
     let gap = if r.status_word.is_some() {
         gap_ticks
     } else {

@@ -15,7 +15,7 @@
 use crate::avionics::bus::icd::{MessageDecl, PayloadKind};
 use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
-    CommandWord, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
+    CommandWord, ModeCode, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
 };
 use crate::avionics::bus::scaling::FixedPoint;
 use crate::na::Vector3;
@@ -718,6 +718,10 @@ impl Network {
                 });
             }
             self.stats[b].errors += 1;
+            if silent && receive {
+                elapsed_us =
+                    self.status_inquiry(t, b, term.rt, outcome, elapsed_us, in_frame, &m.timing);
+            }
         }
         self.failures[i] += 1;
         if self.failures[i] >= LOST_AFTER_CYCLES && !self.lost[i] {
@@ -732,6 +736,55 @@ impl Network {
             });
         }
         None
+    }
+
+    /// After a silent BC→RT message on bus `b`, the controller asks the RT for its status
+    /// word (mode code 2, transmit status word), on the same bus, before it retries on the
+    /// other: an RT that refused a data word suppressed its status, and answers now with its
+    /// message-error bit set; a silent RT or a lost bus stays silent (`outcome` of the
+    /// message). Returns the controller's time used in the frame, µs.
+    #[allow(clippy::too_many_arguments)]
+    fn status_inquiry(
+        &mut self,
+        t: f64,
+        b: usize,
+        rt: u8,
+        outcome: &'static str,
+        mut elapsed_us: f64,
+        in_frame: bool,
+        timing: &Timing,
+    ) -> f64 {
+        let Ok(command) = CommandWord::mode(rt, true, ModeCode::TransmitStatusWord) else {
+            return elapsed_us;
+        };
+        let start = wire_time(t, elapsed_us);
+        let answered = outcome == "parity-error";
+        let us = if answered {
+            2.0 * timing.word_us + timing.response_us + timing.intermessage_gap_us
+        } else {
+            timing.word_us + timing.no_response_timeout_us + timing.intermessage_gap_us
+        };
+        elapsed_us += us;
+        if in_frame {
+            self.used_us[b] += us;
+            self.controller_us = elapsed_us;
+        }
+        self.stats[b].transfers += 1;
+        if self.recording {
+            let mut status = StatusWord::clear(rt);
+            status.message_error = true;
+            self.record(BusRecord {
+                time_s: start,
+                bus: if b == 0 { "A".into() } else { "B".into() },
+                command_word: command.encode().map_or(0, |w| w.bits),
+                status_word: answered
+                    .then(|| status.encode().ok().map(|w| w.bits))
+                    .flatten(),
+                data_words: Vec::new(),
+                outcome: if answered { "message-error" } else { outcome },
+            });
+        }
+        elapsed_us
     }
 
     /// The bus controller polls IMU `k` (if it is due): `read` takes the increments from the
