@@ -140,6 +140,14 @@ fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_differs_by_the_latenc
     assert!((ca.position_m - cb.position_m).norm() < 1.0);
     assert!((ca.velocity_m_s - cb.velocity_m_s).norm() < 0.1);
     let (a, b) = (&f.bus_stats[0], &f.bus_stats[1]);
+    // The one controller is busy on either bus: its load is the two buses' together, and its
+    // busiest frame at least as busy as either's.
+    let c = f.bus_stats.iter().find(|s| s.bus == "controller").unwrap();
+    assert!((c.mean_load - (a.mean_load + b.mean_load)).abs() < 1e-12);
+    assert!(
+        c.peak_load >= a.peak_load.max(b.peak_load) && c.peak_load <= a.peak_load + b.peak_load
+    );
+    assert_eq!(c.transfers, a.transfers + b.transfers);
     // From t = 0 every message fails on A and is retried, successfully, on B.
     assert_eq!(a.errors, b.transfers);
     assert_eq!(b.retries, b.transfers);

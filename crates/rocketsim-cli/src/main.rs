@@ -631,13 +631,15 @@ fn print_report(v: &Vehicle, f: &Flight, at: &[f64]) {
         println!("{name} = {value:.3e}");
     }
     if !f.bus_stats.is_empty() {
-        println!("\nbuses (load: share of each minor frame on the wire)");
+        println!(
+            "\nbuses (load: share of each minor frame on the wire; the controller: on either bus)"
+        );
         for b in &f.bus_stats {
             if b.transfers == 0 {
                 continue;
             }
             println!(
-                "  {:<8} {:>7} transfers  {:>4} errors  {:>4} retries  load mean {:5.1} %  peak {:5.1} %",
+                "  {:<10} {:>7} transfers  {:>5} errors  {:>5} retries  load mean {:5.1} %  peak {:5.1} %",
                 b.bus,
                 b.transfers,
                 b.errors,

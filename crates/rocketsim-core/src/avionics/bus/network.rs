@@ -375,6 +375,9 @@ pub struct Network {
     /// The bus controller's time used in the current minor frame, µs: one controller, one
     /// timeline, whichever bus a transfer goes on (a retry on B waits for A's timeout).
     controller_us: f64,
+    /// The controller's load summed over the finished minor frames, and its busiest frame.
+    controller_load_sum: f64,
+    controller_peak: f64,
     load_sum: [f64; 3],
     stats: [BusStats; 3],
     records: Vec<BusRecord>,
@@ -419,6 +422,8 @@ impl Network {
             frame_start: f64::NAN,
             used_us: [0.0; 3],
             controller_us: 0.0,
+            controller_load_sum: 0.0,
+            controller_peak: 0.0,
             load_sum: [0.0; 3],
             stats: [
                 BusStats {
@@ -471,7 +476,9 @@ impl Network {
         &self.records
     }
 
-    /// Per bus (A, B, 458): transfers, errors, retries and load.
+    /// Per bus (A, B, 458): transfers, errors, retries and load; then the bus controller's
+    /// (`controller`): both 1553B buses' transfers, and its load, the share of each minor
+    /// frame it is busy on either bus (one controller runs one message at a time).
     pub fn stats(&self) -> Vec<BusStats> {
         let mut s = self.stats.to_vec();
         let frames = self.frame.max(1) as f64;
@@ -479,7 +486,21 @@ impl Network {
             st.mean_load = (self.load_sum[b] + self.current_load(b)) / frames;
             st.peak_load = st.peak_load.max(self.current_load(b));
         }
+        let now = self.current_controller_load();
+        s.push(BusStats {
+            bus: "controller".into(),
+            transfers: s[0].transfers + s[1].transfers,
+            errors: s[0].errors + s[1].errors,
+            retries: s[1].retries,
+            peak_load: self.controller_peak.max(now),
+            mean_load: (self.controller_load_sum + now) / frames,
+        });
         s
+    }
+
+    fn current_controller_load(&self) -> f64 {
+        self.mil()
+            .map_or(0.0, |m| self.controller_us / (m.minor_frame_s * 1e6))
     }
 
     /// What the network has to report (lost terminals, failed commands), taken.
@@ -547,6 +568,9 @@ impl Network {
                 self.load_sum[b] += l;
                 self.stats[b].peak_load = self.stats[b].peak_load.max(l);
             }
+            let l = self.current_controller_load();
+            self.controller_load_sum += l;
+            self.controller_peak = self.controller_peak.max(l);
         }
         self.frame_start = t;
         self.used_us = [0.0; 3];
