@@ -224,11 +224,19 @@ fn a_flight_that_loses_what_it_cannot_do_without_stops_with_the_cause() {
 }
 
 #[test]
-fn a_corrupted_458_frame_is_refused_by_its_crc_and_only_that_frame_is_lost() {
+fn a_corrupted_458_frame_is_refused_by_its_parity_or_its_crc_and_only_that_frame_is_lost() {
+    // Without parity on the line, the frame's CRC catches the flipped bit.
+    let (_s, p) = common::paper_copy(&[("vehicle.toml", "parity = \"odd\"", "parity = \"none\"")]);
+    let plain = Vehicle::load(&p).unwrap();
+    let g = fly_vehicle(&plain, &["link458:corrupt@10"], Some(12.0));
+    let bad: Vec<&BusRecord> = g.bus.iter().filter(|r| r.outcome != "ok").collect();
+    assert_eq!(bad.len(), 1);
+    assert_eq!(bad[0].outcome, "crc-error");
+    // The paper's line has odd parity: the receiving UART's check flags the character first.
     let f = fly(&["link458:corrupt@10"], Some(30.0));
     let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
     assert_eq!(bad.len(), 1);
-    assert_eq!(bad[0].outcome, "crc-error");
+    assert_eq!(bad[0].outcome, "parity-error");
     assert!((bad[0].time_s - 10.0).abs() < 1e-9);
     let bytes: Vec<u8> = bad[0].data_words.iter().map(|&w| w as u8).collect();
     assert!(Frame::decode(&bytes).is_err());

@@ -194,15 +194,26 @@ def test_every_1553_transfer_of_bus_csv_reads_back_with_its_words_and_time(recor
 def test_every_458_frame_reads_back_as_uart_data(recording):
     rows, raw, packets = recording
     link = [r for r in rows if r["bus"] == "link458"]
-    frames = []
+    frames, headers = [], []
     for (at, *_), p in zip(walk(raw), packets):
         if p.data_type == 0x50:
             # Bit 31: each character group has its time stamp.
             assert struct.unpack_from("<I", raw, at + 24)[0] == 1 << 31
-            frames.extend(p)
+            msgs = list(p)
+            frames.extend(msgs)
+            # The data headers from the raw bytes (pychapter10 reads the parity bit, 31, as
+            # part of the subchannel).
+            k = at + 28
+            for m in msgs:
+                headers.append(struct.unpack_from("<I", raw, k + 8)[0])
+                k += 12 + len(m.data) + len(m.data) % 2
     assert len(frames) == len(link)
-    for r, m in zip(link, frames):
+    for r, m, h in zip(link, frames, headers):
         assert m.ipts == ticks(r["time_s"])
         assert list(m.data) == [int(b, 16) for b in r["data_words"].split()]
+        assert h & 0xFFFF == len(m.data) and (h >> 16) & 0x3FFF == 0
+        # The corrupted frame's flipped bit, caught by the line's odd parity.
+        assert (h >> 31 == 1) == (r["outcome"] == "parity-error")
+    assert sum(h >> 31 for h in headers) == 1
     # The dropped byte's frame is one byte short.
     assert {len(m.data) for m in frames} == {28, 27}

@@ -668,7 +668,7 @@ impl Flight {
     /// destination on the 458 link), "status_word" (int32, -1 where none came back),
     /// "data_words" (list of lists of int: 1553B data words or 458 payload bytes) and
     /// "outcome" (list of str: ok, no-response, parity-error, message-error, bus-lost; on the
-    /// 458 link crc-error, incomplete, framing-error, line-dead). Empty arrays for a vehicle without
+    /// 458 link parity-error, crc-error, incomplete, framing-error, line-dead). Empty arrays for a vehicle without
     /// `[buses]`.
     #[getter]
     fn bus_log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -182,12 +182,13 @@ fn mil1553_message(r: &BusRecord, rtc: i64, gap_ticks: u16, out: &mut Vec<u8>) {
     }
 }
 
-/// One 458 frame as a UART character group: time stamp, data header (length; subchannel 0;
-/// no parity error), the bytes, a filler byte to 16 bits.
+/// One 458 frame as a UART character group: time stamp, data header (bit 31 a character
+/// failed its parity check; subchannel 0; the length), the bytes, a filler byte to 16 bits.
 fn uart_message(r: &BusRecord, rtc: i64, out: &mut Vec<u8>) {
     out.extend_from_slice(&rtc_bytes(rtc));
     let n = r.data_words.len() as u32 & 0xFFFF;
-    out.extend_from_slice(&n.to_le_bytes());
+    let parity = u32::from(r.outcome == "parity-error") << 31;
+    out.extend_from_slice(&(parity | n).to_le_bytes());
     out.extend(r.data_words.iter().map(|&b| b as u8));
     if n % 2 == 1 {
         out.push(0);

@@ -288,7 +288,7 @@ class Flight:
         1553B command word, or source << 8 | destination on the 458 link), "status_word"
         (int32, -1 where none came back), "data_words" (list of lists of int: data words or
         458 payload bytes), "outcome" (list of str: ok, no-response, parity-error,
-        message-error, bus-lost; crc-error, incomplete, framing-error, line-dead on the 458 link)."""
+        message-error, bus-lost; parity-error, crc-error, incomplete, framing-error, line-dead on the 458 link)."""
     @property
     def bus_stats(self) -> List[Dict[str, object]]:
         """Per bus: bus, transfers, errors, retries, mean_load, peak_load (fractions of a

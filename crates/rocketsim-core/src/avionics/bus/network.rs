@@ -171,7 +171,8 @@ pub enum FaultKind {
     MessageError,
     /// The whole bus is lost (for good).
     Lost,
-    /// The next 458 frame has a flipped bit.
+    /// The next 458 frame has a flipped bit (caught by the character's parity check where
+    /// the line has parity, else by the frame's CRC).
     Corrupt,
     /// One byte of the next 458 frame is lost on the line.
     Drop,
@@ -262,6 +263,7 @@ pub struct BusRecord {
     /// Data words (1553B) or payload bytes (458).
     pub data_words: Vec<u16>,
     /// `ok`, `no-response`, `parity-error`, `message-error`, `bus-lost` (1553B);
+    /// `parity-error` (a character failed its parity check: the boosters refused the frame),
     /// `crc-error` (the boosters refused the frame), `incomplete` (bytes lost on the line: the
     /// frame is not whole), `framing-error` (a character discarded by the receiver for its
     /// framing: the frame is not whole), `line-dead` (458).
@@ -959,10 +961,14 @@ impl Network {
         let Ok(mut bytes) = frame.encode() else {
             return;
         };
+        // A flipped bit on a line with parity: the receiving UART's parity check flags that
+        // character, and the boosters refuse the frame for it (its CRC would too).
+        let mut parity_error = false;
         if self.fault(&l.name, FaultKind::Corrupt, t) {
             // One flipped bit in the middle of the payload.
             let k = bytes.len() / 2;
             bytes[k] ^= 0x10;
+            parity_error = l.framing.parity != crate::avionics::bus::Parity::None;
         }
         if self.fault(&l.name, FaultKind::Drop, t) {
             // One character lost on the line, in the middle of the frame.
@@ -1036,7 +1042,11 @@ impl Network {
         }
         // Not decoded: refused by its CRC, or still held as not whole.
         if outcome == "incomplete" && refused {
-            outcome = "crc-error";
+            outcome = if parity_error {
+                "parity-error"
+            } else {
+                "crc-error"
+            };
         }
         if outcome == "incomplete" && received.is_some() {
             outcome = "framing-error";
