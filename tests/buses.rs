@@ -414,6 +414,18 @@ fn a_failed_transfer_holds_only_the_words_that_crossed_and_takes_their_time() {
     }
 }
 
+/// A flight to 12 s with `fault`, and its 458 frames that did not arrive whole.
+fn failed_frames(fault: &str) -> (Flight, Vec<BusRecord>) {
+    let f = fly(&[fault], Some(12.0));
+    let bad = f
+        .bus
+        .iter()
+        .filter(|r| r.bus == "link458" && r.outcome != "ok")
+        .cloned()
+        .collect();
+    (f, bad)
+}
+
 #[test]
 fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_the_boosters() {
     // The boosters' end resynchronises on the byte stream: a character lost mid-frame leaves
@@ -443,23 +455,13 @@ fn the_458_line_read_as_a_stream_loses_one_frame_to_a_lost_byte_and_stops_with_t
     );
     // A spurious character: the frame fails its CRC, the reader skips its tail to the next
     // sync, and the next frame decodes.
-    let f = fly(&["link458:insert@10"], Some(12.0));
-    let bad: Vec<&BusRecord> = f
-        .bus
-        .iter()
-        .filter(|r| r.bus == "link458" && r.outcome != "ok")
-        .collect();
+    let (_, bad) = failed_frames("link458:insert@10");
     assert_eq!(bad.len(), 1, "{bad:?}");
     assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "crc-error"));
     assert_eq!(bad[0].data_words.len(), link[0].data_words.len() + 1);
     // A character with a framing error: it was on the line (the frame keeps its 28 bytes),
     // the receiver discards it, and that frame alone is lost.
-    let f = fly(&["link458:framing@10"], Some(12.0));
-    let bad: Vec<&BusRecord> = f
-        .bus
-        .iter()
-        .filter(|r| r.bus == "link458" && r.outcome != "ok")
-        .collect();
+    let (f, bad) = failed_frames("link458:framing@10");
     assert_eq!(bad.len(), 1, "{bad:?}");
     assert_eq!((bad[0].time_s, bad[0].outcome), (10.0, "framing-error"));
     assert_eq!(bad[0].data_words.len(), link[0].data_words.len());

@@ -217,3 +217,38 @@ def test_every_458_frame_reads_back_as_uart_data(recording):
     assert sum(h >> 31 for h in headers) == 1
     # The dropped byte's frame is one byte short.
     assert {len(m.data) for m in frames} == {28, 27}
+
+
+def test_a_flight_from_python_writes_the_same_files_as_the_cli(tmp_path):
+    import rocketsim
+
+    v = rocketsim.Vehicle.default()
+    f = rocketsim.simulate(v, until=2.0)
+    files = f.write(tmp_path / "py", v)
+    assert files == [
+        "trajectory.csv",
+        "events.csv",
+        "gimbals.csv",
+        "bus.csv",
+        "bus_decoded.csv",
+        "bus.ch10",
+        "flight.czml",
+        "flight.kml",
+    ]
+    subprocess.run(
+        [str(CLI), "run", "--fidelity", "rigid-body", "--until", "2", "--out", str(tmp_path / "cli")],
+        capture_output=True,
+        check=True,
+    )
+    for name in ("bus.csv", "bus_decoded.csv", "bus.ch10", "trajectory.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # pychapter10 reads the Python-written file as well.
+    assert sum(1 for _ in chapter10.C10(str(tmp_path / "py" / "bus.ch10"))) > 3
+    other = rocketsim.Vehicle.from_toml(
+        (REPO / "data/paper/vehicle.toml").read_text().replace(
+            'name = "paper-two-stage-four-boosters"', 'name = "other"'
+        ),
+        base_dir=REPO / "data/paper",
+    )
+    with pytest.raises(ValueError, match="give the vehicle it flew"):
+        f.write(tmp_path / "bad", other)

@@ -51,9 +51,9 @@ enum Command {
         /// Master seed of the random streams.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Write trajectory.csv, events.csv (gimbals.csv, loads.csv, bus.csv where flown) and
-        /// the globe files flight.czml (Cesium) and flight.kml (Google Earth) into this
-        /// directory.
+        /// Write trajectory.csv, events.csv (gimbals.csv, loads.csv where flown; with buses
+        /// bus.csv, bus_decoded.csv and bus.ch10, IRIG 106 Chapter 10) and the globe files
+        /// flight.czml (Cesium) and flight.kml (Google Earth) into this directory.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print one JSON object instead of tables.

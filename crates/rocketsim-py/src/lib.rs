@@ -857,6 +857,26 @@ impl Flight {
         self.inner.write_csv(&directory).map_err(core_err)
     }
 
+    /// Writes every file `rocketsim run --out` writes into `directory` (created if missing):
+    /// the CSV files, bus_decoded.csv and bus.ch10 when the vehicle has buses, flight.czml and
+    /// flight.kml. `vehicle` is the one flown (its buses and epoch date the files); ValueError
+    /// for another. Returns the names of the files written.
+    fn write(&self, directory: std::path::PathBuf, vehicle: &Vehicle) -> PyResult<Vec<String>> {
+        if vehicle.inner.name != self.inner.vehicle {
+            return Err(PyValueError::new_err(format!(
+                "this flight is of vehicle `{}`, not `{}`: give the vehicle it flew",
+                self.inner.vehicle, vehicle.inner.name
+            )));
+        }
+        std::fs::create_dir_all(&directory)
+            .map_err(|e| SimulationError::new_err(format!("{}: {e}", directory.display())))?;
+        let files = self
+            .inner
+            .write_outputs(&directory, &vehicle.inner)
+            .map_err(core_err)?;
+        Ok(files.into_iter().map(String::from).collect())
+    }
+
     fn __len__(&self) -> usize {
         self.samples().len()
     }

@@ -337,6 +337,11 @@ class Flight:
         """The ``rocketsim run --json`` document (points at the times ``at``, s)."""
     def write_csv(self, directory: str) -> None:
         """Writes trajectory.csv, events.csv (and gimbals.csv, loads.csv) into directory."""
+    def write(self, directory: str, vehicle: Vehicle) -> List[str]:
+        """Writes every file ``rocketsim run --out`` writes into directory: the CSV files,
+        bus_decoded.csv and bus.ch10 (IRIG 106 Chapter 10) when the vehicle has buses,
+        flight.czml and flight.kml. ``vehicle`` is the one flown (ValueError for another).
+        Returns the names of the files written."""
     def to_pandas(self) -> "pandas.DataFrame":
         """Every column (``columns``) as a pandas DataFrame, one row per sample, ``time_s`` a
         column. Raises ImportError without pandas (``pip install pandas``)."""
