@@ -134,12 +134,16 @@ impl EventEngine {
         d: &dyn Dynamics,
         t: f64,
     ) -> Vec<(usize, f64)> {
-        (0..self.events.len())
-            .filter(|&i| {
-                self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_))
-            })
-            .map(|i| (i, self.condition(i, v, cfg, d, t)))
-            .collect()
+        // Sized at once: two of these a step, and a filtered collect grows its vector.
+        let mut out = Vec::with_capacity(self.events.len());
+        out.extend(
+            (0..self.events.len())
+                .filter(|&i| {
+                    self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_))
+                })
+                .map(|i| (i, self.condition(i, v, cfg, d, t))),
+        );
+        out
     }
 
     pub(super) fn condition(

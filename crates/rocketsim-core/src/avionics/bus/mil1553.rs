@@ -731,6 +731,23 @@ impl TransferFormat {
         )
     }
 
+    /// The number of command words the controller sends (two for RT→RT).
+    pub fn command_count(self) -> usize {
+        match self {
+            TransferFormat::RtToRt | TransferFormat::BroadcastRtToRt => 2,
+            _ => 1,
+        }
+    }
+
+    /// Wire time of a whole transfer of this format with `n_data` data words, µs: every
+    /// word, one response time per status word, and the intermessage gap (see
+    /// [`Transfer::duration_us`]).
+    pub fn duration_us(self, n_data: usize, timing: &Timing) -> f64 {
+        (self.command_count() + n_data + self.status_count()) as f64 * timing.word_us
+            + self.status_count() as f64 * timing.response_us
+            + timing.intermessage_gap_us
+    }
+
     /// The number of status words (each after one RT response time) in the format.
     pub fn status_count(self) -> usize {
         match self {
@@ -967,9 +984,11 @@ impl Transfer {
     /// them. Example: BC→RT with 2 data words, response 8 µs, gap 4 µs: 3 · 20 + 8 + 20 + 4 =
     /// 92 µs.
     pub fn duration_us(&self, timing: &Timing) -> f64 {
-        self.wire.len() as f64 * timing.word_us
-            + self.format.status_count() as f64 * timing.response_us
-            + timing.intermessage_gap_us
+        debug_assert_eq!(
+            self.wire.len(),
+            self.format.command_count() + self.data.len() + self.format.status_count()
+        );
+        self.format.duration_us(self.data.len(), timing)
     }
 }
 

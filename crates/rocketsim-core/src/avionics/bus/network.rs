@@ -15,7 +15,7 @@
 use crate::avionics::bus::icd::{MessageDecl, PayloadKind};
 use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
-    CommandWord, ModeCode, StatusWord, Timing, Transfer, TransferFormat, Word, WordKind,
+    CommandWord, ModeCode, StatusWord, Timing, Transfer, TransferFormat, Word,
 };
 use crate::avionics::bus::scaling::FixedPoint;
 use crate::na::Vector3;
@@ -620,14 +620,20 @@ impl Network {
         let decl = self.decl.clone()?;
         let m = decl.mil1553.as_ref()?;
         let term = &m.terminals[i];
-        let name = term.name.clone();
+        let name = term.name.as_str();
         let n = data_out.map_or(rt_words.len(), |d| d.len()).clamp(1, 32) as u8;
         let command = match data_out {
             Some(_) => CommandWord::new_receive(term.rt, subaddress, n),
             None => CommandWord::new_transmit(term.rt, subaddress, n),
         }
         .ok()?;
+        // The format once per message (the standard's rules on the command); a message whose
+        // words do not match its command's count is not sent.
+        let format = TransferFormat::of(&command, None).ok()?;
         let words: Vec<u16> = data_out.map_or_else(|| rt_words.to_vec(), |d| d.to_vec());
+        if words.len() != usize::from(n) {
+            return None;
+        }
         let mut first = true;
         // A message of the schedule goes where the controller's traffic in the frame has got
         // to; one the sequence asks for outside the computer's cycle goes when it is asked
@@ -640,17 +646,16 @@ impl Network {
             let mut status = StatusWord::clear(term.rt);
             let outcome = if self.fault(bus_name, FaultKind::Lost, t) {
                 "bus-lost"
-            } else if self.fault(&name, FaultKind::NoResponse, t) {
+            } else if self.fault(name, FaultKind::NoResponse, t) {
                 "no-response"
-            } else if self.fault(&name, FaultKind::MessageError, t) {
+            } else if self.fault(name, FaultKind::MessageError, t) {
                 status.message_error = true;
                 "message-error"
-            } else if self.fault(&name, FaultKind::Parity, t) {
+            } else if self.fault(name, FaultKind::Parity, t) {
                 "parity-error"
             } else {
                 "ok"
             };
-            let transfer = Transfer::new(command, None, words.clone(), vec![status]).ok()?;
             let receive = data_out.is_some();
             // What an RT does by the standard: a data word it receives with a parity error
             // makes it suppress its status word, so the controller hears nothing; asked to
@@ -670,14 +675,7 @@ impl Network {
             } else if status_only {
                 2.0 * timing.word_us + timing.response_us + timing.intermessage_gap_us
             } else {
-                transfer.duration_us(timing)
-            };
-            // The data words that crossed: the controller's always (it sent them); the RT's
-            // only when it answered with them.
-            let crossed = if receive || !(silent || status_only) {
-                words.clone()
-            } else {
-                Vec::new()
+                format.duration_us(words.len(), timing)
             };
             // (An aperiodic message takes the slot the schedule check reserves for it; only
             // the schedule's traffic counts in the frame's load.)
@@ -691,30 +689,19 @@ impl Network {
                 self.stats[b].retries += 1;
             }
             first = false;
-            // What the receiver decodes: every word through its parity check; the faulted
-            // word arrives with its parity bit flipped.
-            let received: Result<Vec<u16>, ()> = match outcome {
-                _ if silent || status_only => Err(()),
-                "ok" | "parity-error" | "message-error" => transfer
-                    .data()
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &w)| {
-                        let word = Word::data(w);
-                        let parity = word.parity_bit() ^ (outcome == "parity-error" && k == 0);
-                        Word::from_parts(WordKind::Data, w, parity)
-                            .map(|w| w.bits)
-                            .map_err(|_| ())
-                    })
-                    .collect(),
-                _ => Err(()),
-            };
             let status_word = if silent {
                 None
             } else {
                 status.encode().ok().map(|w| w.bits)
             };
             if self.recording {
+                // The data words that crossed: the controller's always (it sent them); the
+                // RT's only when it answered with them.
+                let crossed = if receive || !(silent || status_only) {
+                    words.clone()
+                } else {
+                    Vec::new()
+                };
                 self.record(BusRecord {
                     time_s: start,
                     bus: if b == 0 { "A".into() } else { "B".into() },
@@ -724,8 +711,10 @@ impl Network {
                     outcome,
                 });
             }
+            // Only a clean transfer delivers: a parity error in a word the RT sent fails the
+            // controller's check of that word (and one in a word it received, the RT's), and
+            // a status word with message error says the RT refused the message.
             let good = outcome == "ok"
-                && received.is_ok()
                 && status_word
                     .and_then(|s| StatusWord::decode(Word::command_status(s)).ok())
                     .is_some_and(|s| !s.message_error && s.rt == term.rt);
@@ -740,7 +729,7 @@ impl Network {
                     )
                 } else {
                     let end_us = (2.0 + n_data) * timing.word_us + timing.response_us;
-                    (received.unwrap_or_default(), wire_time(start, end_us))
+                    (words, wire_time(start, end_us))
                 });
             }
             self.stats[b].errors += 1;
