@@ -700,7 +700,8 @@ impl Flight {
         Ok(d)
     }
 
-    /// Per bus, the load summary: dicts with bus, transfers, errors, retries (on the other
+    /// Per bus (A, B, the 458 link, then the bus `controller`: both 1553B buses, busy on
+    /// either), the load summary: dicts with bus, transfers, errors, retries (on the other
     /// bus, counted on the bus retried on), mean_load and peak_load (fractions of a minor
     /// frame). Empty for a vehicle without `[buses]` and for a run not yet finished.
     #[getter]

@@ -291,8 +291,9 @@ class Flight:
         message-error, bus-lost; parity-error, crc-error, incomplete, framing-error, line-dead on the 458 link)."""
     @property
     def bus_stats(self) -> List[Dict[str, object]]:
-        """Per bus: bus, transfers, errors, retries, mean_load, peak_load (fractions of a
-        minor frame). Empty without ``[buses]``."""
+        """Per bus (``A``, ``B``, the 458 link), then the bus ``controller`` (both 1553B buses'
+        transfers, busy on either): bus, transfers, errors, retries, mean_load, peak_load
+        (fractions of a minor frame). Empty without ``[buses]``."""
     @property
     def diagnostics(self) -> Dict[str, float]:
         """Numbers the granularity measured about itself (e.g. ``max_joint_drift_m``)."""
