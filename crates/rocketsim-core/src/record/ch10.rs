@@ -19,7 +19,7 @@
 use super::Flight;
 use super::globe::epoch_minute;
 use crate::avionics::bus::mil1553::MID_PARITY_TO_MID_SYNC_US;
-use crate::avionics::bus::network::BusRecord;
+use crate::avionics::bus::network::{BusRecord, wire_ticks};
 use crate::env::Epoch;
 use crate::model::Vehicle;
 
@@ -123,7 +123,7 @@ fn rtc_bytes(rtc: i64) -> [u8; 8] {
 
 /// A time on the flight's 0.1 µs wire clock, ticks from the start.
 fn ticks(t_s: f64, start_ticks: i64) -> i64 {
-    (t_s * 1e7).round() as i64 - start_ticks
+    wire_ticks(t_s) - start_ticks
 }
 
 /// The block status word of a transfer from its outcome, the bus it was on and whether the
@@ -302,7 +302,7 @@ fn time_packets(epoch: &Epoch, start_s: f64, end_ticks: i64) -> Vec<Packet> {
     };
     let (.., sec) = epoch.calendar();
     // UTC at counter 0, ticks after the epoch's minute.
-    let utc0 = (sec * 1e7).round() as i64 + (start_s * 1e7).round() as i64;
+    let utc0 = wire_ticks(sec) + wire_ticks(start_s);
     let first = (-utc0).rem_euclid(TIME_RESOLUTION_TICKS);
     let mut out = Vec::new();
     let mut rtc = first;
@@ -343,7 +343,7 @@ impl Flight {
             });
         }
         let start_s = self.samples.first().map_or(v.sim.start_s, |s| s.time_s);
-        let start_ticks = (start_s * 1e7).round() as i64;
+        let start_ticks = wire_ticks(start_s);
         let mut end_ticks = self
             .samples
             .iter()

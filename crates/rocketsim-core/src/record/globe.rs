@@ -37,6 +37,17 @@ pub(crate) fn epoch_minute(epoch: &Epoch) -> Option<chrono::NaiveDateTime> {
     chrono::NaiveDate::from_ymd_opt(y, mo, d).and_then(|day| day.and_hms_opt(h, mi, 0))
 }
 
+/// Longitude, latitude (degrees, to 1e-9: 0.1 mm) and height above the ellipsoid (m, to
+/// 1 mm), separated by `sep` (`,` in `<coordinates>`, a space in `<gx:coord>`).
+fn kml_coordinates([lon_deg, lat_deg, alt_m]: [f64; 3], sep: &str) -> String {
+    format!("{lon_deg:.9}{sep}{lat_deg:.9}{sep}{alt_m:.3}")
+}
+
+/// A sample's KML position: longitude, latitude (degrees), height (m).
+fn kml_position(s: &Sample) -> [f64; 3] {
+    [s.lon_rad.to_degrees(), s.lat_rad.to_degrees(), s.alt_m]
+}
+
 /// The ECEF position of a sample, m.
 fn ecef(s: &Sample) -> crate::na::Vector3<f64> {
     Geodetic {
@@ -214,13 +225,7 @@ impl Flight {
                 xml_text(name)
             );
             for s in &rows {
-                let _ = writeln!(
-                    k,
-                    "{:.9},{:.9},{:.3}",
-                    s.lon_rad.to_degrees(),
-                    s.lat_rad.to_degrees(),
-                    s.alt_m
-                );
+                let _ = writeln!(k, "{}", kml_coordinates(kml_position(s), ","));
             }
             let _ = write!(
                 k,
@@ -233,10 +238,8 @@ impl Flight {
             for s in &rows {
                 let _ = writeln!(
                     k,
-                    "<gx:coord>{:.9} {:.9} {:.3}</gx:coord>",
-                    s.lon_rad.to_degrees(),
-                    s.lat_rad.to_degrees(),
-                    s.alt_m
+                    "<gx:coord>{}</gx:coord>",
+                    kml_coordinates(kml_position(s), " ")
                 );
             }
             k.push_str("</gx:Track></Placemark>\n</Folder>\n");
@@ -251,7 +254,7 @@ impl Flight {
                 &e.name,
                 &format!("t = {:.6} s: {}", e.time_s, e.cause),
                 &iso8601(&epoch, e.time_s),
-                [s.lon_rad.to_degrees(), s.lat_rad.to_degrees(), s.alt_m],
+                kml_position(&s),
             );
         }
         k.push_str("</Folder>\n<Folder><name>impacts</name>\n");
@@ -273,12 +276,10 @@ impl Flight {
 fn point_placemark(k: &mut String, name: &str, description: &str, when: &str, at: [f64; 3]) {
     let _ = writeln!(
         k,
-        "<Placemark><name>{}</name><description>{}</description><TimeStamp><when>{when}</when></TimeStamp><Point><altitudeMode>absolute</altitudeMode><coordinates>{:.9},{:.9},{:.3}</coordinates></Point></Placemark>",
+        "<Placemark><name>{}</name><description>{}</description><TimeStamp><when>{when}</when></TimeStamp><Point><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></Point></Placemark>",
         xml_text(name),
         xml_text(description),
-        at[0],
-        at[1],
-        at[2]
+        kml_coordinates(at, ",")
     );
 }
 

@@ -786,6 +786,31 @@ pub struct Timing {
     pub no_response_timeout_us: f64,
 }
 
+impl Timing {
+    /// Wire time of a message the RT does not answer, µs: the `words_sent` words the
+    /// controller sent (its command, and its data on a receive), the no-response timeout and
+    /// the gap.
+    pub fn no_response_us(&self, words_sent: usize) -> f64 {
+        words_sent as f64 * self.word_us + self.no_response_timeout_us + self.intermessage_gap_us
+    }
+
+    /// Wire time of a command answered by the status word alone (a mode code without data,
+    /// or a transmit command refused with message error), µs.
+    pub fn status_only_us(&self) -> f64 {
+        TransferFormat::ModeNoData.duration_us(0, self)
+    }
+
+    /// From a transfer's start to the end of its last data word, µs: BC→RT after the command
+    /// and the data; RT→BC after the command, the response, the status and the data.
+    pub fn data_end_us(&self, rt_transmits: bool, n_data: usize) -> f64 {
+        if rt_transmits {
+            (2 + n_data) as f64 * self.word_us + self.response_us
+        } else {
+            (1 + n_data) as f64 * self.word_us
+        }
+    }
+}
+
 /// From a dead time to the interval the standard measures (mid-parity to mid-sync), µs.
 pub const MID_PARITY_TO_MID_SYNC_US: f64 = 2.0;
 

@@ -15,7 +15,7 @@
 use crate::avionics::bus::icd::{MessageDecl, PayloadKind};
 use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
-    CommandWord, ModeCode, StatusWord, Timing, Transfer, TransferFormat, Word,
+    CommandWord, ModeCode, StatusWord, Timing, TransferFormat, Word,
 };
 use crate::avionics::bus::scaling::FixedPoint;
 use crate::na::Vector3;
@@ -222,9 +222,15 @@ impl FaultKind {
 /// resolution of every wire time of the standard's words, gaps and responses), so that the
 /// record's times are exact decimals and a sum of wire times carries no float noise.
 pub fn wire_time(t_s: f64, us: f64) -> f64 {
-    let ticks = (t_s * 1e7).round() as i64 + (us * 10.0).round() as i64;
+    let ticks = wire_ticks(t_s) + (us * 10.0).round() as i64;
     // One division of two integers exact in f64: the nearest double to the decimal.
     ticks as f64 / 1e7
+}
+
+/// A time on the 0.1 µs wire clock, ticks (10 MHz) from t = 0: exact for every time
+/// [`wire_time`] gives.
+pub fn wire_ticks(t_s: f64) -> i64 {
+    (t_s * 1e7).round() as i64
 }
 
 /// Parses `TERMINAL:KIND@TIME_S` (the CLI's `--fault`).
@@ -668,12 +674,9 @@ impl Network {
             // and the status word.
             let timing = &m.timing;
             let us = if silent {
-                let sent = if receive { 1 + words.len() } else { 1 };
-                sent as f64 * timing.word_us
-                    + timing.no_response_timeout_us
-                    + timing.intermessage_gap_us
+                timing.no_response_us(if receive { 1 + words.len() } else { 1 })
             } else if status_only {
-                2.0 * timing.word_us + timing.response_us + timing.intermessage_gap_us
+                timing.status_only_us()
             } else {
                 format.duration_us(words.len(), timing)
             };
@@ -720,17 +723,8 @@ impl Network {
                     .is_some_and(|s| !s.message_error && s.rt == term.rt);
             if good {
                 self.failures[i] = 0;
-                let timing = &m.timing;
-                let n_data = words.len() as f64;
-                return Some(if data_out.is_some() {
-                    (
-                        Vec::new(),
-                        wire_time(start, (1.0 + n_data) * timing.word_us),
-                    )
-                } else {
-                    let end_us = (2.0 + n_data) * timing.word_us + timing.response_us;
-                    (words, wire_time(start, end_us))
-                });
+                let end = wire_time(start, m.timing.data_end_us(!receive, words.len()));
+                return Some((if receive { Vec::new() } else { words }, end));
             }
             self.stats[b].errors += 1;
             if silent && receive {
@@ -775,9 +769,9 @@ impl Network {
         let start = wire_time(t, elapsed_us);
         let answered = outcome == "parity-error";
         let us = if answered {
-            2.0 * timing.word_us + timing.response_us + timing.intermessage_gap_us
+            timing.status_only_us()
         } else {
-            timing.word_us + timing.no_response_timeout_us + timing.intermessage_gap_us
+            timing.no_response_us(1)
         };
         elapsed_us += us;
         if in_frame {
@@ -1104,20 +1098,17 @@ impl Network {
                     } else {
                         CommandWord::new_receive(t.rt, msg.subaddress, n_words)
                     };
-                    let Ok(c) = c else { continue };
-                    let Ok(tr) = Transfer::new(
-                        c,
-                        None,
-                        vec![0; n_words as usize],
-                        vec![StatusWord::clear(t.rt)],
-                    ) else {
+                    let Ok(format) = c
+                        .map_err(|_| ())
+                        .and_then(|c| TransferFormat::of(&c, None).map_err(|_| ()))
+                    else {
                         continue;
                     };
                     debug_assert!(matches!(
-                        tr.format(),
+                        format,
                         TransferFormat::BcToRt | TransferFormat::RtToBc
                     ));
-                    used += tr.duration_us(&m.timing);
+                    used += format.duration_us(n_words.into(), &m.timing);
                 }
                 if used > m.minor_frame_s * 1e6 {
                     return Err((t.name.clone(), used));
