@@ -3,7 +3,8 @@
 
 mod common;
 
-use common::{G0, ballistic, fly, free_space_rocket, load};
+use common::{G0, ballistic, fly, fly_as, free_space_rocket, load};
+use rocketsim_core::Fidelity;
 
 const F: f64 = 200_000.0;
 const ISP: f64 = 300.0;
@@ -49,7 +50,8 @@ fn a_dragless_ballistic_arc_on_a_flat_earth_is_a_parabola() {
     for s in &f.samples {
         let t = s.time_s;
         let (x, y) = (100.0 * t, 100.0 * t - 0.5 * G0 * t * t);
-        // RK4 integrates a quadratic exactly: only round-off remains.
+        // Any Runge–Kutta method of order ≥ 2 integrates a quadratic exactly: only round-off
+        // remains.
         assert!(
             (s.position_m.x - x).abs() < 1e-8 && (s.position_m.y - y).abs() < 1e-8,
             "t {t}: {:?}",
@@ -61,7 +63,7 @@ fn a_dragless_ballistic_arc_on_a_flat_earth_is_a_parabola() {
     }
 }
 
-fn orbit(dt: f64) -> f64 {
+fn orbit(fidelity: Fidelity, dt: f64) -> f64 {
     // Spherical, still Earth with point-mass gravity: a circular orbit at 400 km.
     let mu: f64 = 3.986_004_418e14;
     let r: f64 = 6_378_137.0 + 400_000.0;
@@ -94,7 +96,7 @@ dry_cg_m = [0.0, 0.0, 0.0]
 dry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}
 "#
     );
-    let f = fly(&load(&text), None, &[]);
+    let f = fly_as(&load(&text), fidelity, None, &[]);
     assert!(
         f.samples.last().unwrap().time_s >= period,
         "one revolution flown"
@@ -107,12 +109,36 @@ dry_inertia_kg_m2 = {{ xx = 1.0, yy = 1.0, zz = 1.0 }}
 
 #[test]
 fn a_circular_orbit_keeps_its_radius_with_an_error_shrinking_as_dt_to_the_fourth() {
-    let errs: Vec<f64> = [80.0, 40.0, 20.0].iter().map(|&dt| orbit(dt)).collect();
-    println!("circular orbit, one revolution: max radius error {errs:?} m at dt 80, 40, 20 s");
+    // The rigid body integrates at the grid's step with RK4.
+    let errs: Vec<f64> = [80.0, 40.0, 20.0]
+        .iter()
+        .map(|&dt| orbit(Fidelity::RigidBody, dt))
+        .collect();
+    println!(
+        "rigid body, circular orbit, one revolution: max radius error {errs:?} m at dt 80, 40, 20 s"
+    );
     // RK4's radial drift over one period is O(dt⁴); halving dt must gain ≥ 12× (16 ideal).
     assert!(
         errs[0] / errs[1] > 12.0 && errs[1] / errs[2] > 12.0,
         "{errs:?}"
     );
     assert!(errs[2] < 0.1, "{errs:?}");
+}
+
+#[test]
+fn the_point_mass_keeps_a_circular_orbit_to_its_error_control_whatever_the_grid() {
+    // The point mass chooses its own sub-steps (Dormand–Prince 5(4), each sub-step's local
+    // error below 1e-5 m and 1e-7 m/s): its error no longer depends on the grid's step. Over
+    // one revolution (~5 550 s, sub-steps of at most 1 s) those local errors add up to at most
+    // a few centimetres in the worst case; 1 mm leaves a margin over the 3e-5 m it keeps.
+    let errs: Vec<f64> = [80.0, 40.0, 20.0]
+        .iter()
+        .map(|&dt| orbit(Fidelity::PointMass, dt))
+        .collect();
+    println!(
+        "point mass, circular orbit, one revolution: max radius error {errs:?} m at dt 80, 40, 20 s"
+    );
+    assert!(errs.iter().all(|e| *e < 1e-3), "{errs:?}");
+    // RK4 at 80 s steps, as the point mass used to integrate, drifts by metres.
+    assert!(orbit(Fidelity::RigidBody, 80.0) > 1e3 * errs[0], "{errs:?}");
 }

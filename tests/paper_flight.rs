@@ -97,13 +97,69 @@ fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
 }
 
 #[test]
-fn halving_the_step_changes_the_120_s_state_by_less_than_the_tolerance() {
+fn the_state_at_120_s_is_the_same_with_sub_steps_held_under_half_the_step() {
+    // The point mass picks its own sub-steps inside the record interval; stepped tick by
+    // tick at dt = 5 ms, no sub-step is longer than 5 ms, a far finer integration.
     let v = Vehicle::paper().unwrap();
     let a = common::fly(&v, Some(0.01), &[]).at(0, 120.0).unwrap();
-    let b = common::fly(&v, Some(0.005), &[]).at(0, 120.0).unwrap();
+    let opts = rocketsim::RunOptions {
+        dt_s: Some(0.005),
+        until_s: Some(120.5),
+        ..rocketsim::RunOptions::default()
+    };
+    let mut sim = rocketsim::Simulation::new(&v, &opts).unwrap();
+    while sim.step() {}
+    let b = sim.finish().at(0, 120.0).unwrap();
     let dr = (a.position_m - b.position_m).norm();
     let dv = (a.velocity_m_s - b.velocity_m_s).norm();
-    println!("dt 0.01 → 0.005 s at 120 s: |Δr| = {dr:.3e} m, |Δv| = {dv:.3e} m/s");
-    // Well inside the 0.05 % (~70 m, 1.4 m/s) of the Table 2 check.
-    assert!(dr < 1.0 && dv < 0.01, "|Δr| {dr} m, |Δv| {dv} m/s");
+    println!("spans against 5 ms sub-steps at 120 s: |Δr| = {dr:.3e} m, |Δv| = {dv:.3e} m/s");
+    // [J]'s bound on the cut-off state (0.5 m, 0.01 m/s), and well inside the 0.05 % (~70 m,
+    // 1.4 m/s) of the Table 2 check.
+    assert!(dr < 0.5 && dv < 0.01, "|Δr| {dr} m, |Δv| {dv} m/s");
+}
+
+#[test]
+fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
+    // `run` lets the point mass span a record interval (0.1 s, ten ticks) in one step of its
+    // own error control; `step` advances one tick (10 ms) at a time. The two are the same
+    // integrator asked for different lengths: the records, the events and the states must
+    // agree to what its tolerance leaves (1e-5 m a sub-step: well under a millimetre here).
+    use rocketsim::{RunOptions, Simulation};
+    let v = Vehicle::paper().unwrap();
+    let opts = RunOptions {
+        until_s: Some(121.0),
+        ..RunOptions::default()
+    };
+    let spans = Simulation::new(&v, &opts).unwrap().run();
+    let mut sim = Simulation::new(&v, &opts).unwrap();
+    while sim.step() {}
+    let ticks = sim.finish();
+    assert_eq!(spans.samples.len(), ticks.samples.len());
+    assert_eq!(spans.events.len(), ticks.events.len());
+    for (a, b) in spans.events.iter().zip(&ticks.events) {
+        assert_eq!(a.name, b.name);
+        assert!(
+            (a.time_s - b.time_s).abs() < 1e-6,
+            "{} {} {}",
+            a.name,
+            a.time_s,
+            b.time_s
+        );
+    }
+    let (mut dr, mut dv) = (0.0f64, 0.0f64);
+    for (a, b) in spans.samples.iter().zip(&ticks.samples) {
+        // An event's instant is located to 1e-9 s, and its samples are taken there.
+        assert!(a.body == b.body && (a.time_s - b.time_s).abs() < 1e-6);
+        dr = dr.max((a.position_m - b.position_m).norm());
+        dv = dv.max((a.velocity_m_s - b.velocity_m_s).norm());
+    }
+    println!("spans against ticks: |Δr| ≤ {dr:.3e} m, |Δv| ≤ {dv:.3e} m/s");
+    assert!(dr < 5e-3 && dv < 1e-4, "|Δr| {dr} m, |Δv| {dv} m/s");
+
+    // `run_until` between records stops on the last tick at or before its time.
+    let mut sim = Simulation::new(&v, &opts).unwrap();
+    sim.run_until(12.345);
+    assert!((sim.time() - 12.34).abs() < 1e-9, "{}", sim.time());
+    sim.run_until(12.345);
+    assert!((sim.time() - 12.34).abs() < 1e-9, "{}", sim.time());
 }

@@ -430,7 +430,7 @@ fn run(
         eprintln!("warning: {w}");
     }
     let progress = Progress::new(sim.time(), sim.end_time());
-    while sim.step() {
+    while sim.step_span() {
         if interrupted.load(Ordering::SeqCst) {
             break;
         }

@@ -802,12 +802,14 @@ fn a_run_of_billions_of_steps_is_refused_unless_asked_and_validate_counts_them()
     );
     let o = rocketsim(&["validate", good]);
     assert!(stdout(&o).contains(": 90100 steps\n"), "{}", stdout(&o));
-    // Asked, it flies (until interrupted: the interrupt's exit code says it was flying).
+    // Asked, it flies (until interrupted: the interrupt's exit code says it was flying). The
+    // rigid body steps at the grid; the point mass would span it by its own error control
+    // and finish.
     let o = interrupted_after(
         &[
             "run",
             "--fidelity",
-            "point-mass",
+            "rigid-body",
             "--dt",
             "1e-9",
             "--allow-long-run",

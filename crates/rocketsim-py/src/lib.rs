@@ -1018,20 +1018,19 @@ fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
     Ok(())
 }
 
-/// Steps `sim` while `more` says so and the run goes on, with the GIL released by the
-/// caller. Every ~0.1 s of wall time it takes the GIL to see whether a signal came (Ctrl-C):
+/// Steps `sim` with `advance` (one step, or one span, of the core's) while it says the run
+/// goes on, with the GIL released by the caller. Every ~0.1 s of wall time it takes the GIL to see whether a signal came (Ctrl-C):
 /// a long flight stops promptly with KeyboardInterrupt, the run kept where it stopped; and
 /// then it draws `progress`, if any.
 fn fly_while(
     sim: &mut rocketsim_core::Simulation,
-    mut more: impl FnMut(&rocketsim_core::Simulation) -> bool,
+    mut advance: impl FnMut(&mut rocketsim_core::Simulation) -> bool,
     mut progress: Option<&mut Progress>,
 ) -> PyResult<()> {
     let mut checked = std::time::Instant::now();
     let mut n = 0u32;
     let flown = (|| {
-        while !sim.is_finished() && more(sim) {
-            sim.step();
+        while !sim.is_finished() && advance(sim) {
             n = n.wrapping_add(1);
             // The clock itself is read only every 64 steps: a step is microseconds.
             if n.is_multiple_of(64) && checked.elapsed() >= std::time::Duration::from_millis(100) {
@@ -1201,9 +1200,9 @@ impl Simulation {
         self.stepping(py, |sim| {
             fly_while(
                 sim,
-                |_| {
+                |s| {
                     left -= 1;
-                    left >= 0
+                    left >= 0 && s.step()
                 },
                 None,
             )
@@ -1218,9 +1217,7 @@ impl Simulation {
                 "t: must be a number of seconds (got nan)",
             ));
         }
-        self.stepping(py, |sim| {
-            fly_while(sim, |s| s.next_step_time() <= t + 1e-12, None)
-        })
+        self.stepping(py, |sim| fly_while(sim, |s| s.step_span_until(t), None))
     }
 
     /// None while the run goes on; then "completed", or the message of the guard or failure
@@ -1369,7 +1366,7 @@ impl Simulation {
             let SimState::Running(sim) = &mut *g else {
                 unreachable!("checked above");
             };
-            while sim.step() {}
+            while sim.step_span() {}
             let time_s = sim_time(sim);
             let flight = Arc::new(sim.flight().clone());
             *g = SimState::Finished {
@@ -1435,7 +1432,7 @@ fn simulate(
     warn_all(py, sim.warnings())?;
     let mut progress = progress.then(|| Progress::new(&sim));
     let flight = py.detach(move || -> PyResult<rocketsim_core::Flight> {
-        fly_while(&mut sim, |_| true, progress.as_mut())?;
+        fly_while(&mut sim, |s| s.step_span(), progress.as_mut())?;
         Ok(sim.finish())
     })?;
     Ok(Flight::new(Arc::new(flight), 0))

@@ -161,6 +161,12 @@ pub trait Dynamics: Send {
     /// Integrates from `t` over `h` seconds with the configuration `cfg`; an error names the
     /// body and the quantity that failed.
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String>;
+    /// Whether [`Dynamics::step`] keeps its own error within bounds over any length (its
+    /// sub-steps chosen by an error estimate), so that the scheduler may hand it a span of
+    /// the grid at once; false for a granularity that integrates at the grid's step.
+    fn controls_its_error(&self) -> bool {
+        false
+    }
     /// The configuration changed at the present time (an event fired, the actuators moved, an
     /// override was set): the forces kept for the present state no longer hold.
     fn reconfigured(&mut self);
@@ -230,6 +236,13 @@ impl<T> Kept<T> {
             self.at.set(Some(t));
         }
         self.value.borrow()
+    }
+
+    /// Keeps for time `t` the value `put` writes into its buffers (an integrator's last
+    /// stage, evaluated at the new state itself).
+    pub fn set(&self, t: f64, put: impl FnOnce(&mut T)) {
+        put(&mut self.value.borrow_mut());
+        self.at.set(Some(t));
     }
 
     /// The state or the configuration changed.

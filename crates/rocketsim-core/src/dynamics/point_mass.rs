@@ -1,7 +1,9 @@
 //! The point-mass granularity (3-DOF): position, velocity and each tank's propellant, with the
-//! attitude taken from the guidance command. RK4 at the physics step; thrust, mass flow and the
-//! attitude programme are evaluated at each stage's own time, so they stay consistent inside
-//! the step.
+//! attitude taken from the guidance command. Its step controls its own error: Dormand–Prince
+//! 5(4) sub-steps, each sized so that its local error stays under 1e-5 m, 1e-7 m/s and 1e-5 kg
+//! a tank, which lets the scheduler hand it a whole record interval where nothing else is due
+//! (it has no computer). Thrust, mass flow and the attitude programme are evaluated at each
+//! stage's own time, so they stay consistent inside the step.
 //!
 //! The forces are the force layer's sum for the vehicle proper with the programme attitude,
 //! of which the point mass takes the resultant force (no moments), and of the aerodynamics only
@@ -64,10 +66,85 @@ pub struct PointMass {
     kept: Kept<Eval>,
     /// Scratch for the integration stages.
     scratch: Eval,
-    /// The stages' propellant and flows, kept so that a step allocates nothing.
+    /// The sub-steps' stages, kept so that a step allocates nothing.
+    stages: Stages,
+    /// The stages' propellant.
     stage_propellant: Vec<f64>,
-    stage_flows: [Vec<f64>; 4],
+    /// The propellant's error estimate of a sub-step, kg.
+    error: Vec<f64>,
+    /// The sub-step the controller asks for next, s (saved with the state, so that a trial
+    /// step from the checkpoint is the same function of its length every time).
+    hint: f64,
+    saved_hint: f64,
 }
+
+/// The seven stages of a Dormand–Prince sub-step: the derivatives of r (the velocity), of v
+/// (the acceleration) and of the propellant (the flows); the last stage's forces, which are
+/// those of the solution and become the next present state's (first same as last).
+#[derive(Debug, Clone, Default)]
+struct Stages {
+    kr: [Vector3<f64>; 7],
+    kv: [Vector3<f64>; 7],
+    flows: [Vec<f64>; 7],
+    last: Eval,
+    r5: Vector3<f64>,
+    v5: Vector3<f64>,
+}
+
+/// Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*, table II.5.2): the nodes.
+const DP_C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+/// Its coefficients, row `i` for stage `i + 1`; the last row is the fifth-order solution.
+const DP_A: [[f64; 6]; 6] = [
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// The fifth-order solution less the embedded fourth-order one, per stage.
+const DP_E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+/// The local error a sub-step may leave in position, m.
+const ATOL_R_M: f64 = 1e-5;
+/// The local error a sub-step may leave in velocity, m/s.
+const ATOL_V_M_S: f64 = 1e-7;
+/// The local error a sub-step may leave in a tank's propellant, kg.
+const ATOL_PROPELLANT_KG: f64 = 1e-5;
+/// The longest sub-step, s: no longer than a record interval would ever ask for.
+const MAX_SUBSTEP_S: f64 = 1.0;
+/// The shortest sub-step, s, taken whatever its error estimate.
+const MIN_SUBSTEP_S: f64 = 1e-4;
+/// The most a sub-step grows over the one before.
+const MAX_GROWTH: f64 = 5.0;
 
 impl PointMass {
     /// The state at the start of a run.
@@ -92,8 +169,11 @@ impl PointMass {
             saved: None,
             kept: Kept::default(),
             scratch: Eval::default(),
+            stages: Stages::default(),
             stage_propellant: Vec::new(),
-            stage_flows: Default::default(),
+            error: Vec::new(),
+            hint: MAX_SUBSTEP_S,
+            saved_hint: MAX_SUBSTEP_S,
         }
     }
 
@@ -189,12 +269,14 @@ impl PointMass {
 impl Dynamics for PointMass {
     fn checkpoint(&mut self) {
         super::save(&mut self.saved, &self.state);
+        self.saved_hint = self.hint;
     }
 
     fn rollback(&mut self) {
         if let Some(s) = &self.saved {
             self.state.clone_from(s);
         }
+        self.hint = self.saved_hint;
         self.kept.invalidate();
     }
 
@@ -202,71 +284,169 @@ impl Dynamics for PointMass {
         self.kept.invalidate();
     }
 
+    fn controls_its_error(&self) -> bool {
+        true
+    }
+
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
         let PointMass {
             state: s,
             kept,
             scratch,
+            stages,
             stage_propellant: p,
-            stage_flows: k,
+            error: err_p,
+            hint,
             ..
         } = self;
         let n = s.propellant.len();
-        for f in k.iter_mut() {
+        for f in stages.flows.iter_mut() {
             f.resize(n, 0.0);
         }
-        p.clone_from(&s.propellant);
-        let (r0, v0) = (s.r, s.v);
-        let mut kr = [Vector3::zeros(); 4];
-        let mut kv = [Vector3::zeros(); 4];
-        let fr = [0.0, 0.5, 0.5, 1.0];
-        for stage in 0..4 {
-            if stage == 0 {
-                // The first stage is the present state's sum, kept for the events and the
-                // record: it is taken, not recomputed (a fifth of a step's evaluations).
-                let e = kept.get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e));
-                kr[0] = v0;
-                kv[0] = e.accel;
-                k[0].copy_from_slice(&e.sum.flows);
+        p.resize(n, 0.0);
+        err_p.resize(n, 0.0);
+        let t_end = t + h;
+        let mut tc = t;
+        // The first stage of the first sub-step is the present state's sum, kept for the
+        // events and the record; the first of each later one is the last stage of the one
+        // before (first same as last), unless the rail or the pad moved the state.
+        {
+            let e = kept.get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e));
+            stages.kv[0] = e.accel;
+            stages.flows[0].copy_from_slice(&e.sum.flows);
+        }
+        let mut hs = hint.min(h);
+        let last_valid = loop {
+            let remaining = t_end - tc;
+            // A last sliver is folded into the sub-step before it (1 ns on the grid).
+            let closing = hs >= remaining - 1e-9;
+            let hh = if closing { remaining } else { hs };
+            let (r0, v0) = (s.r, s.v);
+            stages.kr[0] = v0;
+            for stage in 1..7 {
+                let (mut dr, mut dv) = (Vector3::zeros(), Vector3::zeros());
+                for (j, a) in DP_A[stage - 1].iter().enumerate().take(stage) {
+                    if *a != 0.0 {
+                        dr += stages.kr[j] * *a;
+                        dv += stages.kv[j] * *a;
+                    }
+                }
+                for (i, pi) in p.iter_mut().enumerate() {
+                    let mut dp = 0.0;
+                    for (j, a) in DP_A[stage - 1].iter().enumerate().take(stage) {
+                        dp += stages.flows[j][i] * *a;
+                    }
+                    *pi = s.propellant[i] + hh * dp;
+                }
+                let (r, vel) = (r0 + dr * hh, v0 + dv * hh);
+                let ts = if stage == 6 {
+                    tc + hh
+                } else {
+                    tc + DP_C[stage] * hh
+                };
+                let ts = if closing && stage == 6 { t_end } else { ts };
+                let out = if stage == 6 {
+                    &mut stages.last
+                } else {
+                    &mut *scratch
+                };
+                Self::eval(v, cfg, ts, &r, &vel, p, out);
+                stages.kr[stage] = vel;
+                stages.kv[stage] = out.accel;
+                stages.flows[stage].copy_from_slice(&out.sum.flows);
+                if stage == 6 {
+                    // The seventh stage is at the fifth-order solution itself.
+                    stages.r5 = r;
+                    stages.v5 = vel;
+                }
+            }
+            // The embedded fourth-order solution's difference, scaled per component.
+            let (mut er, mut ev) = (Vector3::zeros(), Vector3::zeros());
+            for (j, e) in DP_E.iter().enumerate() {
+                er += stages.kr[j] * *e;
+                ev += stages.kv[j] * *e;
+            }
+            let mut ratio: f64 = 0.0;
+            if !cfg.held_down {
+                ratio = ratio
+                    .max((er * hh).amax() / ATOL_R_M)
+                    .max((ev * hh).amax() / ATOL_V_M_S);
+            }
+            for (i, e) in err_p.iter_mut().enumerate() {
+                *e = hh
+                    * DP_E
+                        .iter()
+                        .enumerate()
+                        .map(|(j, c)| stages.flows[j][i] * *c)
+                        .sum::<f64>();
+                ratio = ratio.max(e.abs() / ATOL_PROPELLANT_KG);
+            }
+            if !ratio.is_finite() {
+                return Err(format!(
+                    "body `vehicle`: non-finite position or velocity at t = {:.6} s",
+                    tc + hh
+                ));
+            }
+            // The usual step-size controller of an order-5 pair, with a safety factor and
+            // bounded growth; a step that failed shrinks at most tenfold.
+            let grow = if ratio == 0.0 {
+                MAX_GROWTH
+            } else {
+                (0.9 * ratio.powf(-0.2)).clamp(0.1, MAX_GROWTH)
+            };
+            if ratio > 1.0 && hh > MIN_SUBSTEP_S {
+                hs = (hh * grow).max(MIN_SUBSTEP_S);
                 continue;
             }
-            let a = h * fr[stage];
-            let (r, vel) = (r0 + kr[stage - 1] * a, v0 + kv[stage - 1] * a);
-            for j in 0..n {
-                p[j] = s.propellant[j] + k[stage - 1][j] * h * fr[stage];
-            }
-            Self::eval(v, cfg, t + a, &r, &vel, p, scratch);
-            kr[stage] = vel;
-            kv[stage] = scratch.accel;
-            k[stage].copy_from_slice(&scratch.sum.flows);
-        }
-        for j in 0..n {
-            p[j] = s.propellant[j] + h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
-        }
-        let (r, vel) = if cfg.held_down {
-            // On the pad the vehicle moves with the Earth; only its propellant is integrated.
-            v.environment.pad_state(t + h)
-        } else {
-            let r = r0 + (kr[0] + kr[1] * 2.0 + kr[2] * 2.0 + kr[3]) * (h / 6.0);
-            let vel = v0 + (kv[0] + kv[1] * 2.0 + kv[2] * 2.0 + kv[3]) * (h / 6.0);
-            match cfg.rail(v) {
-                Some(rail) => {
-                    let on = rail.constrain(&v.environment, t + h, &r, &vel);
-                    (on.r, on.v)
+            let t_next = if closing { t_end } else { tc + hh };
+            let (r, vel) = if cfg.held_down {
+                // On the pad the vehicle moves with the Earth; only its propellant is
+                // integrated.
+                v.environment.pad_state(t_next)
+            } else {
+                match cfg.rail(v) {
+                    Some(rail) => {
+                        let on = rail.constrain(&v.environment, t_next, &stages.r5, &stages.v5);
+                        (on.r, on.v)
+                    }
+                    None => (stages.r5, stages.v5),
                 }
-                None => (r, vel),
+            };
+            if !(r.iter().chain(vel.iter()).all(|x| x.is_finite())
+                && p.iter().all(|x| x.is_finite()))
+            {
+                return Err(format!(
+                    "body `vehicle`: non-finite position or velocity at t = {t_next:.6} s"
+                ));
+            }
+            let valid = r == stages.r5 && vel == stages.v5;
+            s.r = r;
+            s.v = vel;
+            s.propellant.copy_from_slice(p);
+            tc = t_next;
+            // The hint is the size the controller asked for, not the closing sliver's.
+            if !closing || hh >= hs {
+                hs = hh * grow;
+            }
+            if closing {
+                break valid;
+            }
+            if valid {
+                stages.kv[0] = stages.kv[6];
+                let (first, rest) = stages.flows.split_at_mut(1);
+                first[0].copy_from_slice(&rest[5]);
+            } else {
+                Self::eval(v, cfg, tc, &s.r, &s.v, &s.propellant, scratch);
+                stages.kv[0] = scratch.accel;
+                stages.flows[0].copy_from_slice(&scratch.sum.flows);
             }
         };
-        if !(r.iter().chain(vel.iter()).all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
-            return Err(format!(
-                "body `vehicle`: non-finite position or velocity at t = {:.6} s",
-                t + h
-            ));
+        *hint = hs.min(MAX_SUBSTEP_S);
+        if last_valid {
+            kept.set(t_end, |e| std::mem::swap(e, &mut stages.last));
+        } else {
+            kept.invalidate();
         }
-        s.r = r;
-        s.v = vel;
-        std::mem::swap(&mut s.propellant, p);
-        kept.invalidate();
         Ok(())
     }
 

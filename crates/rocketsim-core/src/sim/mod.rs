@@ -408,17 +408,14 @@ impl Simulation {
 
     /// Runs to the end.
     pub fn run(mut self) -> Flight {
-        while !self.finished {
-            self.step();
-        }
+        while self.step_span() {}
         self.flight
     }
 
-    /// Runs until time `t` (or the end of the run).
+    /// Runs until time `t` (or the end of the run): the state is then at the last instant of
+    /// the step grid at or before `t`.
     pub fn run_until(&mut self, t: f64) {
-        while !self.finished && self.next_step_time() <= t + 1e-12 {
-            self.step();
-        }
+        while self.step_span_until(t) {}
     }
 
     /// What the run's options leave without effect (faults where no computer flies), for the
@@ -432,13 +429,67 @@ impl Simulation {
         self.tick_time(self.tick + 1)
     }
 
-    /// Advances one physics step (splitting it at events); returns false once the run has ended.
+    /// Advances one step of the grid, dt (splitting it at events); returns false once the run
+    /// has ended.
     pub fn step(&mut self) -> bool {
+        self.step_ticks(1)
+    }
+
+    /// Advances to the next instant of the grid where something is due: a record, a computer
+    /// cycle, a characterized time, the end. Where a computer flies, or the granularity steps
+    /// at the grid (rigid body, multibody), that is one step of the grid; the point mass,
+    /// which controls its own error, spans up to a record interval in one go (its events
+    /// still split it, and are located inside it as at every step). Returns false once the
+    /// run has ended.
+    pub fn step_span(&mut self) -> bool {
+        self.step_ticks(self.span_ticks(i64::MAX))
+    }
+
+    /// As [`Simulation::step_span`], but ending no later than the last instant of the grid at
+    /// or before `t`; returns false (and does nothing) once that instant is reached or the
+    /// run has ended.
+    pub fn step_span_until(&mut self, t: f64) -> bool {
+        if self.finished || self.next_step_time() > t + 1e-12 {
+            return false;
+        }
+        let mut limit = self.tick + 1;
+        // A bisection-free count: the ticks to `t`, then corrected for the rounding of times.
+        let ahead = ((t - self.tick_time(self.tick)) * NS / self.dt_ns as f64).floor();
+        if ahead.is_finite() && ahead > 1.0 {
+            limit = self.tick + (ahead.min(1e15) as i64);
+        }
+        while self.tick_time(limit + 1) <= t + 1e-12 {
+            limit += 1;
+        }
+        while limit > self.tick + 1 && self.tick_time(limit) > t + 1e-12 {
+            limit -= 1;
+        }
+        self.step_ticks(self.span_ticks(limit))
+    }
+
+    /// The ticks of the next span that ends no later than tick `limit`.
+    fn span_ticks(&self, limit: i64) -> i64 {
+        if self.computer.is_some() || !self.dynamics.controls_its_error() {
+            return 1;
+        }
+        let to_record = self.record_every - self.tick.rem_euclid(self.record_every);
+        // The end's tick (the first at or after it): a span never passes over the end.
+        let end_ticks = ((self.end_s - self.tick_time(self.tick)) * NS / self.dt_ns as f64)
+            .ceil()
+            .clamp(1.0, 1e15) as i64;
+        to_record
+            .min(limit.saturating_sub(self.tick))
+            .min(end_ticks)
+            .max(1)
+    }
+
+    /// Advances `k` ticks of the grid in one step of the dynamics (splitting it at events).
+    fn step_ticks(&mut self, k: i64) -> bool {
         if self.finished {
             return false;
         }
         let t0 = self.time();
-        let t1 = self.tick_time(self.tick + 1).min(self.end_s.max(t0));
+        let t1 = self.tick_time(self.tick + k).min(self.end_s.max(t0));
         if let Err(msg) = self.advance(t0, t1) {
             let t = self.time();
             self.flight.events.push(EventRecord {
@@ -453,7 +504,7 @@ impl Simulation {
             self.close();
             return false;
         }
-        if t1 < self.tick_time(self.tick + 1) {
+        if t1 < self.tick_time(self.tick + k) {
             // The run ends inside this step (`until` off the step grid): the state is at t1.
             if !self.finished {
                 self.record(t1);
@@ -463,7 +514,7 @@ impl Simulation {
             self.close();
             return false;
         }
-        self.tick += 1;
+        self.tick += k;
         let t = self.time();
         if self.tick % self.cycle_ticks == 0 {
             self.computer_cycle(t);
