@@ -5,8 +5,17 @@ use std::collections::HashMap;
 use toml::de::{DeTable, DeValue};
 
 /// Maps dotted keys (`engines.core_1.thrust_scale`, `sequence[2].at_s`) to byte spans.
+///
+/// The index is built when first asked for: a file that builds without an error or a warning
+/// never needs it, and building it is a second parse of the file (a third of a start-up).
 #[derive(Debug, Clone, Default)]
 pub struct SpanIndex {
+    text: String,
+    index: std::sync::OnceLock<Index>,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Index {
     spans: Vec<(String, std::ops::Range<usize>)>,
     by_key: HashMap<String, usize>,
     line_starts: Vec<usize>,
@@ -15,7 +24,35 @@ pub struct SpanIndex {
 impl SpanIndex {
     /// Indexes a TOML text (an unparsable text gives an empty index).
     pub fn new(text: &str) -> Self {
-        let mut index = SpanIndex {
+        SpanIndex {
+            text: text.to_string(),
+            index: std::sync::OnceLock::new(),
+        }
+    }
+
+    fn index(&self) -> &Index {
+        self.index.get_or_init(|| Index::new(&self.text))
+    }
+
+    /// 1-based line of a byte offset.
+    pub fn line_of_offset(&self, offset: usize) -> usize {
+        self.index().line_of_offset(offset)
+    }
+
+    /// Line of a dotted key, or of its nearest declared ancestor.
+    pub fn line_of(&self, key: &str) -> Option<usize> {
+        self.index().line_of(key)
+    }
+
+    /// The deepest key whose span holds the offset.
+    pub fn key_at(&self, offset: usize) -> Option<&str> {
+        self.index().key_at(offset)
+    }
+}
+
+impl Index {
+    fn new(text: &str) -> Self {
+        let mut index = Index {
             line_starts: std::iter::once(0)
                 .chain(text.match_indices('\n').map(|(i, _)| i + 1))
                 .collect(),
@@ -68,13 +105,11 @@ impl SpanIndex {
         }
     }
 
-    /// 1-based line of a byte offset.
-    pub fn line_of_offset(&self, offset: usize) -> usize {
+    fn line_of_offset(&self, offset: usize) -> usize {
         self.line_starts.partition_point(|&s| s <= offset).max(1)
     }
 
-    /// Line of a dotted key, or of its nearest declared ancestor.
-    pub fn line_of(&self, key: &str) -> Option<usize> {
+    fn line_of(&self, key: &str) -> Option<usize> {
         let mut k = key.to_string();
         loop {
             if let Some(&i) = self.by_key.get(&k) {
@@ -85,8 +120,7 @@ impl SpanIndex {
         }
     }
 
-    /// The deepest key whose span holds the offset.
-    pub fn key_at(&self, offset: usize) -> Option<&str> {
+    fn key_at(&self, offset: usize) -> Option<&str> {
         self.spans
             .iter()
             .filter(|(_, s)| s.start <= offset && offset < s.end.max(s.start + 1))
