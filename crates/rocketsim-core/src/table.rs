@@ -35,9 +35,10 @@ impl CsvTable {
         text: &str,
         text_columns: &[&str],
     ) -> Result<(CsvTable, Vec<Vec<String>>), InputError> {
+        // Fields are trimmed here, not by the reader: its trimming builds a new record per row
+        // (a third of a table's parse). `str::trim` strips the same Unicode white space.
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
-            .trim(csv::Trim::All)
             .flexible(true)
             .from_reader(text.as_bytes());
         let header = reader
@@ -50,7 +51,7 @@ impl CsvTable {
             .lines()
             .position(|l| !l.starts_with('#') && !l.trim().is_empty())
             .map_or(1, |i| i + 1);
-        let headers: Vec<String> = header.iter().map(str::to_string).collect();
+        let headers: Vec<String> = header.iter().map(|h| h.trim().to_string()).collect();
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
             return Err(InputError::new(
                 file,
@@ -103,7 +104,7 @@ impl CsvTable {
                 )
                 .at_line(line));
             }
-            for (i, field) in record.iter().enumerate() {
+            for (i, field) in record.iter().map(str::trim).enumerate() {
                 if is_text[i] {
                     let k = text_columns
                         .iter()

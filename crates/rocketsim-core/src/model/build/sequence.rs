@@ -285,6 +285,8 @@ pub(super) fn check_burn_coverage(
     tanks: &[Tank],
     sequence: &[Event],
 ) {
+    type Checked<'a> = (f64, Vec<(&'a Engine, Option<f64>, f64)>, Option<(f64, f64)>);
+    let mut checked: Vec<Checked> = Vec::new();
     for (ti, tank) in tanks.iter().enumerate() {
         let fed: Vec<&Engine> = engines.iter().filter(|e| e.tank == ti).collect();
         if fed.is_empty() || fed.iter().all(|e| e.table_end_s().is_infinite()) {
@@ -300,33 +302,38 @@ pub(super) fn check_burn_coverage(
             })
         };
         // Found once: the search per engine and per tick was most of a vehicle's build.
-        let ignitions: Vec<(&Engine, Option<f64>)> = fed.iter().map(|e| (*e, ign(e))).collect();
-        let Some(t0) = ignitions.iter().filter_map(|(_, ti)| *ti).reduce(f64::min) else {
-            continue;
-        };
-        // Integrate the fed engines' flow at full throttle until the usable propellant is gone.
-        let dt = 0.01;
-        let mut used = 0.0;
-        let mut t = t0;
-        let t_end = ignitions
-            .iter()
-            .filter_map(|(e, ti)| ti.map(|ti| ti + e.table_end_s()))
-            .fold(f64::INFINITY, f64::min);
-        while used < usable && t < t_end + 1e3 {
-            let flow: f64 = ignitions
-                .iter()
-                .map(|(e, ti)| {
-                    ti.map_or(0.0, |ti| e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s)
-                })
-                .sum();
-            if flow <= 0.0 && t > t_end {
-                break;
+        // Identical engines lit together (the core's two, stage 2's four) flow as one, times
+        // their number.
+        let mut ignitions: Vec<(&Engine, Option<f64>, f64)> = Vec::new();
+        for e in &fed {
+            let ti = ign(e);
+            match ignitions
+                .iter_mut()
+                .find(|(x, xi, _)| *xi == ti && x.same_output_as(e))
+            {
+                Some(twin) => twin.2 += 1.0,
+                None => ignitions.push((*e, ti, 1.0)),
             }
-            used += flow * dt;
-            t += dt;
         }
-        // One step of slack: the burn and the table may end on the same tick.
-        if used >= usable && t > t_end + 2.0 * dt {
+        // A tank fed as one already checked (the four boosters) burns as that one did.
+        let same = |(a, ai, an): &(&Engine, Option<f64>, f64),
+                    (b, bi, bn): &(&Engine, Option<f64>, f64)| {
+            ai == bi && an == bn && a.same_output_as(b)
+        };
+        let known = checked.iter().find(|(u, ig, _)| {
+            *u == usable
+                && ig.len() == ignitions.len()
+                && ig.iter().zip(&ignitions).all(|(a, b)| same(a, b))
+        });
+        let overrun = match known {
+            Some((_, _, overrun)) => *overrun,
+            None => {
+                let overrun = burn_overrun(&ignitions, usable);
+                checked.push((usable, ignitions, overrun));
+                overrun
+            }
+        };
+        if let Some((t_end, t)) = overrun {
             let e = fed[0];
             cx.err(
                 &format!("engines.{}.type", e.name),
@@ -340,4 +347,39 @@ pub(super) fn check_burn_coverage(
             );
         }
     }
+}
+
+/// Integrates the flow of a tank's engines (each with its ignition time and its number of
+/// identical twins) at full throttle until its `usable` propellant is gone; returns when the
+/// first thrust table ends and when the tank would be empty, if that is after the table.
+fn burn_overrun(ignitions: &[(&Engine, Option<f64>, f64)], usable: f64) -> Option<(f64, f64)> {
+    let t0 = ignitions
+        .iter()
+        .filter_map(|(_, ti, _)| *ti)
+        .reduce(f64::min)?;
+    // Integrate the fed engines' flow at full throttle until the usable propellant is gone.
+    let dt = 0.01;
+    let mut used = 0.0;
+    let mut t = t0;
+    let t_end = ignitions
+        .iter()
+        .filter_map(|(e, ti, _)| ti.map(|ti| ti + e.table_end_s()))
+        .fold(f64::INFINITY, f64::min);
+    while used < usable && t < t_end + 1e3 {
+        let flow: f64 = ignitions
+            .iter()
+            .map(|(e, ti, n)| {
+                ti.map_or(0.0, |ti| {
+                    n * e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s
+                })
+            })
+            .sum();
+        if flow <= 0.0 && t > t_end {
+            break;
+        }
+        used += flow * dt;
+        t += dt;
+    }
+    // One step of slack: the burn and the table may end on the same tick.
+    (used >= usable && t > t_end + 2.0 * dt).then_some((t_end, t))
 }
