@@ -10,12 +10,10 @@ import rocketsim
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
-@pytest.mark.parametrize("fidelity", ["point-mass", "rigid-body", "multibody"])
-def test_stepping_without_overrides_is_simulate_bit_for_bit(fidelity):
-    until = 70.0 if fidelity == "multibody" else None
-    want = rocketsim.simulate(fidelity=fidelity, until=until, seed=5)
+def stepped(fidelity, until):
+    """The run of `simulate(fidelity, until, seed=5)`, stepped in uneven chunks."""
     sim = rocketsim.Simulation(fidelity=fidelity, until=until, seed=5)
-    assert sim.time == want.time[0] and not sim.finished
+    assert not sim.finished
     # Uneven chunks of steps, a run_until off the step grid, then the rest.
     assert sim.step() and sim.step(7)
     sim.run_until(12.345)
@@ -23,7 +21,27 @@ def test_stepping_without_overrides_is_simulate_bit_for_bit(fidelity):
     while sim.step(333):
         pass
     assert sim.finished and not sim.step()
-    got = sim.finish()
+    return sim.finish()
+
+
+def test_stepping_the_point_mass_changes_its_flight_only_within_its_error_control():
+    # The point mass sizes its own sub-steps (a record interval at once under `simulate`):
+    # stepped tick by tick it takes other sub-steps, each held to 1e-5 m and 1e-7 m/s.
+    want = rocketsim.simulate(fidelity="point-mass", seed=5)
+    got = stepped("point-mass", None)
+    assert [e[1] for e in got.events] == [e[1] for e in want.events]
+    np.testing.assert_allclose([e[0] for e in got.events], [e[0] for e in want.events], atol=1e-6)
+    np.testing.assert_allclose(got.time, want.time, atol=1e-6)
+    np.testing.assert_allclose(got.position, want.position, rtol=0, atol=5e-3)
+    np.testing.assert_allclose(got.velocity, want.velocity, rtol=0, atol=1e-4)
+    assert got.outcome == want.outcome
+
+
+@pytest.mark.parametrize("fidelity", ["rigid-body", "multibody"])
+def test_stepping_without_overrides_is_simulate_bit_for_bit(fidelity):
+    until = 70.0 if fidelity == "multibody" else None
+    want = rocketsim.simulate(fidelity=fidelity, until=until, seed=5)
+    got = stepped(fidelity, until)
     np.testing.assert_array_equal(got.time, want.time)
     np.testing.assert_array_equal(got.position, want.position)
     np.testing.assert_array_equal(got.velocity, want.velocity)

@@ -911,7 +911,9 @@ enum SimState {
 /// read `time`, `finished` and `state` between steps, replace the flight computer's commands
 /// with `set_attitude` / `set_gimbal` (degrees), and take the record with `flight()` (so far)
 /// or `finish()` (run to the end). Stepped without overrides it flies exactly the flight
-/// `simulate` returns. The GIL is released while it steps.
+/// `simulate` returns (at point mass, which sizes its own sub-steps, stepped in other chunks
+/// than a record interval it flies it to its error control). The GIL is released while it
+/// steps.
 #[pyclass(module = "rocketsim", frozen)]
 struct Simulation {
     inner: std::sync::Mutex<SimState>,
@@ -1186,7 +1188,7 @@ impl Simulation {
         })
     }
 
-    /// Advances n physics steps (fewer if the run ends); returns whether the run goes on
+    /// Advances n steps of the grid, dt (fewer if the run ends); returns whether the run goes on
     /// (False once it has completed). Raises FlightStopped if a guard or a failure stops the
     /// flight, in this call or before it.
     #[pyo3(signature = (n = 1))]

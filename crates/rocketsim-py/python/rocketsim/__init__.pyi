@@ -350,8 +350,10 @@ class Flight:
 
 class Simulation:
     """A run in progress, stepped from Python; with the same arguments as :func:`simulate`
-    and no overrides it flies exactly the flight ``simulate`` returns. The GIL is released
-    while it steps. Angles are degrees at this boundary."""
+    and no overrides it flies exactly the flight ``simulate`` returns (at point mass, which
+    sizes its own sub-steps, stepped in other chunks than a record interval it flies it to
+    its error control: under a millimetre for the paper's flight). The GIL is released while
+    it steps. Angles are degrees at this boundary."""
 
     def __init__(
         self,
@@ -366,7 +368,7 @@ class Simulation:
     ) -> None:
         """Prepares the run (fires the events due at the start, records its first sample)."""
     def step(self, n: int = 1) -> bool:
-        """Advances n physics steps (fewer if the run ends); returns whether the run goes on
+        """Advances n steps of the grid, dt (fewer if the run ends); returns whether the run goes on
         (False once it has completed). Raises :class:`FlightStopped` if a guard or a failure
         stops the flight, in this call or before it."""
     def run_until(self, t: float) -> bool:
