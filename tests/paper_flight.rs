@@ -162,4 +162,8 @@ fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
     assert!((sim.time() - 12.34).abs() < 1e-9, "{}", sim.time());
     sim.run_until(12.345);
     assert!((sim.time() - 12.34).abs() < 1e-9, "{}", sim.time());
+    // A time past the end, or infinite, runs to the end.
+    sim.run_until(f64::INFINITY);
+    assert!(sim.is_finished());
+    assert_eq!(sim.flight().events.len(), spans.events.len());
 }

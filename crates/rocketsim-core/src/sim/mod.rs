@@ -452,6 +452,10 @@ impl Simulation {
         if self.finished || self.next_step_time() > t + 1e-12 {
             return false;
         }
+        if t >= self.end_s {
+            // To the end (an infinite `t` too): the span stops there by itself.
+            return self.step_span();
+        }
         let mut limit = self.tick + 1;
         // A bisection-free count: the ticks to `t`, then corrected for the rounding of times.
         let ahead = ((t - self.tick_time(self.tick)) * NS / self.dt_ns as f64).floor();
