@@ -874,3 +874,48 @@ fn two_icd_messages_on_one_subaddress_or_a_rate_that_does_not_divide_the_frame()
         "a `imu-increments` message is rt-to-bc, not bc-to-rt",
     );
 }
+
+#[test]
+fn a_thrust_table_short_of_the_burn_is_reported_for_every_tank_it_feeds() {
+    // The paper's stage-1 table cut at 40 s of burn: the core (two engines) and each of the
+    // four boosters (one each) would drain their tanks after it ends. The check flows the
+    // core's twins as one and integrates the boosters' identical tanks once; each tank is
+    // still reported, with its own time.
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper/thrust_stage1.csv");
+    let text = std::fs::read_to_string(src).unwrap();
+    let cut_from = text.find("\n41.00,").expect("a row at 41 s");
+    let (_s, p) = common::paper_copy(&[("thrust_stage1.csv", &text[cut_from..], "\n")]);
+    let errs = match Vehicle::load(&p) {
+        Ok(_) => panic!("a stage-1 table ending at 40 s should be refused"),
+        Err(e) => e.0,
+    };
+    let short: Vec<&InputError> = errs
+        .iter()
+        .filter(|e| e.message.contains("extend the table"))
+        .collect();
+    let keys: Vec<&str> = short.iter().filter_map(|e| e.key.as_deref()).collect();
+    assert_eq!(
+        keys,
+        [
+            "engines.core_1.type",
+            "engines.booster_1.type",
+            "engines.booster_2.type",
+            "engines.booster_3.type",
+            "engines.booster_4.type"
+        ],
+        "{errs:?}"
+    );
+    // Each tank empties when the flight's exhausted cut-off comes (62.73 s, the paper's and
+    // `tests/paper_flight.rs`'s), to the check's 10 ms steps and one of slack: the core's tank,
+    // sized for two engines, with both of them counted.
+    for e in &short {
+        let about: f64 = e
+            .message
+            .split("until about ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no time in {:?}", e.message));
+        assert!((about - 62.73).abs() < 0.021, "{about} s: {:?}", e.message);
+    }
+}

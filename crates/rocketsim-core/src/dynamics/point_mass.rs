@@ -70,8 +70,6 @@ pub struct PointMass {
     stages: Stages,
     /// The stages' propellant.
     stage_propellant: Vec<f64>,
-    /// The propellant's error estimate of a sub-step, kg.
-    error: Vec<f64>,
     /// The sub-step the controller asks for next, s (saved with the state, so that a trial
     /// step from the checkpoint is the same function of its length every time).
     hint: f64,
@@ -171,7 +169,6 @@ impl PointMass {
             scratch: Eval::default(),
             stages: Stages::default(),
             stage_propellant: Vec::new(),
-            error: Vec::new(),
             hint: MAX_SUBSTEP_S,
             saved_hint: MAX_SUBSTEP_S,
         }
@@ -295,7 +292,6 @@ impl Dynamics for PointMass {
             scratch,
             stages,
             stage_propellant: p,
-            error: err_p,
             hint,
             ..
         } = self;
@@ -304,7 +300,6 @@ impl Dynamics for PointMass {
             f.resize(n, 0.0);
         }
         p.resize(n, 0.0);
-        err_p.resize(n, 0.0);
         let t_end = t + h;
         let mut tc = t;
         // The first stage of the first sub-step is the present state's sum, kept for the
@@ -339,12 +334,10 @@ impl Dynamics for PointMass {
                     *pi = s.propellant[i] + hh * dp;
                 }
                 let (r, vel) = (r0 + dr * hh, v0 + dv * hh);
-                let ts = if stage == 6 {
-                    tc + hh
-                } else {
-                    tc + DP_C[stage] * hh
+                let ts = match stage {
+                    6 if closing => t_end,
+                    _ => tc + DP_C[stage] * hh,
                 };
-                let ts = if closing && stage == 6 { t_end } else { ts };
                 let out = if stage == 6 {
                     &mut stages.last
                 } else {
@@ -372,14 +365,9 @@ impl Dynamics for PointMass {
                     .max((er * hh).amax() / ATOL_R_M)
                     .max((ev * hh).amax() / ATOL_V_M_S);
             }
-            for (i, e) in err_p.iter_mut().enumerate() {
-                *e = hh
-                    * DP_E
-                        .iter()
-                        .enumerate()
-                        .map(|(j, c)| stages.flows[j][i] * *c)
-                        .sum::<f64>();
-                ratio = ratio.max(e.abs() / ATOL_PROPELLANT_KG);
+            for i in 0..n {
+                let e: f64 = DP_E.iter().zip(&stages.flows).map(|(c, f)| f[i] * c).sum();
+                ratio = ratio.max((e * hh).abs() / ATOL_PROPELLANT_KG);
             }
             if !ratio.is_finite() {
                 return Err(format!(

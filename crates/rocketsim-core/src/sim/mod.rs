@@ -457,7 +457,8 @@ impl Simulation {
             return self.step_span();
         }
         let mut limit = self.tick + 1;
-        // A bisection-free count: the ticks to `t`, then corrected for the rounding of times.
+        // The ticks to `t` counted, then moved to the last whose time (as `tick_time` rounds
+        // it) is not after `t`: the same instant the tick-by-tick loop stopped at.
         let ahead = ((t - self.tick_time(self.tick)) * NS / self.dt_ns as f64).floor();
         if ahead.is_finite() && ahead > 1.0 {
             limit = self.tick + (ahead.min(1e15) as i64);
@@ -562,8 +563,8 @@ impl Simulation {
         !self.finished
     }
 
-    /// The guards checked every step at `t`: a tank below empty (a segment below its dry
-    /// mass) and the vehicle proper below the ground. (The envelope's limits are checked on
+    /// The guards checked at the end of every step or span, at `t`: a tank below empty (a
+    /// segment below its dry mass) and the vehicle proper below the ground. (The envelope's limits are checked on
     /// the recorded samples, [`Simulation::envelope`]; a non-finite state is refused by each
     /// granularity's step.)
     fn guards(&self, t: f64) -> Option<(&'static str, String)> {

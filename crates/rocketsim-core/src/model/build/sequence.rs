@@ -285,8 +285,7 @@ pub(super) fn check_burn_coverage(
     tanks: &[Tank],
     sequence: &[Event],
 ) {
-    type Checked<'a> = (f64, Vec<(&'a Engine, Option<f64>, f64)>, Option<(f64, f64)>);
-    let mut checked: Vec<Checked> = Vec::new();
+    let mut checked: Vec<CheckedTank> = Vec::new();
     for (ti, tank) in tanks.iter().enumerate() {
         let fed: Vec<&Engine> = engines.iter().filter(|e| e.tank == ti).collect();
         if fed.is_empty() || fed.iter().all(|e| e.table_end_s().is_infinite()) {
@@ -304,32 +303,36 @@ pub(super) fn check_burn_coverage(
         // Found once: the search per engine and per tick was most of a vehicle's build.
         // Identical engines lit together (the core's two, stage 2's four) flow as one, times
         // their number.
-        let mut ignitions: Vec<(&Engine, Option<f64>, f64)> = Vec::new();
+        let mut feeds: Vec<Feed> = Vec::new();
         for e in &fed {
-            let ti = ign(e);
-            match ignitions
+            let ignition_s = ign(e);
+            match feeds
                 .iter_mut()
-                .find(|(x, xi, _)| *xi == ti && x.same_output_as(e))
+                .find(|f| f.ignition_s == ignition_s && f.engine.same_output_as(e))
             {
-                Some(twin) => twin.2 += 1.0,
-                None => ignitions.push((*e, ti, 1.0)),
+                Some(twin) => twin.count += 1.0,
+                None => feeds.push(Feed {
+                    engine: e,
+                    ignition_s,
+                    count: 1.0,
+                }),
             }
         }
         // A tank fed as one already checked (the four boosters) burns as that one did.
-        let same = |(a, ai, an): &(&Engine, Option<f64>, f64),
-                    (b, bi, bn): &(&Engine, Option<f64>, f64)| {
-            ai == bi && an == bn && a.same_output_as(b)
-        };
-        let known = checked.iter().find(|(u, ig, _)| {
-            *u == usable
-                && ig.len() == ignitions.len()
-                && ig.iter().zip(&ignitions).all(|(a, b)| same(a, b))
+        let known = checked.iter().find(|c| {
+            c.usable == usable
+                && c.feeds.len() == feeds.len()
+                && c.feeds.iter().zip(&feeds).all(|(a, b)| a.flows_as(b))
         });
         let overrun = match known {
-            Some((_, _, overrun)) => *overrun,
+            Some(c) => c.overrun,
             None => {
-                let overrun = burn_overrun(&ignitions, usable);
-                checked.push((usable, ignitions, overrun));
+                let overrun = burn_overrun(&feeds, usable);
+                checked.push(CheckedTank {
+                    usable,
+                    feeds,
+                    overrun,
+                });
                 overrun
             }
         };
@@ -349,28 +352,47 @@ pub(super) fn check_burn_coverage(
     }
 }
 
-/// Integrates the flow of a tank's engines (each with its ignition time and its number of
-/// identical twins) at full throttle until its `usable` propellant is gone; returns when the
-/// first thrust table ends and when the tank would be empty, if that is after the table.
-fn burn_overrun(ignitions: &[(&Engine, Option<f64>, f64)], usable: f64) -> Option<(f64, f64)> {
-    let t0 = ignitions
-        .iter()
-        .filter_map(|(_, ti, _)| *ti)
-        .reduce(f64::min)?;
-    // Integrate the fed engines' flow at full throttle until the usable propellant is gone.
+/// Engines of one tank that flow alike: `count` identical engines lit at `ignition_s`.
+struct Feed<'a> {
+    engine: &'a Engine,
+    /// From a timed event; `None` for an engine lit by a condition (it cannot be known here).
+    ignition_s: Option<f64>,
+    count: f64,
+}
+
+impl Feed<'_> {
+    fn flows_as(&self, other: &Feed) -> bool {
+        self.ignition_s == other.ignition_s
+            && self.count == other.count
+            && self.engine.same_output_as(other.engine)
+    }
+}
+
+/// A tank whose burn was integrated: its usable propellant (kg), its feeds, and what
+/// [`burn_overrun`] found.
+struct CheckedTank<'a> {
+    usable: f64,
+    feeds: Vec<Feed<'a>>,
+    overrun: Option<(f64, f64)>,
+}
+
+/// Integrates a tank's feeds at full throttle until its `usable` propellant is gone; returns
+/// when the first thrust table ends and when the tank would be empty, if that is after it.
+fn burn_overrun(feeds: &[Feed], usable: f64) -> Option<(f64, f64)> {
+    let t0 = feeds.iter().filter_map(|f| f.ignition_s).reduce(f64::min)?;
     let dt = 0.01;
     let mut used = 0.0;
     let mut t = t0;
-    let t_end = ignitions
+    let t_end = feeds
         .iter()
-        .filter_map(|(e, ti, _)| ti.map(|ti| ti + e.table_end_s()))
+        .filter_map(|f| f.ignition_s.map(|ti| ti + f.engine.table_end_s()))
         .fold(f64::INFINITY, f64::min);
     while used < usable && t < t_end + 1e3 {
-        let flow: f64 = ignitions
+        let flow: f64 = feeds
             .iter()
-            .map(|(e, ti, n)| {
-                ti.map_or(0.0, |ti| {
-                    n * e.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s
+            .map(|f| {
+                f.ignition_s.map_or(0.0, |ti| {
+                    f.count * f.engine.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s
                 })
             })
             .sum();
