@@ -257,13 +257,15 @@ pub fn mc(a: McArgs, interrupted: Arc<AtomicBool>) -> Result<std::process::ExitC
 /// The statistics of every numeric column of `runs.csv` and the impact ellipses, and each
 /// kind of impact point with every run's point.
 fn summarise(c: &Campaign, path: &Path) -> Result<(Summary, Vec<globe::ImpactSet>), Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+    // Read a line at a time: the file is the campaign's largest thing (~0.6 KB a run).
+    let file = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
     let header = c.header();
     let numeric = header.len() - 1;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); numeric];
     let mut failed = 0;
     let mut runs = 0;
-    for line in text.lines().skip(1) {
+    for line in std::io::BufRead::lines(std::io::BufReader::new(file)).skip(1) {
+        let line = line.map_err(|e| io_err(path, e))?;
         runs += 1;
         let cells: Vec<&str> = line.splitn(numeric + 1, ',').collect();
         if cells.get(numeric).is_some_and(|f| !f.is_empty()) {

@@ -96,11 +96,20 @@ pub fn impacts_kml(name: &str, sets: &[ImpactSet], ground_alt_m: f64) -> String 
 /// The impacts as CZML: the document packet, a point per run and kind, and each ellipse as a
 /// polygon on the ground.
 pub fn impacts_czml(name: &str, sets: &[ImpactSet], ground_alt_m: f64) -> String {
-    let mut packets = vec![json!({"id": "document", "name": name, "version": "1.0"})];
+    // Each packet is written out as it is made: a tree of every packet at once was most of a
+    // 10 000-run campaign's peak memory (about 1 KB a point).
+    let mut out = String::from("[");
+    let mut push = |packet: Value| {
+        if out.len() > 1 {
+            out.push(',');
+        }
+        out.push_str(&packet.to_string());
+    };
+    push(json!({"id": "document", "name": name, "version": "1.0"}));
     for s in sets {
         for (run, lat, lon) in &s.points {
             let p = Geodetic::from_deg(*lat, *lon, ground_alt_m).to_ecef();
-            packets.push(json!({
+            push(json!({
                 "id": format!("{}/run-{run}", s.name),
                 "name": format!("{}: run {run}", s.name),
                 "position": {"cartesian": [p.x, p.y, p.z]},
@@ -112,7 +121,7 @@ pub fn impacts_czml(name: &str, sets: &[ImpactSet], ground_alt_m: f64) -> String
                 .into_iter()
                 .flat_map(|(lat, lon)| [lon, lat, ground_alt_m])
                 .collect();
-            packets.push(json!({
+            push(json!({
                 "id": format!("{}/ellipse", s.name),
                 "name": format!("{}: 3-sigma ellipse", s.name),
                 "description": format!(
@@ -128,7 +137,8 @@ pub fn impacts_czml(name: &str, sets: &[ImpactSet], ground_alt_m: f64) -> String
             }));
         }
     }
-    Value::Array(packets).to_string()
+    out.push(']');
+    out
 }
 
 #[cfg(test)]
