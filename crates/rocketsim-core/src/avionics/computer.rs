@@ -443,10 +443,17 @@ fn step_servos(
         let until = if k < due { pending[k].time_s } else { t };
         let piece = until - at;
         if piece > 0.0 {
+            // Every servo is stepped over the same piece: each hands its e^{Aτ} to the next.
+            let mut last: Option<&Servo> = None;
             for (i, s) in servos.iter_mut().enumerate() {
                 if let Some([sy, sz]) = s {
+                    if let Some(prev) = last {
+                        sy.share_transition(prev);
+                    }
                     sy.step(input[i][0], piece);
+                    sz.share_transition(sy);
                     sz.step(input[i][1], piece);
+                    last = Some(&*sz);
                 }
             }
             at = until;

@@ -210,6 +210,15 @@ impl Servo {
         (self.cmd + e1, v1)
     }
 
+    /// Takes `other`'s last transition coefficients when it is the same actuator (equal
+    /// parameters): servos of identical engines stepped over the same interval then compute
+    /// e^{Aτ} once between them, with the same result to the bit.
+    pub fn share_transition(&self, other: &Servo) {
+        if self.params == other.params {
+            self.coeffs.set(other.coeffs.get());
+        }
+    }
+
     /// The coefficients (E·C, E·S) of e^{Aτ}, from the cache when τ repeats.
     fn transition(&self, tau: f64) -> (f64, f64) {
         let (t, ec, es) = self.coeffs.get();
