@@ -407,6 +407,9 @@ fn run(
         sample_at_s: at.clone(),
         faults,
         allow_long_run,
+        // The transfers' record goes only to the files of `--out`: without it, the buses fly
+        // as declared and only their statistics are kept.
+        record_bus: out.is_some(),
         ..RunOptions::default()
     };
     // The output directory is checked before the flight, so that a finished flight is not

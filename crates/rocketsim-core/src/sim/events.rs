@@ -126,16 +126,17 @@ impl EventEngine {
             .find(|&i| self.fired[i].is_none() && self.scheduled[i].is_some_and(|s| s <= t))
     }
 
-    /// The value of every unfired condition (positive: not yet; zero or negative: true).
+    /// The value of every unfired condition (positive: not yet; zero or negative: true), into
+    /// `out` (cleared first; the caller keeps it, as there are two of these a step).
     pub(super) fn conditions(
         &self,
         v: &Vehicle,
         cfg: &Config,
         d: &dyn Dynamics,
         t: f64,
-    ) -> Vec<(usize, f64)> {
-        // Sized at once: two of these a step, and a filtered collect grows its vector.
-        let mut out = Vec::with_capacity(self.events.len());
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        out.clear();
         out.extend(
             (0..self.events.len())
                 .filter(|&i| {
@@ -143,7 +144,6 @@ impl EventEngine {
                 })
                 .map(|i| (i, self.condition(i, v, cfg, d, t))),
         );
-        out
     }
 
     pub(super) fn condition(

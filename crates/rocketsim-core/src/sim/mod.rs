@@ -74,6 +74,8 @@ pub struct Simulation {
     guard_tripped: Option<(&'static str, String)>,
     /// Where the vehicle proper reached the ground (the granularity records the spent bodies').
     proper_impact: Option<crate::record::Impact>,
+    /// The event conditions at a step's start and end, kept so that a step allocates nothing.
+    conditions: [Vec<(usize, f64)>; 2],
 }
 
 impl Simulation {
@@ -267,6 +269,7 @@ impl Simulation {
             ended_off_grid: None,
             guard_tripped: None,
             proper_impact: None,
+            conditions: Default::default(),
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -692,6 +695,20 @@ impl Simulation {
     }
 
     fn advance(&mut self, t0: f64, t1: f64) -> Result<(), String> {
+        let [mut g0, mut g1] = std::mem::take(&mut self.conditions);
+        let flown = self.advance_with(t0, t1, &mut g0, &mut g1);
+        self.conditions = [g0, g1];
+        flown
+    }
+
+    /// [`Simulation::advance`] with the buffers of the conditions at each step's two ends.
+    fn advance_with(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        g0: &mut Vec<(usize, f64)>,
+        g1: &mut Vec<(usize, f64)>,
+    ) -> Result<(), String> {
         let mut tc = t0;
         while tc < t1 && !self.finished {
             let next_timed = self.events.next_timed_after(tc).filter(|t| *t <= t1);
@@ -710,16 +727,14 @@ impl Simulation {
                 }
             }
             self.dynamics.checkpoint();
-            let g0 = self
-                .events
-                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc);
+            self.events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc, g0);
             self.dynamics.step(&self.vehicle, &self.cfg, tc, tn - tc)?;
-            let g1 = self
-                .events
-                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn);
+            self.events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn, g1);
             let crossed: Vec<(usize, f64, f64)> = g0
                 .iter()
-                .zip(&g1)
+                .zip(g1.iter())
                 .filter(|((_, a), (_, b))| *a > 0.0 && *b <= 0.0)
                 .map(|((i, a), (_, b))| (*i, *a, *b))
                 .collect();
@@ -745,14 +760,13 @@ impl Simulation {
             self.dynamics
                 .step(&self.vehicle, &self.cfg, tc, t_star - tc)?;
             self.end_substep(t_star - tc, t_star);
-            let g = self
-                .events
-                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star);
+            self.events
+                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t_star, g1);
             // Conditions are edges (false → true, as Modelica's `when`): one that was already
             // true at the start of the step does not fire here just because another did.
-            let due: Vec<usize> = g
+            let due: Vec<usize> = g1
                 .iter()
-                .zip(&g0)
+                .zip(g0.iter())
                 .filter(|((_, v), (_, before))| *v <= 0.0 && *before > 0.0)
                 .map(|((i, _), _)| *i)
                 .collect();

@@ -57,7 +57,8 @@ pub struct RunOptions {
     pub sample_at_s: Vec<f64>,
     /// Faults injected into the avionics, on top of the vehicle's own `[[faults]]`.
     pub faults: Vec<FaultDecl>,
-    /// Keep every bus transfer in the record (`Flight::bus`); a campaign turns it off.
+    /// Keep every bus transfer in the record (`Flight::bus`); a campaign, and the CLI's `run`
+    /// without `--out`, turn it off (the buses fly the same; only their statistics are kept).
     pub record_bus: bool,
     /// Fly a run of more than [`MAX_STEPS`] physics steps (refused otherwise: a mistyped
     /// `dt` of 1e-9 s would run for hours without a word).
