@@ -379,3 +379,74 @@ fn identical_engines_evaluated_once_push_as_each_evaluated_alone() {
     assert_eq!(thrust(&c, 2), thrust(&a, 2));
     assert!((thrust(&c, 3) / thrust(&a, 3) - 1.01).abs() < 1e-12);
 }
+
+#[test]
+fn forces_listed_again_after_the_actuators_moved_are_a_whole_sum_to_the_bit() {
+    // Between one step's end and the next one's start only the servos (and the RCS) move:
+    // the forces are listed again from what the state gave instead of summed anew. At a
+    // turning, draining, swung state in the air (thrust, aerodynamics with the engines'
+    // deflections, the inertia rate, the RCS torque all present), the re-listed sum under new
+    // angles and a new RCS torque is the whole sum under them, every force and torque equal.
+    let v = Vehicle::paper().unwrap();
+    let mut cfg = Config::initial(&v);
+    cfg.held_down = false;
+    for e in cfg.engines.iter_mut().take(6) {
+        e.ignited_at = Some(-1.0);
+    }
+    let t = 20.0;
+    let mut rb = RigidBody::new(&v, &cfg, t);
+    let prop: Vec<f64> = rb.state().propellant.iter().map(|p| p * 0.8).collect();
+    let body = BodyState {
+        segments: &cfg.bodies[0],
+        root: v.root_of(&cfg.bodies[0]),
+        proper: true,
+        r_cg: Vector3::new(3000.0, 6000.0, -50.0),
+        v_cg: Vector3::new(250.0, 420.0, 12.0),
+        q: rb.state().q,
+        w_b: Vector3::new(0.01, -0.03, 0.02),
+        cg_m: Vector3::new(14.0, 0.01, -0.02),
+        mass_kg: 150_000.0,
+        propellant: &prop,
+    };
+    let whole = |cfg: &Config| {
+        let mut s = ForceSum::new(v.tanks.len());
+        forces::sum(&v, cfg, &body, t, AeroLoads::Full, &mut s);
+        s
+    };
+    let mut listed = whole(&cfg);
+    assert!(listed.air.dynamic_pressure_pa > 1e4);
+    for (i, g) in cfg.gimbal_rad.iter_mut().enumerate() {
+        *g = [0.01 * (i as f64 - 2.5), -0.004 * i as f64];
+    }
+    cfg.rcs_torque_n_m = Vector3::new(500.0, -2000.0, 3000.0);
+    forces::resum_actuated(&v, &cfg, &body, t, AeroLoads::Full, &mut listed);
+    let fresh = whole(&cfg);
+    assert_eq!(listed.forces, fresh.forces);
+    assert_eq!(listed.torques, fresh.torques);
+    assert_eq!(listed, fresh);
+    assert!(listed.torques.iter().any(|q| q.source == Source::Rcs));
+    assert!(listed.torques.iter().any(|q| q.source == Source::InertiaRate));
+    let swung = fresh
+        .forces
+        .iter()
+        .find(|f| f.source == Source::Engine(5))
+        .unwrap();
+    assert!(swung.force_b.y.abs() > 1e-3 * swung.force_b.norm());
+
+    // The rigid body takes that path when only the actuators moved, and its kept evaluation
+    // is then the one a fresh body at the same state would compute.
+    use rocketsim::dynamics::Dynamics;
+    let mut cfg0 = Config::initial(&v);
+    cfg0.held_down = false;
+    for e in cfg0.engines.iter_mut().take(6) {
+        e.ignited_at = Some(-1.0);
+    }
+    let before = rb.sensed(&v, &cfg0, t).unwrap();
+    rb.actuators_moved();
+    let after = rb.sensed(&v, &cfg, t).unwrap();
+    let fresh_body = RigidBody::new(&v, &cfg, t);
+    let expect = fresh_body.sensed(&v, &cfg, t).unwrap();
+    assert_eq!(after.specific_force_b, expect.specific_force_b);
+    assert_eq!(after.rate_dot_b, expect.rate_dot_b);
+    assert_ne!(after.rate_dot_b, before.rate_dot_b);
+}

@@ -167,9 +167,15 @@ pub trait Dynamics: Send {
     fn controls_its_error(&self) -> bool {
         false
     }
-    /// The configuration changed at the present time (an event fired, the actuators moved, an
-    /// override was set): the forces kept for the present state no longer hold.
+    /// The configuration changed at the present time (an event fired, an override was set):
+    /// the forces kept for the present state no longer hold.
     fn reconfigured(&mut self);
+    /// Only the actuators moved at the present time (the engines' swing angles and the RCS
+    /// torque of the configuration): a granularity may list its kept forces again from what
+    /// the state alone gave ([`crate::forces::resum_actuated`]) instead of summing anew.
+    fn actuators_moved(&mut self) {
+        self.reconfigured();
+    }
     /// Observables of the vehicle proper at time `t`.
     fn observe(&self, v: &Vehicle, cfg: &Config, t: f64) -> Observation;
     /// Propellant left per tank, kg.
@@ -216,6 +222,8 @@ pub trait Dynamics: Send {
 pub struct Kept<T> {
     /// The time of the kept value; `None` when it is stale.
     at: Cell<Option<f64>>,
+    /// The actuators moved since the value was computed (the state did not).
+    actuated: Cell<bool>,
     value: RefCell<T>,
 }
 
@@ -224,17 +232,38 @@ impl<T> Kept<T> {
     pub fn new(value: T) -> Kept<T> {
         Kept {
             at: Cell::new(None),
+            actuated: Cell::new(false),
             value: RefCell::new(value),
         }
     }
 
     /// The value at time `t`, computed into its buffers by `compute` if it is stale or was
-    /// kept for another time.
+    /// kept for another time (or the actuators moved since).
     pub fn get(&self, t: f64, compute: impl FnOnce(&mut T)) -> Ref<'_, T> {
-        if self.at.get() != Some(t) {
+        if self.at.get() != Some(t) || self.actuated.get() {
             compute(&mut self.value.borrow_mut());
             self.at.set(Some(t));
+            self.actuated.set(false);
         }
+        self.value.borrow()
+    }
+
+    /// As [`Kept::get`], but a value at `t` that only the actuators have overtaken is brought
+    /// up to date by `refresh` (which finds in its buffers the value it had), not computed
+    /// anew.
+    pub fn get_refreshed(
+        &self,
+        t: f64,
+        compute: impl FnOnce(&mut T),
+        refresh: impl FnOnce(&mut T),
+    ) -> Ref<'_, T> {
+        if self.at.get() != Some(t) {
+            compute(&mut self.value.borrow_mut());
+        } else if self.actuated.get() {
+            refresh(&mut self.value.borrow_mut());
+        }
+        self.at.set(Some(t));
+        self.actuated.set(false);
         self.value.borrow()
     }
 
@@ -243,11 +272,18 @@ impl<T> Kept<T> {
     pub fn set(&self, t: f64, put: impl FnOnce(&mut T)) {
         put(&mut self.value.borrow_mut());
         self.at.set(Some(t));
+        self.actuated.set(false);
     }
 
     /// The state or the configuration changed.
     pub fn invalidate(&self) {
         self.at.set(None);
+        self.actuated.set(false);
+    }
+
+    /// Only the actuators moved: see [`Kept::get_refreshed`].
+    pub fn actuators_moved(&self) {
+        self.actuated.set(self.at.get().is_some());
     }
 }
 
@@ -255,6 +291,7 @@ impl<T: Clone> Clone for Kept<T> {
     fn clone(&self) -> Self {
         Kept {
             at: Cell::new(self.at.get()),
+            actuated: Cell::new(self.actuated.get()),
             value: RefCell::new(self.value.borrow().clone()),
         }
     }
@@ -265,5 +302,34 @@ pub(crate) fn save<T: Clone>(saved: &mut Option<T>, state: &T) {
     match saved {
         Some(s) => s.clone_from(state),
         None => *saved = Some(state.clone()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Kept;
+
+    #[test]
+    fn a_kept_value_is_refreshed_only_where_the_actuators_alone_moved() {
+        // (computations, refreshes) counted in the value itself.
+        let kept = Kept::new((0, 0));
+        let compute = |c: &mut (i32, i32)| c.0 += 1;
+        let refresh = |c: &mut (i32, i32)| c.1 += 1;
+        assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 0));
+        assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 0), "kept");
+        kept.actuators_moved();
+        assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 1));
+        assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 1), "refreshed once");
+        // Another time is another state: computed, whatever moved.
+        kept.actuators_moved();
+        assert_eq!(*kept.get_refreshed(2.0, compute, refresh), (2, 1));
+        // Invalidated (the state or the configuration changed): computed.
+        kept.invalidate();
+        kept.actuators_moved();
+        assert_eq!(*kept.get_refreshed(2.0, compute, refresh), (3, 1));
+        // The plain `get` knows no refresh: the actuators' move makes it compute.
+        kept.actuators_moved();
+        assert_eq!(*kept.get(2.0, compute), (4, 1));
+        assert_eq!(*kept.get(2.0, compute), (4, 1));
     }
 }

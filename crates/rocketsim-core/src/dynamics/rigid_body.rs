@@ -97,6 +97,8 @@ pub struct RigidEval {
     pub mass_kg: f64,
     /// Centre of mass in the stack frame, m.
     pub cg_m: Vector3<f64>,
+    /// Inertia about the centre of mass, body axes, kg·m².
+    pub inertia_kg_m2: Matrix3<f64>,
 }
 
 /// Quaternion derivative q̇ = ½ q ⊗ (0, ω) with ω in body axes.
@@ -162,9 +164,29 @@ impl RigidBody {
 
     /// The forces and the state's derivatives at (t, state), into `out`.
     pub fn eval(v: &Vehicle, cfg: &Config, t: f64, s: &RigidBodyState, out: &mut RigidEval) {
+        let mp = v.stack_mass_properties(&cfg.bodies[0], &s.propellant);
+        out.mass_kg = mp.mass_kg;
+        out.cg_m = mp.cg_m;
+        out.inertia_kg_m2 = mp.inertia_kg_m2;
+        Self::eval_with(v, cfg, t, s, out, forces::sum);
+    }
+
+    /// `out` (the evaluation at (t, state)) again after only the actuators moved.
+    fn refresh(v: &Vehicle, cfg: &Config, t: f64, s: &RigidBodyState, out: &mut RigidEval) {
+        Self::eval_with(v, cfg, t, s, out, forces::resum_actuated);
+    }
+
+    /// The forces by `sum` and the derivatives, `out`'s mass properties already those of `s`.
+    fn eval_with(
+        v: &Vehicle,
+        cfg: &Config,
+        t: f64,
+        s: &RigidBodyState,
+        out: &mut RigidEval,
+        sum: fn(&Vehicle, &Config, &BodyState, f64, AeroLoads, &mut ForceSum),
+    ) {
         let segments = &cfg.bodies[0];
-        let mp = v.stack_mass_properties(segments, &s.propellant);
-        let cg = mp.cg_m;
+        let (mass_kg, cg, inertia) = (out.mass_kg, out.cg_m, out.inertia_kg_m2);
         let rho = s.reference_m - cg;
         let body = BodyState {
             segments,
@@ -175,29 +197,41 @@ impl RigidBody {
             q: s.q,
             w_b: s.w,
             cg_m: cg,
-            mass_kg: mp.mass_kg,
+            mass_kg,
             propellant: &s.propellant,
         };
-        forces::sum(v, cfg, &body, t, AeroLoads::Full, &mut out.sum);
+        sum(v, cfg, &body, t, AeroLoads::Full, &mut out.sum);
         let (force_b, moment_b) = out.sum.resultant(&cg);
-        let inertia = mp.inertia_kg_m2;
         let rhs = moment_b - s.w.cross(&(inertia * s.w));
         let w_dot = inertia
             .try_inverse()
             .map_or(Vector3::zeros(), |inv: Matrix3<f64>| inv * rhs);
-        let specific_b = force_b / mp.mass_kg;
+        let specific_b = force_b / mass_kg;
         // ρ̇ = −(the centre of mass's motion through the structure) as the tanks drain.
         let rho_dot = -out.sum.cg_rate_m_s;
         let relative = w_dot.cross(&rho) + s.w.cross(&s.w.cross(&rho)) + s.w.cross(&rho_dot);
         out.accel = forces::gravity(&v.environment, &body.r_cg) + s.q * (specific_b + relative);
         out.w_dot = w_dot;
         out.specific_force_b = specific_b;
-        out.mass_kg = mp.mass_kg;
-        out.cg_m = cg;
     }
 
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, RigidEval> {
-        self.kept.get(t, |e| Self::eval(v, cfg, t, &self.state, e))
+        Self::kept_of(&self.kept, v, cfg, t, &self.state)
+    }
+
+    /// The kept evaluation of `state` (the present one) at `t`.
+    fn kept_of<'k>(
+        kept: &'k Kept<RigidEval>,
+        v: &Vehicle,
+        cfg: &Config,
+        t: f64,
+        state: &RigidBodyState,
+    ) -> std::cell::Ref<'k, RigidEval> {
+        kept.get_refreshed(
+            t,
+            |e| Self::eval(v, cfg, t, state, e),
+            |e| Self::refresh(v, cfg, t, state, e),
+        )
     }
 
     /// Pinned to the pad: position, velocity, attitude and rates of a point fixed to the Earth.
@@ -235,6 +269,10 @@ impl Dynamics for RigidBody {
         self.kept.invalidate();
     }
 
+    fn actuators_moved(&mut self) {
+        self.kept.actuators_moved();
+    }
+
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
         let pad = cfg.held_down.then(|| self.pad(v, t + h));
         let RigidBody {
@@ -259,7 +297,7 @@ impl Dynamics for RigidBody {
             if stage == 0 {
                 // The first stage is the present state's sum, kept for the computer's sensing,
                 // the events and the record: taken, not recomputed.
-                let e = kept.get(t, |e| Self::eval(v, cfg, t, s0, e));
+                let e = Self::kept_of(kept, v, cfg, t, s0);
                 kv[0] = e.accel;
                 kw[0] = e.w_dot;
                 kp[0].copy_from_slice(&e.sum.flows);

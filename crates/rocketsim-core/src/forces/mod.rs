@@ -134,6 +134,11 @@ pub struct ForceSum {
     pub cg_rate_m_s: Vector3<f64>,
     /// The engines' last thrust directions (not part of the sum's value).
     directions: propulsion::DirectionCache,
+    /// What the state alone gave, kept for [`resum_actuated`]: each burning engine's index
+    /// and thrust, N, in the order their forces are listed.
+    engines: Vec<(usize, f64)>,
+    /// The same: −İ·ω, body axes, N·m (when the body turns while its tanks drain).
+    inertia_torque_b: Option<Vector3<f64>>,
 }
 
 impl ForceSum {
@@ -148,6 +153,8 @@ impl ForceSum {
     fn clear(&mut self, tanks: usize) {
         self.forces.clear();
         self.torques.clear();
+        self.engines.clear();
+        self.inertia_torque_b = None;
         self.thrust_n = 0.0;
         self.cg_rate_m_s = Vector3::zeros();
         self.flows.clear();
@@ -212,7 +219,45 @@ pub fn sum(
 ) {
     out.clear(v.tanks.len());
     out.air = AirData::at(&v.environment, &body.r_cg, &body.v_cg, &body.q, t);
-    propulsion::add(v, cfg, body, t, out);
+    propulsion::outputs(v, cfg, body, t, out);
+    if let Some((torque_b, cg_rate)) = inertia_rate(v, body, &out.flows) {
+        out.inertia_torque_b = Some(torque_b);
+        out.cg_rate_m_s = cg_rate;
+    }
+    actuated(v, cfg, body, t, aero_loads, out);
+}
+
+/// The sum again after only the actuators moved (the engines' swing angles, the RCS torque in
+/// `cfg`), `out` holding [`sum`]'s result for the same `body` at the same `t` under the same
+/// configuration otherwise. What the state alone gives (the air data, the engines' thrust and
+/// flows, the inertia rate) is taken from `out`; the forces and torques are listed again, in
+/// the same order and from the same values as [`sum`] would, so the result is [`sum`]'s to
+/// the bit. A granularity whose servos move between the end of a step and the start of the
+/// next spends this instead of a whole sum.
+pub fn resum_actuated(
+    v: &Vehicle,
+    cfg: &Config,
+    body: &BodyState,
+    t: f64,
+    aero_loads: AeroLoads,
+    out: &mut ForceSum,
+) {
+    actuated(v, cfg, body, t, aero_loads, out);
+}
+
+/// Lists every force and torque from what the state gave (`out`'s air data, engine outputs
+/// and inertia rate) and what the actuators hold.
+fn actuated(
+    v: &Vehicle,
+    cfg: &Config,
+    body: &BodyState,
+    t: f64,
+    aero_loads: AeroLoads,
+    out: &mut ForceSum,
+) {
+    out.forces.clear();
+    out.torques.clear();
+    propulsion::add(v, cfg, out);
     aero::add(v, cfg, body, t, aero_loads, out);
     separation::add(v, cfg, body, t, out);
     if body.proper && cfg.rcs_torque_n_m != Vector3::zeros() {
@@ -222,13 +267,12 @@ pub fn sum(
             torque_b: cfg.rcs_torque_n_m,
         });
     }
-    if let Some((torque_b, cg_rate)) = inertia_rate(v, body, &out.flows) {
+    if let Some(torque_b) = out.inertia_torque_b {
         out.torques.push(Torque {
             source: Source::InertiaRate,
             segment: body.root,
             torque_b,
         });
-        out.cg_rate_m_s = cg_rate;
     }
 }
 

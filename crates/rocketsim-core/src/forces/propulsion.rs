@@ -64,21 +64,30 @@ pub fn burning<'a>(
     })
 }
 
-/// Adds the thrust of every burning engine of `body` and its tank's flow.
-pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
+/// The output of every burning engine of `body`: its thrust (kept in `out` for
+/// [`add`]) and its tank's flow.
+pub(super) fn outputs(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
     for (i, output) in burning(v, cfg, body.segments, t, out.air.pressure_pa) {
+        out.flows[v.engines[i].tank] -= output.mass_flow_kg_s;
+        out.thrust_n += output.thrust_n;
+        out.engines.push((i, output.thrust_n));
+    }
+}
+
+/// Adds the thrust of every engine [`outputs`] found burning, at its gimbal point along its
+/// nozzle swung as `cfg` holds it.
+pub(super) fn add(v: &Vehicle, cfg: &Config, out: &mut ForceSum) {
+    for &(i, thrust_n) in &out.engines {
         let e = &v.engines[i];
         let [dy, dz] = cfg.gimbal_rad[i];
         let d = out
             .directions
             .of(i, [dy + e.misalignment_rad[1], dz + e.misalignment_rad[0]]);
-        out.flows[e.tank] -= output.mass_flow_kg_s;
-        out.thrust_n += output.thrust_n;
         out.forces.push(PointForce {
             source: Source::Engine(i),
             segment: e.segment,
             at_m: v.segments[e.segment].origin_in_stack_m + e.gimbal_point_m,
-            force_b: d * output.thrust_n,
+            force_b: d * thrust_n,
         });
     }
 }

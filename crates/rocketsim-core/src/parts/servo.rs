@@ -419,6 +419,26 @@ mod tests {
     }
 
     #[test]
+    fn a_shared_transition_steps_as_the_servos_own_and_only_between_equal_servos() {
+        let (a, b) = (params(40.0, 0.7, 1e3, 1.0), params(45.0, 0.7, 1e3, 1.0));
+        let mut lead = Servo::new(a);
+        lead.step(0.01, 0.0123);
+        let (mut own, mut shared, mut other) = (Servo::new(a), Servo::new(a), Servo::new(b));
+        own.step(0.02, 0.0123);
+        shared.share_transition(&lead);
+        assert_eq!(shared.coeffs.get(), lead.coeffs.get());
+        shared.step(0.02, 0.0123);
+        assert_eq!(shared, own, "to the bit");
+        // Another actuator keeps its own coefficients (none yet).
+        other.share_transition(&lead);
+        assert!(other.coeffs.get().0.is_nan());
+        let mut alone = Servo::new(b);
+        other.step(0.02, 0.0123);
+        alone.step(0.02, 0.0123);
+        assert_eq!(other, alone);
+    }
+
+    #[test]
     fn small_step_overshoot_and_peak_time_are_the_analytic_ones() {
         let (w, z, a, h) = (40.0, 0.4, 0.01, 1e-4);
         let mut s = Servo::new(params(w, z, 1e3, 1.0));

@@ -720,7 +720,7 @@ impl Simulation {
             if let Some(c) = self.computer.as_mut() {
                 // The actuators first: the sensing at the start must see the forces of the step.
                 if c.apply(&mut self.cfg) {
-                    self.dynamics.reconfigured();
+                    self.dynamics.actuators_moved();
                 }
                 if let Some(s0) = self.dynamics.sensed(&self.vehicle, &self.cfg, tc) {
                     c.begin_step(s0);
@@ -902,7 +902,7 @@ impl Simulation {
             .servo_commands(t, &commands, &c.measured(), height, &on_vehicle);
         c.receive_servo_commands(t, self.network.deliveries());
         if c.apply(&mut self.cfg) {
-            self.dynamics.reconfigured();
+            self.dynamics.actuators_moved();
         }
         self.network_notices();
         if let Some(msg) = lost_nav {
