@@ -425,7 +425,12 @@ fn forces_listed_again_after_the_actuators_moved_are_a_whole_sum_to_the_bit() {
     assert_eq!(listed.torques, fresh.torques);
     assert_eq!(listed, fresh);
     assert!(listed.torques.iter().any(|q| q.source == Source::Rcs));
-    assert!(listed.torques.iter().any(|q| q.source == Source::InertiaRate));
+    assert!(
+        listed
+            .torques
+            .iter()
+            .any(|q| q.source == Source::InertiaRate)
+    );
     let swung = fresh
         .forces
         .iter()

@@ -319,7 +319,11 @@ mod tests {
         assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 0), "kept");
         kept.actuators_moved();
         assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 1));
-        assert_eq!(*kept.get_refreshed(1.0, compute, refresh), (1, 1), "refreshed once");
+        assert_eq!(
+            *kept.get_refreshed(1.0, compute, refresh),
+            (1, 1),
+            "refreshed once"
+        );
         // Another time is another state: computed, whatever moved.
         kept.actuators_moved();
         assert_eq!(*kept.get_refreshed(2.0, compute, refresh), (2, 1));

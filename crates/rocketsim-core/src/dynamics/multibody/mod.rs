@@ -243,28 +243,42 @@ impl Multibody {
     /// The force sums of the present state, per body (None for a body that has no mass or
     /// has landed).
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, Vec<Option<ForceSum>>> {
-        self.kept.get(t, |sums| {
-            sums.resize(cfg.bodies.len(), None);
-            sums.truncate(cfg.bodies.len());
+        let refresh = |sums: &mut Vec<Option<ForceSum>>| {
+            // Only the actuators moved: the same bodies, each listed again from its sum.
             for (bi, set) in cfg.bodies.iter().enumerate() {
                 let root = v.root_of(set);
-                let flying = bi == 0 || !set.iter().all(|&k| self.landed[k]);
-                let body = self
-                    .body_state(v, set, bi, self.pose(root).1, 0.0, &self.propellant)
-                    .filter(|_| flying);
-                match (body, &mut sums[bi]) {
-                    (Some(body), Some(sum)) => {
-                        forces::sum(v, cfg, &body, t, AeroLoads::Full, sum);
-                    }
-                    (Some(body), slot) => {
-                        let mut sum = ForceSum::new(v.tanks.len());
-                        forces::sum(v, cfg, &body, t, AeroLoads::Full, &mut sum);
-                        *slot = Some(sum);
-                    }
-                    (None, slot) => *slot = None,
+                let body = self.body_state(v, set, bi, self.pose(root).1, 0.0, &self.propellant);
+                if let (Some(body), Some(Some(sum))) = (body, sums.get_mut(bi)) {
+                    forces::resum_actuated(v, cfg, &body, t, AeroLoads::Full, sum);
                 }
             }
-        })
+        };
+        self.kept.get_refreshed(
+            t,
+            |sums| {
+                sums.resize(cfg.bodies.len(), None);
+                sums.truncate(cfg.bodies.len());
+                for (bi, set) in cfg.bodies.iter().enumerate() {
+                    let root = v.root_of(set);
+                    let flying = bi == 0 || !set.iter().all(|&k| self.landed[k]);
+                    let body = self
+                        .body_state(v, set, bi, self.pose(root).1, 0.0, &self.propellant)
+                        .filter(|_| flying);
+                    match (body, &mut sums[bi]) {
+                        (Some(body), Some(sum)) => {
+                            forces::sum(v, cfg, &body, t, AeroLoads::Full, sum);
+                        }
+                        (Some(body), slot) => {
+                            let mut sum = ForceSum::new(v.tanks.len());
+                            forces::sum(v, cfg, &body, t, AeroLoads::Full, &mut sum);
+                            *slot = Some(sum);
+                        }
+                        (None, slot) => *slot = None,
+                    }
+                }
+            },
+            refresh,
+        )
     }
 
     /// Total linear momentum of the bodies still flying, L frame, kg·m/s.
@@ -339,6 +353,10 @@ impl Dynamics for Multibody {
 
     fn reconfigured(&mut self) {
         self.kept.invalidate();
+    }
+
+    fn actuators_moved(&mut self) {
+        self.kept.actuators_moved();
     }
 
     fn step(&mut self, v: &Vehicle, cfg: &Config, t: f64, h: f64) -> Result<(), String> {
