@@ -190,7 +190,16 @@ impl MessageDecl {
     /// The words for the payload's `values` (SI, in slot order): each field's value rounded
     /// to its LSB and saturated at its range; a NaN value's field is sent as zero.
     pub fn encode(&self, values: &[f64]) -> Vec<u16> {
-        let mut words = vec![0u16; self.words];
+        let mut words = Vec::new();
+        self.encode_into(values, &mut words);
+        words
+    }
+
+    /// [`MessageDecl::encode`] into `words` (cleared first), so that the bus's every cycle
+    /// reuses one buffer.
+    pub fn encode_into(&self, values: &[f64], words: &mut Vec<u16>) {
+        words.clear();
+        words.resize(self.words, 0);
         for f in &self.fields {
             let x = values.get(f.slot).copied().unwrap_or(f64::NAN) / f.unit_si;
             let raw = f.scale.encode(x).map_or(0, |e| e.raw);
@@ -198,19 +207,25 @@ impl MessageDecl {
                 *w |= raw << f.shift;
             }
         }
-        words
     }
 
     /// The payload's values (SI, in slot order, `n_slots` of them) from the words; a slot no
     /// field carries is zero.
     pub fn decode(&self, words: &[u16], n_slots: usize) -> Vec<f64> {
-        let mut values = vec![0.0; n_slots];
+        let mut values = Vec::new();
+        self.decode_into(words, n_slots, &mut values);
+        values
+    }
+
+    /// [`MessageDecl::decode`] into `values` (cleared first).
+    pub fn decode_into(&self, words: &[u16], n_slots: usize, values: &mut Vec<f64>) {
+        values.clear();
+        values.resize(n_slots, 0.0);
         for f in &self.fields {
             if let (Some(v), Some(&w)) = (values.get_mut(f.slot), words.get(f.word)) {
                 *v = f.scale.decode(w >> f.shift) * f.unit_si;
             }
         }
-        values
     }
 
     /// Each field with its value in its declared unit, from the words, in word then bit

@@ -407,6 +407,19 @@ pub struct Network {
     last_sequence_458: Option<u8>,
     notices: Vec<NetworkNotice>,
     recording: bool,
+    /// Buffers every cycle reuses (a message allocates nothing): the values a message
+    /// carries, its data words, what a receiver decoded from them, and which engines a bus
+    /// carries.
+    scratch: Scratch,
+}
+
+/// See [`Network`]'s `scratch`.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    values: Vec<f64>,
+    words: Vec<u16>,
+    decoded: Vec<f64>,
+    on_bus: Vec<bool>,
 }
 
 impl Network {
@@ -459,6 +472,7 @@ impl Network {
             last_sequence_458: None,
             notices: Vec::new(),
             recording: true,
+            scratch: Scratch::default(),
         }
     }
 
@@ -611,10 +625,10 @@ impl Network {
     }
 
     /// One 1553B message with terminal `i`, on bus A and, if it fails, retried on bus B:
-    /// `data_out` the words the BC sends (BC→RT) or `n_in` words the RT sends (RT→BC, from
-    /// `rt_words`). Returns, when a bus carried it, the data words received (RT→BC; an empty
-    /// Vec BC→RT) and when its last data word ended, s (the receiver has the data from then);
-    /// None when neither bus did.
+    /// `data_out` the words the BC sends (BC→RT) or the words `rt_words` the RT sends
+    /// (RT→BC). Returns, when a bus carried it, when its last data word ended, s (the
+    /// receiver has the data from then: the words as they were sent, as only a clean transfer
+    /// delivers); None when neither bus did.
     fn transfer(
         &mut self,
         t: f64,
@@ -622,7 +636,7 @@ impl Network {
         subaddress: u8,
         data_out: Option<&[u16]>,
         rt_words: &[u16],
-    ) -> Option<(Vec<u16>, f64)> {
+    ) -> Option<f64> {
         let decl = self.decl.clone()?;
         let m = decl.mil1553.as_ref()?;
         let term = &m.terminals[i];
@@ -636,7 +650,7 @@ impl Network {
         // The format once per message (the standard's rules on the command); a message whose
         // words do not match its command's count is not sent.
         let format = TransferFormat::of(&command, None).ok()?;
-        let words: Vec<u16> = data_out.map_or_else(|| rt_words.to_vec(), |d| d.to_vec());
+        let words = data_out.unwrap_or(rt_words);
         if words.len() != usize::from(n) {
             return None;
         }
@@ -701,7 +715,7 @@ impl Network {
                 // The data words that crossed: the controller's always (it sent them); the
                 // RT's only when it answered with them.
                 let crossed = if receive || !(silent || status_only) {
-                    words.clone()
+                    words.to_vec()
                 } else {
                     Vec::new()
                 };
@@ -723,8 +737,10 @@ impl Network {
                     .is_some_and(|s| !s.message_error && s.rt == term.rt);
             if good {
                 self.failures[i] = 0;
-                let end = wire_time(start, m.timing.data_end_us(!receive, words.len()));
-                return Some((if receive { Vec::new() } else { words }, end));
+                return Some(wire_time(
+                    start,
+                    m.timing.data_end_us(!receive, words.len()),
+                ));
             }
             self.stats[b].errors += 1;
             if silent && receive {
@@ -833,12 +849,14 @@ impl Network {
         dth += inc.dtheta_rad;
         self.pending_dt[k] += inc.dt_s;
         let values = [dv.x, dv.y, dv.z, dth.x, dth.y, dth.z];
-        let words = msg.encode(&values);
-        let sent = msg.decode(&words, values.len());
-        match self.transfer(t, i, msg.subaddress, None, &words) {
-            Some((rx, _)) if rx.len() == words.len() => {
-                self.residue[k] = (dv - vec3(&sent[0..3]), dth - vec3(&sent[3..6]));
-                let got = msg.decode(&rx, values.len());
+        let mut sc = std::mem::take(&mut self.scratch);
+        msg.encode_into(&values, &mut sc.words);
+        // What the words carry is what the computer receives, when they cross.
+        msg.decode_into(&sc.words, values.len(), &mut sc.decoded);
+        let delivered = match self.transfer(t, i, msg.subaddress, None, &sc.words) {
+            Some(_) => {
+                let got = &sc.decoded;
+                self.residue[k] = (dv - vec3(&got[0..3]), dth - vec3(&got[3..6]));
                 let dt_s = std::mem::take(&mut self.pending_dt[k]);
                 Some(ImuIncrements {
                     dv_m_s: vec3(&got[0..3]),
@@ -846,11 +864,13 @@ impl Network {
                     dt_s,
                 })
             }
-            _ => {
+            None => {
                 self.residue[k] = (dv, dth);
                 None
             }
-        }
+        };
+        self.scratch = sc;
+        delivered
     }
 
     /// The bus controller sends the computer's swing-angle commands (rad, per engine) to the
@@ -872,25 +892,29 @@ impl Network {
             }
             return;
         };
-        let mut on_bus = vec![false; commands.len()];
+        let mut sc = std::mem::take(&mut self.scratch);
+        sc.on_bus.clear();
+        sc.on_bus.resize(commands.len(), false);
         if let Some(m) = &decl.mil1553 {
             for (i, term) in m.terminals.iter().enumerate() {
                 let Role::Servo(engines) = &term.role else {
                     continue;
                 };
                 for &e in engines {
-                    on_bus[e] = true;
+                    sc.on_bus[e] = true;
                 }
-                let flat =
-                    |a: &[[f64; 2]]| -> Vec<f64> { engines.iter().flat_map(|&e| a[e]).collect() };
+                let flat = |a: &[[f64; 2]], out: &mut Vec<f64>| {
+                    out.clear();
+                    out.extend(engines.iter().flat_map(|&e| a[e]));
+                };
                 if let Some(msg) = m.message(i, PayloadKind::ServoCommands)
                     && self.due(msg)
                 {
-                    let words = msg.encode(&flat(commands));
-                    if let Some((_, at_s)) = self.transfer(t, i, msg.subaddress, Some(&words), &[])
-                    {
-                        let got = msg.decode(&words, 2 * engines.len());
-                        for (&e, w) in engines.iter().zip(got.chunks(2)) {
+                    flat(commands, &mut sc.values);
+                    msg.encode_into(&sc.values, &mut sc.words);
+                    if let Some(at_s) = self.transfer(t, i, msg.subaddress, Some(&sc.words), &[]) {
+                        msg.decode_into(&sc.words, 2 * engines.len(), &mut sc.decoded);
+                        for (&e, w) in engines.iter().zip(sc.decoded.chunks(2)) {
                             self.deliver(at_s, e, [w[0], w[1]]);
                         }
                     }
@@ -898,41 +922,47 @@ impl Network {
                 if let Some(msg) = m.message(i, PayloadKind::ServoMeasured)
                     && self.due(msg)
                 {
-                    let back = msg.encode(&flat(measured));
-                    let _ = self.transfer(t, i, msg.subaddress, None, &back);
+                    flat(measured, &mut sc.values);
+                    msg.encode_into(&sc.values, &mut sc.words);
+                    let _ = self.transfer(t, i, msg.subaddress, None, &sc.words);
                 }
             }
         }
         if let Some(l) = &decl.link458 {
             for &e in &l.engines {
-                on_bus[e] = true;
+                sc.on_bus[e] = true;
             }
             // Separated, the boosters are no longer at the line's end: nothing is sent.
             if l.engines.iter().any(|&e| on_vehicle(e)) {
-                self.link458(t, l, commands, height_m);
+                self.link458(t, l, commands, height_m, &mut sc);
             }
         }
         // Engines no bus carries (no servo, or not wired): their nozzles take the command as
         // it is (validation refuses a gimballed engine off the buses when buses are declared).
         for (e, c) in commands.iter().enumerate() {
-            if !on_bus[e] {
+            if !sc.on_bus[e] {
                 self.deliver(t, e, *c);
             }
         }
+        self.scratch = sc;
     }
 
     /// One 458 frame: the height (unsigned) and each carried engine's two swing angles.
-    fn link458(&mut self, t: f64, l: &Link458Decl, commands: &[[f64; 2]], height_m: f64) {
+    fn link458(
+        &mut self,
+        t: f64,
+        l: &Link458Decl,
+        commands: &[[f64; 2]],
+        height_m: f64,
+        sc: &mut Scratch,
+    ) {
         let msg = &l.message;
         let n_slots = 1 + 2 * l.engines.len();
-        let mut values = Vec::with_capacity(n_slots);
-        values.push(height_m.max(0.0));
-        values.extend(l.engines.iter().flat_map(|&e| commands[e]));
-        let payload: Vec<u8> = msg
-            .encode(&values)
-            .iter()
-            .flat_map(|w| w.to_be_bytes())
-            .collect();
+        sc.values.clear();
+        sc.values.push(height_m.max(0.0));
+        sc.values.extend(l.engines.iter().flat_map(|&e| commands[e]));
+        msg.encode_into(&sc.values, &mut sc.words);
+        let payload: Vec<u8> = sc.words.iter().flat_map(|w| w.to_be_bytes()).collect();
         let frame = Frame {
             source: l.source,
             destination: l.destination,
@@ -987,12 +1017,12 @@ impl Network {
                     Ok(rx)
                         if rx.id == msg.subaddress && rx.payload.len() == frame.payload.len() =>
                     {
-                        let words: Vec<u16> = rx
-                            .payload
-                            .chunks(2)
-                            .map(|b| u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)]))
-                            .collect();
-                        let got = msg.decode(&words, n_slots);
+                        sc.words.clear();
+                        sc.words.extend(rx.payload.chunks(2).map(|b| {
+                            u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)])
+                        }));
+                        msg.decode_into(&sc.words, n_slots, &mut sc.decoded);
+                        let got = &sc.decoded;
                         for (n, &e) in l.engines.iter().enumerate() {
                             self.deliver(arrived_s, e, [got[1 + 2 * n], got[2 + 2 * n]]);
                         }
