@@ -652,3 +652,54 @@ fn nasa_check_cases_at_every_granularity() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+#[test]
+fn a_vehicle_with_overrides_flies_the_files_as_they_were_read() {
+    // `with_overrides` (each run of a campaign) neither reads nor parses the vehicle's files
+    // again: a table changed on disk after the load does not change the overridden vehicle,
+    // which is the one a fresh load of the files as they were gives; a table an override
+    // names anew is read then.
+    use rocketsim::Override;
+    let (dir, path) = common::paper_copy(&[]);
+    let loaded = rocketsim::Vehicle::load(&path).unwrap();
+    let stage1 = std::fs::read_to_string(dir.dir.path().join("thrust_stage1.csv")).unwrap();
+    let scaled: String = stage1
+        .lines()
+        .map(|l| {
+            // The thrust halved on each data row (the flow, and so the burn, kept); the
+            // comments and the header as they are.
+            let cells: Vec<&str> = l.split(',').collect();
+            let number = |k: usize| cells.get(k).and_then(|c| c.trim().parse::<f64>().ok());
+            match (number(0), number(1), number(2)) {
+                (Some(_), Some(thrust), Some(_)) => {
+                    format!("{},{},{}", cells[0], thrust * 0.5, cells[2])
+                }
+                _ => l.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.dir.path().join("thrust_stage1.csv"), &scaled).unwrap();
+    std::fs::write(dir.dir.path().join("vehicle.toml"), "not a vehicle").unwrap();
+    let o = [Override::new("tanks.stage2.propellant_kg", 60_000.0)];
+    let overridden = loaded.with_overrides(&o).unwrap();
+    let thrust = |v: &rocketsim::Vehicle| v.engines[0].output(20.0, 20.0, 0.0).thrust_n;
+    assert_eq!(thrust(&overridden), thrust(&loaded));
+    assert_eq!(overridden.tanks[5].initial_propellant_kg, 60_000.0);
+    let nominal = rocketsim::Vehicle::paper().unwrap();
+    assert_eq!(
+        overridden.engines[0].output(20.0, 20.0, 0.0),
+        nominal.engines[0].output(20.0, 20.0, 0.0)
+    );
+
+    // A table named by an override is a new read: the halved copy, under its own name.
+    std::fs::write(dir.dir.path().join("half_stage1.csv"), &scaled).unwrap();
+    let half = loaded
+        .with_overrides(&[Override::new(
+            "engine_types.stage1.thrust_table",
+            "half_stage1.csv",
+        )])
+        .unwrap();
+    let ratio = thrust(&half) / thrust(&loaded);
+    assert!((ratio - 0.5).abs() < 1e-12, "{ratio}");
+}

@@ -9,7 +9,7 @@ use crate::error::{InputError, InputErrors};
 use crate::na::{Matrix3, Vector3};
 use crate::table::{CsvTable, Outside, Table1};
 
-use super::load::{Override, ParsedFile};
+use super::load::{Override, ParsedFile, ReadOnce};
 use super::schema::*;
 use super::source::Source;
 use super::vehicle::*;
@@ -29,6 +29,8 @@ struct Ctx<'a> {
     source: &'a Source,
     errors: Vec<InputError>,
     tables: HashMap<String, Option<CsvTable>>,
+    /// The tables as parsed for an earlier build from the same source.
+    read: &'a ReadOnce,
     /// Keys whose values came from overrides, not from the file.
     overridden: Vec<String>,
 }
@@ -71,10 +73,14 @@ impl Ctx<'_> {
         if let Some(t) = self.tables.get(rel) {
             return t.clone();
         }
+        let source = self.source;
         let parsed = self
-            .source
-            .read(rel)
-            .and_then(|text| CsvTable::parse(&self.source.display(rel), &text));
+            .read
+            .table(rel, &[], || {
+                let text = source.read(rel)?;
+                CsvTable::parse(&source.display(rel), &text).map(|t| (t, Vec::new()))
+            })
+            .map(|(t, _)| t);
         let t = match parsed {
             Ok(t) => Some(t),
             Err(mut e) => {
@@ -130,12 +136,14 @@ pub(super) fn build(
     source: &Source,
     parsed: ParsedFile,
     overrides: Vec<Override>,
+    read: std::sync::Arc<ReadOnce>,
 ) -> Result<Vehicle, InputErrors> {
     let mut cx = Ctx {
         parsed: &parsed,
         source,
         errors: Vec::new(),
         tables: HashMap::new(),
+        read: &read,
         overridden: overrides.iter().map(|o| o.key.clone()).collect(),
     };
     let f = &parsed.file;
@@ -211,6 +219,7 @@ pub(super) fn build(
         sequence,
         payload_segment,
         reference,
+        read,
     })
 }
 
@@ -219,14 +228,11 @@ pub(super) fn build(
 fn reference(cx: &mut Ctx, f: &VehicleFile) -> Option<ReferenceTrajectory> {
     let source = cx.source;
     f.reference.as_ref().and_then(|r| {
-        let text = match source.read(&r.table) {
-            Ok(t) => t,
-            Err(e) => {
-                cx.errors.push(e);
-                return None;
-            }
-        };
-        match CsvTable::parse_mixed(&source.display(&r.table), &text, &["source"]) {
+        let read = cx.read.table(&r.table, &["source"], || {
+            let text = source.read(&r.table)?;
+            CsvTable::parse_mixed(&source.display(&r.table), &text, &["source"])
+        });
+        match read {
             Ok((t, text_cols)) => {
                 let cols: Result<Vec<&[f64]>, _> =
                     ["time_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"]

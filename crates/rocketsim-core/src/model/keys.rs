@@ -20,8 +20,7 @@ impl Vehicle {
     /// The vehicle file as this vehicle flies it (overrides applied, defaults filled in), as
     /// a TOML table.
     fn declared(&self) -> Result<toml::Value, InputErrors> {
-        let parsed = load::parse(&self.source, &self.overrides)?;
-        toml::Value::try_from(&parsed.file).map_err(|e| {
+        toml::Value::try_from(&self.spec).map_err(|e| {
             InputErrors(vec![InputError::new(
                 self.source.vehicle_name(),
                 format!("cannot write the declaration back: {e}"),

@@ -113,6 +113,109 @@ pub fn parse(source: &Source, overrides: &[Override]) -> Result<ParsedFile, Inpu
     parse_text(&name, &text, overrides)
 }
 
+/// What was read and parsed for a vehicle, its declaration's TOML and its tables, shared by
+/// every vehicle made from it with other overrides ([`super::Vehicle::with_overrides`]: a
+/// campaign's runs), so that none of them reads or parses a file again. Reading the file and
+/// its tables anew for each run was a third of a point-mass campaign run's time; it also
+/// means every run of a campaign flies the files as they were when the vehicle was loaded.
+#[derive(Debug, Default)]
+pub struct ReadOnce {
+    /// The vehicle file's text, as first read.
+    text: std::sync::OnceLock<String>,
+    /// Its TOML table (before any override), parsed when overrides first ask for it.
+    table: std::sync::OnceLock<toml::Table>,
+    /// Each table parsed, by its path relative to the vehicle file and its text columns.
+    tables: std::sync::Mutex<TablesRead>,
+}
+
+/// A parsed table and its text columns, by (path, text columns).
+type TablesRead =
+    std::collections::HashMap<(String, Vec<String>), (crate::table::CsvTable, Vec<Vec<String>>)>;
+
+impl ReadOnce {
+    /// The table at `rel` of `source` with its text columns `text_columns`, parsed by `parse`
+    /// the first time it is asked for (a table that fails is not kept: it fails again).
+    pub(crate) fn table(
+        &self,
+        rel: &str,
+        text_columns: &[&str],
+        parse: impl FnOnce() -> Result<(crate::table::CsvTable, Vec<Vec<String>>), InputError>,
+    ) -> Result<(crate::table::CsvTable, Vec<Vec<String>>), InputError> {
+        let key = (
+            rel.to_string(),
+            text_columns.iter().map(|c| c.to_string()).collect(),
+        );
+        if let Some(t) = self.tables.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return Ok(t);
+        }
+        let t = parse()?;
+        if let Ok(mut m) = self.tables.lock() {
+            m.insert(key, t.clone());
+        }
+        Ok(t)
+    }
+}
+
+/// As [`parse`], the vehicle file read and its TOML parsed only the first time `read` is
+/// asked for them.
+pub(crate) fn parse_read_once(
+    source: &Source,
+    overrides: &[Override],
+    read: &ReadOnce,
+) -> Result<ParsedFile, InputErrors> {
+    let name = source.vehicle_name();
+    let text = match read.text.get() {
+        Some(t) => t,
+        None => {
+            let t = source.read_vehicle()?;
+            read.text.get_or_init(|| t)
+        }
+    };
+    if overrides.is_empty() {
+        // The common load: the declaration straight into its types, no TOML table.
+        return parse_text(&name, text, overrides);
+    }
+    let spans = SpanIndex::new(text);
+    let table = match read.table.get() {
+        Some(t) => t,
+        None => {
+            let t =
+                toml::from_str::<toml::Table>(text).map_err(|e| toml_error(&name, &spans, e))?;
+            read.table.get_or_init(|| t)
+        }
+    };
+    let file = overridden(table.clone(), overrides)?;
+    Ok(ParsedFile { file, spans, name })
+}
+
+fn toml_error(name: &str, spans: &SpanIndex, e: toml::de::Error) -> InputError {
+    let mut err = InputError::new(name, e.message().to_string());
+    if let Some(span) = e.span() {
+        err.line = Some(spans.line_of_offset(span.start));
+        err.key = spans.key_at(span.start).map(str::to_string);
+    }
+    err
+}
+
+/// The declaration of `table` with `overrides` applied.
+fn overridden(mut table: toml::Table, overrides: &[Override]) -> Result<VehicleFile, InputError> {
+    for o in overrides {
+        apply_override(&mut table, o)
+            .map_err(|m| InputError::new("<overrides>", m).with_key(o.key.clone()))?;
+    }
+    VehicleFile::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let keys: Vec<&str> = overrides.iter().map(|o| o.key.as_str()).collect();
+        InputError::new(
+            "<overrides>",
+            format!(
+                "{} (after applying the overrides {})",
+                e.message(),
+                keys.join(", ")
+            ),
+        )
+    })
+}
+
 /// Deserializes a vehicle file's text (named `name` in messages).
 pub fn parse_text(
     name: &str,
@@ -120,33 +223,11 @@ pub fn parse_text(
     overrides: &[Override],
 ) -> Result<ParsedFile, InputErrors> {
     let spans = SpanIndex::new(text);
-    let to_error = |e: toml::de::Error| {
-        let mut err = InputError::new(name, e.message().to_string());
-        if let Some(span) = e.span() {
-            err.line = Some(spans.line_of_offset(span.start));
-            err.key = spans.key_at(span.start).map(str::to_string);
-        }
-        err
-    };
+    let to_error = |e: toml::de::Error| toml_error(name, &spans, e);
     let file = if overrides.is_empty() {
         toml::from_str::<VehicleFile>(text).map_err(to_error)?
     } else {
-        let mut table: toml::Table = toml::from_str(text).map_err(to_error)?;
-        for o in overrides {
-            apply_override(&mut table, o)
-                .map_err(|m| InputError::new("<overrides>", m).with_key(o.key.clone()))?;
-        }
-        VehicleFile::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let keys: Vec<&str> = overrides.iter().map(|o| o.key.as_str()).collect();
-            InputError::new(
-                "<overrides>",
-                format!(
-                    "{} (after applying the overrides {})",
-                    e.message(),
-                    keys.join(", ")
-                ),
-            )
-        })?
+        overridden(toml::from_str(text).map_err(to_error)?, overrides)?
     };
     Ok(ParsedFile {
         file,
@@ -194,13 +275,15 @@ fn split_key(key: &str) -> Result<Vec<Step<'_>>, String> {
 
 fn apply_override(root: &mut toml::Table, o: &Override) -> Result<(), String> {
     let steps = split_key(&o.key)?;
-    // Work on a copy so that a failed override leaves nothing half-applied.
-    let mut value = toml::Value::Table(root.clone());
-    set_path(&mut value, &steps, o)?;
+    // In place: `set_path` writes only once it has found the whole path, so a failed
+    // override leaves nothing half-applied (a copy of the declaration per override was a
+    // third of a campaign run's time at point mass).
+    let mut value = toml::Value::Table(std::mem::take(root));
+    let set = set_path(&mut value, &steps, o);
     if let toml::Value::Table(t) = value {
         *root = t;
     }
-    Ok(())
+    set
 }
 
 /// The value at a dotted key (the syntax of [`Override`]) of a declaration; an unknown

@@ -43,8 +43,17 @@ impl Vehicle {
 
     /// Reads, overrides, validates and resolves a vehicle. Every problem found is returned.
     pub fn from_source(source: &Source, overrides: &[Override]) -> Result<Vehicle, InputErrors> {
-        let parsed = load::parse(source, overrides)?;
-        build::build(source, parsed, overrides.to_vec())
+        Self::from_source_read(source, overrides, Default::default())
+    }
+
+    /// [`Vehicle::from_source`] with what `read` already holds of the source's files.
+    fn from_source_read(
+        source: &Source,
+        overrides: &[Override],
+        read: std::sync::Arc<load::ReadOnce>,
+    ) -> Result<Vehicle, InputErrors> {
+        let parsed = load::parse_read_once(source, overrides, &read)?;
+        build::build(source, parsed, overrides.to_vec(), read)
     }
 
     /// The vehicle as it flies without perturbation guidance: every `guidance_cutoff` event
@@ -83,13 +92,14 @@ impl Vehicle {
                 ev.at_s = Some(t);
             }
         }
-        build::build(source, parsed, overrides.to_vec())
+        build::build(source, parsed, overrides.to_vec(), Default::default())
     }
 
-    /// The same vehicle with declared values changed by dotted key.
+    /// The same vehicle with declared values changed by dotted key: its declaration and tables
+    /// as they were read for it (no file is read again), the overrides applied.
     pub fn with_overrides(&self, overrides: &[Override]) -> Result<Vehicle, InputErrors> {
         let mut all = self.overrides.clone();
         all.extend_from_slice(overrides);
-        Self::from_source(&self.source, &all)
+        Self::from_source_read(&self.source, &all, self.read.clone())
     }
 }

@@ -442,6 +442,9 @@ pub struct Vehicle {
     pub payload_segment: usize,
     /// Published trajectory.
     pub reference: Option<ReferenceTrajectory>,
+    /// The files as read for it, shared with the vehicles made from it by
+    /// [`Vehicle::with_overrides`] (none of them reads a file again).
+    pub(crate) read: std::sync::Arc<super::load::ReadOnce>,
 }
 
 impl Vehicle {

@@ -895,11 +895,10 @@ impl Simulation {
         let height = c
             .navigation()
             .map_or(0.0, |n| v.environment.altitude(&n.r_m, t));
-        let commands = c.commands().to_vec();
         let proper = &self.cfg.bodies[0];
         let on_vehicle = |e: usize| proper.contains(&v.engines[e].segment);
         self.network
-            .servo_commands(t, &commands, &c.measured(), height, &on_vehicle);
+            .servo_commands(t, c.commands(), &c.measured(), height, &on_vehicle);
         c.receive_servo_commands(t, self.network.deliveries());
         if c.apply(&mut self.cfg) {
             self.dynamics.actuators_moved();

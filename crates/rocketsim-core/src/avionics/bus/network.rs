@@ -960,7 +960,8 @@ impl Network {
         let n_slots = 1 + 2 * l.engines.len();
         sc.values.clear();
         sc.values.push(height_m.max(0.0));
-        sc.values.extend(l.engines.iter().flat_map(|&e| commands[e]));
+        sc.values
+            .extend(l.engines.iter().flat_map(|&e| commands[e]));
         msg.encode_into(&sc.values, &mut sc.words);
         let payload: Vec<u8> = sc.words.iter().flat_map(|w| w.to_be_bytes()).collect();
         let frame = Frame {
@@ -1018,9 +1019,11 @@ impl Network {
                         if rx.id == msg.subaddress && rx.payload.len() == frame.payload.len() =>
                     {
                         sc.words.clear();
-                        sc.words.extend(rx.payload.chunks(2).map(|b| {
-                            u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)])
-                        }));
+                        sc.words.extend(
+                            rx.payload.chunks(2).map(|b| {
+                                u16::from_be_bytes([b[0], b.get(1).copied().unwrap_or(0)])
+                            }),
+                        );
                         msg.decode_into(&sc.words, n_slots, &mut sc.decoded);
                         let got = &sc.decoded;
                         for (n, &e) in l.engines.iter().enumerate() {
