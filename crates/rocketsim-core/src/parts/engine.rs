@@ -77,7 +77,7 @@ impl Engine {
         if burn_time_s < 0.0 {
             return EngineOutput::default();
         }
-        let k = self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s));
+        let k = self.throttle_at(t_s);
         let (f_vac, mdot, fraction) = match &*self.curve {
             ThrustCurve::Table {
                 thrust_vac_n,
@@ -109,8 +109,42 @@ impl Engine {
             (k * f_vac * self.isp_scale - fraction * self.exit_area_m2 * pressure_pa).max(0.0);
         EngineOutput {
             thrust_n: thrust * self.thrust_scale,
-            mass_flow_kg_s: k * mdot * self.thrust_scale,
+            mass_flow_kg_s: Self::scaled_flow(k, mdot, self.thrust_scale),
         }
+    }
+
+    /// The mass flow alone of [`Engine::output`] (the same value to the bit, without the
+    /// thrust's lookups), kg/s: what the build's burn-coverage check integrates.
+    pub fn mass_flow_kg_s(&self, burn_time_s: f64, t_s: f64) -> f64 {
+        if burn_time_s < 0.0 {
+            return 0.0;
+        }
+        let mdot = match &*self.curve {
+            ThrustCurve::Table { mass_flow_kg_s, .. } => mass_flow_kg_s.eval_clamped(burn_time_s),
+            ThrustCurve::Rated {
+                mass_flow_kg_s,
+                start_transient_s,
+                ..
+            } => {
+                let f = if *start_transient_s > 0.0 {
+                    (burn_time_s / start_transient_s).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                f * mass_flow_kg_s
+            }
+        };
+        Self::scaled_flow(self.throttle_at(t_s), mdot, self.thrust_scale)
+    }
+
+    /// The throttle k at flight time `t_s` (1 without a throttle table).
+    fn throttle_at(&self, t_s: f64) -> f64 {
+        self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s))
+    }
+
+    /// The flow of `mdot` (kg/s) throttled by `k` and scaled.
+    fn scaled_flow(k: f64, mdot: f64, thrust_scale: f64) -> f64 {
+        k * mdot * thrust_scale
     }
 
     /// Whether `other` gives the same output as this engine at the same burn time, flight
@@ -174,6 +208,39 @@ mod tests {
             isp_scale: 1.0,
             misalignment_rad: [0.0; 2],
             servo: None,
+        }
+    }
+
+    #[test]
+    fn the_flow_alone_is_the_outputs_flow_to_the_bit() {
+        // Rated (start transient, throttle table) and tabulated curves, dispersed scales,
+        // before ignition and past the table's end.
+        let mut table = rated();
+        table.curve = Arc::new(ThrustCurve::Table {
+            thrust_vac_n: Table1::new(
+                "f",
+                vec![0.0, 1.0, 60.0],
+                vec![0.0, 2e6, 1.8e6],
+                Outside::Clamp,
+            )
+            .unwrap(),
+            mass_flow_kg_s: Table1::new(
+                "m",
+                vec![0.0, 1.0, 60.0],
+                vec![0.0, 700.0, 650.0],
+                Outside::Clamp,
+            )
+            .unwrap(),
+            max_mass_flow_kg_s: 700.0,
+        });
+        for mut e in [rated(), table] {
+            e.thrust_scale = 1.0123;
+            e.isp_scale = 0.997;
+            for tb in [-1.0, 0.0, 0.37, 1.0, 12.5, 59.99, 75.0] {
+                for t in [0.0, 66.0, 72.3, 90.0] {
+                    assert_eq!(e.mass_flow_kg_s(tb, t), e.output(tb, t, 3e4).mass_flow_kg_s);
+                }
+            }
         }
     }
 

@@ -392,7 +392,7 @@ fn burn_overrun(feeds: &[Feed], usable: f64) -> Option<(f64, f64)> {
             .iter()
             .map(|f| {
                 f.ignition_s.map_or(0.0, |ti| {
-                    f.count * f.engine.output(t - ti + dt / 2.0, t, 0.0).mass_flow_kg_s
+                    f.count * f.engine.mass_flow_kg_s(t - ti + dt / 2.0, t)
                 })
             })
             .sum();
