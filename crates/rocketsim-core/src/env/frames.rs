@@ -343,9 +343,15 @@ impl LaunchFrame {
 
     /// Local north, east and down unit vectors (the columns) at the point `r` (L, m) at
     /// time `t` (s), in L components: maps NED components to L components.
-    pub fn ned_in_l(&self, r: &Vector3<f64>, t: f64) -> Matrix3<f64> {
-        let g = self.geodetic(r, t);
-        self.l_to_ecef(t).transpose() * g.ned_to_ecef()
+    ///
+    /// They do not depend on `t`: the Earth turns about the axis of its ellipsoid, which
+    /// carries each NED frame into the next meridian's, so a point fixed in L keeps its
+    /// latitude and its NED axes in L. They are found in the ECEF axes of lift-off, without
+    /// the turn's angle and without trigonometry ([`crate::env::wgs84::ned_to_ecef_at`]):
+    /// with a wind, the local NED frame was a tenth of a dispersed flight's cost.
+    pub fn ned_in_l(&self, r: &Vector3<f64>, _t: f64) -> Matrix3<f64> {
+        let ned = crate::env::wgs84::ned_to_ecef_at(&(self.c_l_ecef0 * (self.r0 + r)));
+        self.c_l_ecef0.transpose() * ned
     }
 
     /// Velocity relative to the rotating Earth (and the air at rest on it), m/s:
@@ -548,6 +554,24 @@ mod tests {
         // A point on the x axis of ECEF appears at longitude ERA in ECI.
         let p = m * Vector3::x();
         assert!((p.y.atan2(p.x) - 1.234).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_point_fixed_in_l_keeps_its_ned_axes_as_the_earth_turns() {
+        // The NED axes in L, found without the Earth's turn, are those of the point's
+        // geodetic coordinates in the turned ECEF frame, at any time, carried back into L.
+        let l = reference_frame();
+        for r in [
+            Vector3::zeros(),
+            Vector3::new(50_000.0, 30_000.0, 2_000.0),
+            Vector3::new(-8e5, 2e5, 4e5),
+        ] {
+            for t in [0.0, 12.0, 3600.0, 43_082.0] {
+                let turned = l.l_to_ecef(t).transpose() * l.geodetic(&r, t).ned_to_ecef();
+                let worst = (l.ned_in_l(&r, t) - turned).abs().max();
+                assert!(worst < 1e-14, "r {r:?} t {t}: {worst:e}");
+            }
+        }
     }
 
     #[test]

@@ -117,6 +117,32 @@ pub fn altitude_of_ecef(r: &Vector3<f64>) -> f64 {
     }
 }
 
+/// The local north, east and down unit vectors (the columns, in ECEF) at an ECEF position
+/// (m): [`Geodetic::ned_to_ecef`] of [`Geodetic::from_ecef`], to rounding, without its
+/// arctangents and their sines and cosines. The longitude's cosine and sine are the
+/// position's own (x, y)/p, the latitude's those of the ellipse normal at the foot point,
+/// (b²·x0, a²·x1) normalised (on the spin axis, longitude 0 and latitude ±90°, as there).
+pub fn ned_to_ecef_at(r: &Vector3<f64>) -> Matrix3<f64> {
+    let p = r.x.hypot(r.y);
+    if !(p.is_finite() && r.z.is_finite()) {
+        return Matrix3::from_element(f64::NAN);
+    }
+    let (cl, sl) = if p > 0.0 {
+        (r.x / p, r.y / p)
+    } else {
+        (1.0, 0.0)
+    };
+    let (x0, x1) = nearest_on_meridian_ellipse(p, r.z.abs());
+    let (nc, ns) = (WGS84_B_M * WGS84_B_M * x0, WGS84_A_M * WGS84_A_M * x1);
+    let h = nc.hypot(ns);
+    let cb = nc / h;
+    let sb = (ns / h).copysign(if r.z == 0.0 { 1.0 } else { r.z });
+    let north = Vector3::new(-sb * cl, -sb * sl, cb);
+    let east = Vector3::new(-sl, cl, 0.0);
+    let down = Vector3::new(-cb * cl, -cb * sl, -sb);
+    Matrix3::from_columns(&[north, east, down])
+}
+
 /// Geocentric latitude of a position (angle of r above the equatorial plane), rad.
 ///
 /// `r` must be in axes whose z is the spin axis (ECEF or ECI).
@@ -184,6 +210,42 @@ mod tests {
     use super::*;
 
     const B: f64 = WGS84_B_M;
+
+    #[test]
+    fn the_ned_axes_without_trigonometry_are_those_of_the_geodetic_coordinates() {
+        // Everywhere `from_ecef`'s doc covers: the poles, the equator, inside the
+        // evolute near the centre, the centre itself, far above; the two agree to a few ulps.
+        let mut points = vec![
+            Vector3::zeros(),
+            Vector3::new(0.0, 0.0, B),
+            Vector3::new(0.0, 0.0, -B - 1e5),
+            Vector3::new(WGS84_A_M, 0.0, 0.0),
+            Vector3::new(1e4, 0.0, 0.0),
+            Vector3::new(2e4, -1e4, 1e-3),
+            Vector3::new(0.0, 0.0, 1e3),
+        ];
+        for i in 0..40 {
+            let lat = -1.5 + 3.0 * (i as f64) / 39.0;
+            let lon = -3.1 + 0.155 * i as f64;
+            for alt in [-6e6, -2e4, 0.0, 1.2e5, 3.6e7] {
+                points.push(
+                    Geodetic {
+                        lat_rad: lat,
+                        lon_rad: lon,
+                        alt_m: alt,
+                    }
+                    .to_ecef(),
+                );
+            }
+        }
+        for r in points {
+            let fast = ned_to_ecef_at(&r);
+            let slow = Geodetic::from_ecef(&r).ned_to_ecef();
+            let worst = (fast - slow).abs().max();
+            assert!(worst < 4e-16, "{r:?}: {worst:e}\n{fast}{slow}");
+        }
+        assert!(ned_to_ecef_at(&Vector3::new(f64::NAN, 0.0, 1.0))[0].is_nan());
+    }
 
     /// Altitude tolerance of a round trip: a 1e-9 m floor is ~1e-16 of the Earth's radius.
     fn assert_round_trip(g: Geodetic) {
