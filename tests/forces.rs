@@ -378,6 +378,27 @@ fn identical_engines_evaluated_once_push_as_each_evaluated_alone() {
     };
     assert_eq!(thrust(&c, 2), thrust(&a, 2));
     assert!((thrust(&c, 3) / thrust(&a, 3) - 1.01).abs() < 1e-12);
+
+    // Every engine of the type dispersed (a campaign's run): none is a twin, and each takes
+    // its type's curve sample with its own scales; the sum is that of engines which each
+    // own their curve, to the bit.
+    let mut spread = v.clone();
+    for (k, e) in spread.engines.iter_mut().enumerate() {
+        e.thrust_scale = 1.0 + 0.003 * k as f64;
+        e.isp_scale = 1.0 - 0.001 * k as f64;
+    }
+    let mut spread_alone = spread.clone();
+    for e in &mut spread_alone.engines {
+        e.curve = std::sync::Arc::new((*e.curve).clone());
+    }
+    assert!(spread.engines[2].same_curve_as(&spread.engines[3]));
+    assert!(!spread.engines[2].same_output_as(&spread.engines[3]));
+    assert!(!spread_alone.engines[2].same_curve_as(&spread_alone.engines[3]));
+    let (mut d, mut e) = (RigidEval::default(), RigidEval::default());
+    RigidBody::eval(&spread, &cfg, t, rb.state(), &mut d);
+    RigidBody::eval(&spread_alone, &cfg, t, rb.state(), &mut e);
+    assert_eq!(d.sum.forces, e.sum.forces);
+    assert_eq!(d.sum.flows, e.sum.flows);
 }
 
 #[test]

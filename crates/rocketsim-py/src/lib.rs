@@ -183,7 +183,8 @@ impl Vehicle {
     }
 
     /// A copy with declared values replaced, by dotted key: {"engines.core_1.thrust_scale": 0.98}
-    /// (or a sequence of (key, value) pairs, applied in order).
+    /// (or a sequence of (key, value) pairs, applied in order). The copy is made from the
+    /// vehicle file and tables as they were read for this vehicle: none is read again.
     fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Self> {
         let pairs: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = match overrides.cast::<PyDict>() {
             Ok(d) => d.iter().collect(),

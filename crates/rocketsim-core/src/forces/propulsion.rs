@@ -5,7 +5,7 @@
 use super::{BodyState, ForceSum, PointForce, Source};
 use crate::model::{Config, Vehicle};
 use crate::na::Vector3;
-use crate::parts::EngineOutput;
+use crate::parts::{CurveSample, EngineOutput};
 
 /// Thrust direction in body axes for swing angles δy, δz (rad):
 /// (cos δz cos δy, sin δz cos δy, −sin δy).
@@ -25,7 +25,9 @@ pub fn thrust_direction(delta_y: f64, delta_z: f64) -> Vector3<f64> {
 ///
 /// An engine identical to one already evaluated ([`crate::parts::Engine::same_output_as`]) and
 /// lit at the same time takes its twin's output instead of the same table lookups again: the
-/// paper's four boosters and its two core engines are each evaluated once.
+/// paper's four boosters and its two core engines are each evaluated once. An engine of the
+/// same type with other scales (a campaign's dispersed engines) takes its type's curve sample
+/// ([`crate::parts::Engine::curve_sample`]) and applies its own scales.
 ///
 /// No engine is gated on an empty tank here: the `<tank>_depleted` event cuts the engines off
 /// at the located crossing. Gating inside an integration step would make the step that runs
@@ -41,6 +43,9 @@ pub fn burning<'a>(
     // distinct engines than this evaluates the rest each on its own.
     let mut evaluated = [(usize::MAX, 0.0, EngineOutput::default()); 8];
     let mut n = 0;
+    // (engine, burn time, its type's curve sample) of the types sampled so far.
+    let mut sampled = [(usize::MAX, 0.0, None::<CurveSample>); 8];
+    let mut m = 0;
     v.engines.iter().enumerate().filter_map(move |(i, e)| {
         if !segments.contains(&e.segment) {
             return None;
@@ -52,7 +57,21 @@ pub fn burning<'a>(
         let output = match twin {
             Some(&(_, _, o)) => o,
             None => {
-                let o = e.output(tb, t, pressure_pa);
+                let kin = sampled[..m]
+                    .iter()
+                    .find(|(j, tj, _)| *tj == tb && e.same_curve_as(&v.engines[*j]));
+                let curve = match kin {
+                    Some(&(_, _, c)) => c,
+                    None => {
+                        let c = e.curve_sample(tb, t);
+                        if m < sampled.len() {
+                            sampled[m] = (i, tb, c);
+                            m += 1;
+                        }
+                        c
+                    }
+                };
+                let o = curve.map_or(EngineOutput::default(), |c| e.output_of(&c, pressure_pa));
                 if n < evaluated.len() {
                     evaluated[n] = (i, tb, o);
                     n += 1;

@@ -38,6 +38,29 @@ pub struct EngineOutput {
     pub mass_flow_kg_s: f64,
 }
 
+/// What an engine type's curve and throttle give at one burn time and flight time, before an
+/// engine's own nozzle and scales ([`Engine::output_of`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CurveSample {
+    /// Throttle k.
+    pub throttle: f64,
+    /// Vacuum thrust of the curve, N (before the throttle).
+    pub thrust_vac_n: f64,
+    /// Mass flow of the curve, kg/s (before the throttle).
+    pub mass_flow_kg_s: f64,
+    /// Fraction f of full flow reached (the start transient).
+    pub fraction: f64,
+}
+
+/// The fraction of a rated engine's start transient reached `burn_time_s` after ignition.
+fn transient_fraction(burn_time_s: f64, start_transient_s: f64) -> f64 {
+    if start_transient_s > 0.0 {
+        (burn_time_s / start_transient_s).clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
 /// An engine mounted on a segment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Engine {
@@ -74,11 +97,19 @@ impl Engine {
     /// start transient reached and k the throttle; it never goes negative (a nozzle does not
     /// pull).
     pub fn output(&self, burn_time_s: f64, t_s: f64, pressure_pa: f64) -> EngineOutput {
+        self.curve_sample(burn_time_s, t_s)
+            .map_or(EngineOutput::default(), |c| self.output_of(&c, pressure_pa))
+    }
+
+    /// What this engine's curve and throttle give at `burn_time_s` after ignition, flight
+    /// time `t_s` (None before ignition): the same for every engine of its type
+    /// ([`Engine::same_curve_as`]), whatever its own scales and nozzle.
+    pub fn curve_sample(&self, burn_time_s: f64, t_s: f64) -> Option<CurveSample> {
         if burn_time_s < 0.0 {
-            return EngineOutput::default();
+            return None;
         }
-        let k = self.throttle_at(t_s);
-        let (f_vac, mdot, fraction) = match &*self.curve {
+        let throttle = self.throttle_at(t_s);
+        let (thrust_vac_n, mass_flow_kg_s, fraction) = match &*self.curve {
             ThrustCurve::Table {
                 thrust_vac_n,
                 mass_flow_kg_s,
@@ -97,14 +128,27 @@ impl Engine {
                 mass_flow_kg_s,
                 start_transient_s,
             } => {
-                let f = if *start_transient_s > 0.0 {
-                    (burn_time_s / start_transient_s).clamp(0.0, 1.0)
-                } else {
-                    1.0
-                };
+                let f = transient_fraction(burn_time_s, *start_transient_s);
                 (f * thrust_vac_n, f * mass_flow_kg_s, f)
             }
         };
+        Some(CurveSample {
+            throttle,
+            thrust_vac_n,
+            mass_flow_kg_s,
+            fraction,
+        })
+    }
+
+    /// This engine's output from its type's `curve` sample, at ambient pressure
+    /// `pressure_pa`: its nozzle and scales applied.
+    pub fn output_of(&self, curve: &CurveSample, pressure_pa: f64) -> EngineOutput {
+        let CurveSample {
+            throttle: k,
+            thrust_vac_n: f_vac,
+            mass_flow_kg_s: mdot,
+            fraction,
+        } = *curve;
         let thrust =
             (k * f_vac * self.isp_scale - fraction * self.exit_area_m2 * pressure_pa).max(0.0);
         EngineOutput {
@@ -125,14 +169,7 @@ impl Engine {
                 mass_flow_kg_s,
                 start_transient_s,
                 ..
-            } => {
-                let f = if *start_transient_s > 0.0 {
-                    (burn_time_s / start_transient_s).clamp(0.0, 1.0)
-                } else {
-                    1.0
-                };
-                f * mass_flow_kg_s
-            }
+            } => transient_fraction(burn_time_s, *start_transient_s) * mass_flow_kg_s,
         };
         Self::scaled_flow(self.throttle_at(t_s), mdot, self.thrust_scale)
     }
@@ -147,18 +184,24 @@ impl Engine {
         k * mdot * thrust_scale
     }
 
-    /// Whether `other` gives the same output as this engine at the same burn time, flight
-    /// time and pressure: the same shared curve and throttle (one engine type), nozzle and
-    /// scales. Identical engines (the paper's four boosters, its two core engines) are then
-    /// evaluated once. Shared data is compared by identity: changing one engine's curve
-    /// (through `Arc::make_mut`) parts it from its twins.
-    pub fn same_output_as(&self, other: &Engine) -> bool {
+    /// Whether `other` has this engine's curve and throttle (one engine type, shared data
+    /// compared by identity): its [`Engine::curve_sample`] is this one's.
+    pub fn same_curve_as(&self, other: &Engine) -> bool {
         Arc::ptr_eq(&self.curve, &other.curve)
             && match (&self.throttle, &other.throttle) {
                 (None, None) => true,
                 (Some(a), Some(b)) => Arc::ptr_eq(a, b),
                 _ => false,
             }
+    }
+
+    /// Whether `other` gives the same output as this engine at the same burn time, flight
+    /// time and pressure: the same shared curve and throttle (one engine type), nozzle and
+    /// scales. Identical engines (the paper's four boosters, its two core engines) are then
+    /// evaluated once. Shared data is compared by identity: changing one engine's curve
+    /// (through `Arc::make_mut`) parts it from its twins.
+    pub fn same_output_as(&self, other: &Engine) -> bool {
+        self.same_curve_as(other)
             && self.exit_area_m2 == other.exit_area_m2
             && self.thrust_scale == other.thrust_scale
             && self.isp_scale == other.isp_scale

@@ -11,6 +11,6 @@ pub mod servo;
 pub mod tank;
 
 pub use aero::{AeroCoefficients, AeroModel};
-pub use engine::{Engine, EngineOutput, ThrustCurve};
+pub use engine::{CurveSample, Engine, EngineOutput, ThrustCurve};
 pub use mass::MassProperties;
 pub use tank::Tank;

@@ -199,7 +199,9 @@ class Vehicle:
     ) -> "Vehicle":
         """A copy with declared values replaced by dotted key, e.g.
         ``{"engines.core_1.thrust_scale": 1.02}`` (or (key, value) pairs, applied in order),
-        on top of the overrides it already has."""
+        on top of the overrides it already has. The copy is made from the vehicle file and
+        tables as they were read for this vehicle: none is read again (a campaign's runs
+        all fly the files as loaded)."""
     @property
     def source_path(self) -> Optional[str]:
         """The vehicle file it was loaded from (absolute), or None for the embedded vehicle."""
