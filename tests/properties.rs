@@ -129,6 +129,61 @@ proptest! {
     }
 }
 
+proptest! {
+    /// The table reader (one csv-core parser per thread) splits records, and numbers their
+    /// lines, as the csv crate's reader does: the header, every row's trimmed fields and
+    /// the line of each row, and a row of the wrong length refused at the line the csv
+    /// crate gives it.
+    #[test]
+    fn csv_tables_read_as_the_csv_crate_reads_them(
+        tokens in prop::collection::vec(
+            prop::sample::select(vec![
+                "0", "1", "-2.5", "1e3", ",", ",", ",", "\n", "\n", "\n", "\r\n", "\r", "\n\n",
+                "# comment\n", "\"1\"", "\"a,b\"", " ", "\t", "\u{feff}",
+            ]),
+            0..50,
+        ),
+    ) {
+        let text = format!("t_s,v_m\n{}", tokens.concat());
+        let mut reference = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .flexible(true)
+            .has_headers(false)
+            .from_reader(text.as_bytes());
+        let rows: Vec<(usize, Vec<String>)> = reference
+            .records()
+            .map(|r| {
+                let r = r.unwrap();
+                let line = r.position().unwrap().line() as usize;
+                (line, r.iter().map(|f| f.trim().to_string()).collect())
+            })
+            .collect();
+        prop_assert_eq!(&rows[0].1, &vec!["t_s".to_string(), "v_m".to_string()]);
+        let data = &rows[1..];
+        match CsvTable::parse("p.csv", &text) {
+            Ok(t) => {
+                prop_assert_eq!(t.lines.len(), data.len());
+                for (k, (line, fields)) in data.iter().enumerate() {
+                    prop_assert_eq!(t.lines[k], *line);
+                    for (c, f) in fields.iter().enumerate() {
+                        prop_assert_eq!(t.columns[c][k], f.parse::<f64>().unwrap());
+                    }
+                }
+            }
+            Err(e) => {
+                // The first row the csv crate reads that is not two numbers is the one refused.
+                let bad = data.iter().find(|(_, f)| {
+                    f.len() != 2 || f.iter().any(|x| x.parse::<f64>().map_or(true, |v| !v.is_finite()))
+                });
+                match bad {
+                    Some((line, _)) => prop_assert_eq!(e.line, Some(*line), "{}", e),
+                    None => prop_assert!(data.is_empty(), "refused: {}", e),
+                }
+            }
+        }
+    }
+}
+
 /// Parses `text`; if it parses, checks the table's shape and evaluates 1-D tables over its
 /// first two columns with both `Outside` modes.
 fn check_csv(text: &str) -> Result<(), TestCaseError> {

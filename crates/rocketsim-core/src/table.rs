@@ -6,6 +6,99 @@
 
 use crate::error::InputError;
 
+thread_local! {
+    /// The CSV parser of this thread: its transition table is built once, not once per table
+    /// (building it was a quarter of the start-up's instructions, with 13 tables).
+    static PARSER: std::cell::RefCell<csv_core::Reader> =
+        std::cell::RefCell::new(csv_core::ReaderBuilder::new().comment(Some(b'#')).build());
+}
+
+/// Runs `f` with this thread's parser, reset (a fresh one if it is already in use).
+fn with_parser<R>(f: impl FnOnce(&mut csv_core::Reader) -> R) -> R {
+    PARSER.with(|p| match p.try_borrow_mut() {
+        Ok(mut parser) => {
+            parser.reset();
+            f(&mut parser)
+        }
+        Err(_) => f(&mut csv_core::ReaderBuilder::new().comment(Some(b'#')).build()),
+    })
+}
+
+/// The records of a CSV text, one at a time, into buffers reused from row to row. Lines
+/// starting with `#` are comments, blank lines are skipped, a leading UTF-8 BOM is dropped,
+/// and rows may have any number of fields.
+struct Records<'p, 't> {
+    parser: &'p mut csv_core::Reader,
+    input: &'t [u8],
+    bytes: Vec<u8>,
+    ends: Vec<usize>,
+}
+
+/// The fields of one record.
+struct Fields<'r> {
+    text: &'r str,
+    ends: &'r [usize],
+}
+
+impl Fields<'_> {
+    fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &str> + '_ {
+        let starts = std::iter::once(0).chain(self.ends.iter().copied());
+        starts.zip(self.ends).map(|(a, &b)| &self.text[a..b])
+    }
+}
+
+impl<'p, 't> Records<'p, 't> {
+    fn new(parser: &'p mut csv_core::Reader, text: &'t str) -> Self {
+        Records {
+            parser,
+            input: text.as_bytes(),
+            bytes: vec![0; 1024],
+            ends: vec![0; 16],
+        }
+    }
+
+    /// The next record and its line: the line the parser had reached when it started on
+    /// the record (a record after comment lines is counted from the first of them).
+    fn next(&mut self, file: &str) -> Result<Option<(usize, Fields<'_>)>, InputError> {
+        use csv_core::ReadRecordResult::*;
+        let line = self.parser.line() as usize;
+        let (mut n_bytes, mut n_ends) = (0, 0);
+        loop {
+            let (result, n_in, n_out, n_end) = self.parser.read_record(
+                self.input,
+                &mut self.bytes[n_bytes..],
+                &mut self.ends[n_ends..],
+            );
+            self.input = &self.input[n_in..];
+            n_bytes += n_out;
+            n_ends += n_end;
+            match result {
+                // An empty input is the end: the parser finishes the last record then.
+                InputEmpty => {}
+                OutputFull => self.bytes.resize(self.bytes.len() * 2, 0),
+                OutputEndsFull => self.ends.resize(self.ends.len() * 2, 0),
+                Record => break,
+                End => return Ok(None),
+            }
+        }
+        // The input was UTF-8 and the parser removes only ASCII (quotes, separators).
+        let text = std::str::from_utf8(&self.bytes[..n_bytes]).map_err(|e| {
+            InputError::new(file, format!("malformed CSV: invalid UTF-8 ({e})")).at_line(line)
+        })?;
+        Ok(Some((
+            line,
+            Fields {
+                text,
+                ends: &self.ends[..n_ends],
+            },
+        )))
+    }
+}
+
 /// A parsed CSV table: named numeric columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvTable {
@@ -35,23 +128,26 @@ impl CsvTable {
         text: &str,
         text_columns: &[&str],
     ) -> Result<(CsvTable, Vec<Vec<String>>), InputError> {
-        // Fields are trimmed here, not by the reader: its trimming builds a new record per row
-        // (a third of a table's parse). `str::trim` strips the same Unicode white space.
-        let mut reader = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .flexible(true)
-            .from_reader(text.as_bytes());
-        let header = reader
-            .headers()
-            .map_err(|e| InputError::new(file, format!("cannot read the header: {e}")).at_line(1))?
-            .clone();
-        // The reader's position is already that of the next record: the header is the first
-        // line that is neither a comment nor blank.
+        with_parser(|parser| Self::parse_records(file, text, text_columns, parser))
+    }
+
+    fn parse_records(
+        file: &str,
+        text: &str,
+        text_columns: &[&str],
+        parser: &mut csv_core::Reader,
+    ) -> Result<(CsvTable, Vec<Vec<String>>), InputError> {
+        let mut records = Records::new(parser, text);
+        // Fields are trimmed here (`str::trim`, Unicode white space), not by the reader.
+        let headers: Vec<String> = match records.next(file)? {
+            Some((_, header)) => header.iter().map(|h| h.trim().to_string()).collect(),
+            None => Vec::new(),
+        };
+        // The header is the first line that is neither a comment nor blank.
         let header_line = text
             .lines()
             .position(|l| !l.starts_with('#') && !l.trim().is_empty())
             .map_or(1, |i| i + 1);
-        let headers: Vec<String> = header.iter().map(|h| h.trim().to_string()).collect();
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
             return Err(InputError::new(
                 file,
@@ -79,19 +175,7 @@ impl CsvTable {
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
         let mut texts: Vec<Vec<String>> = vec![Vec::new(); text_columns.len()];
         let mut lines = Vec::new();
-        // One record reused for every row (an allocation per row was a fifth of start-up).
-        let mut record = csv::StringRecord::new();
-        loop {
-            let more = reader.read_record(&mut record).map_err(|e| {
-                let line = e.position().map(|p| p.line() as usize);
-                let mut err = InputError::new(file, format!("malformed CSV: {e}"));
-                err.line = line;
-                err
-            })?;
-            if !more {
-                break;
-            }
-            let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
+        while let Some((line, record)) = records.next(file)? {
             if record.len() != headers.len() {
                 return Err(InputError::new(
                     file,
