@@ -224,7 +224,7 @@ pub fn sum(
         out.inertia_torque_b = Some(torque_b);
         out.cg_rate_m_s = cg_rate;
     }
-    actuated(v, cfg, body, t, aero_loads, out);
+    resum_actuated(v, cfg, body, t, aero_loads, out);
 }
 
 /// The sum again after only the actuators moved (the engines' swing angles, the RCS torque in
@@ -232,22 +232,9 @@ pub fn sum(
 /// configuration otherwise. What the state alone gives (the air data, the engines' thrust and
 /// flows, the inertia rate) is taken from `out`; the forces and torques are listed again, in
 /// the same order and from the same values as [`sum`] would, so the result is [`sum`]'s to
-/// the bit. A granularity whose servos move between the end of a step and the start of the
-/// next spends this instead of a whole sum.
+/// the bit (it is how [`sum`] ends). A granularity whose servos move between the end of a
+/// step and the start of the next spends this instead of a whole sum.
 pub fn resum_actuated(
-    v: &Vehicle,
-    cfg: &Config,
-    body: &BodyState,
-    t: f64,
-    aero_loads: AeroLoads,
-    out: &mut ForceSum,
-) {
-    actuated(v, cfg, body, t, aero_loads, out);
-}
-
-/// Lists every force and torque from what the state gave (`out`'s air data, engine outputs
-/// and inertia rate) and what the actuators hold.
-fn actuated(
     v: &Vehicle,
     cfg: &Config,
     body: &BodyState,
