@@ -84,10 +84,7 @@ impl Geodetic {
     pub fn ned_to_ecef(&self) -> Matrix3<f64> {
         let (sb, cb) = self.lat_rad.sin_cos();
         let (sl, cl) = self.lon_rad.sin_cos();
-        let north = Vector3::new(-sb * cl, -sb * sl, cb);
-        let east = Vector3::new(-sl, cl, 0.0);
-        let down = Vector3::new(-cb * cl, -cb * sl, -sb);
-        Matrix3::from_columns(&[north, east, down])
+        ned_axes(sb, cb, sl, cl)
     }
 
     /// Rotation whose columns are the local east, north and up unit vectors in ECEF
@@ -137,6 +134,12 @@ pub fn ned_to_ecef_at(r: &Vector3<f64>) -> Matrix3<f64> {
     let h = nc.hypot(ns);
     let cb = nc / h;
     let sb = (ns / h).copysign(if r.z == 0.0 { 1.0 } else { r.z });
+    ned_axes(sb, cb, sl, cl)
+}
+
+/// The north, east and down unit vectors (the columns, in ECEF) of the latitude's and the
+/// longitude's sines and cosines.
+fn ned_axes(sb: f64, cb: f64, sl: f64, cl: f64) -> Matrix3<f64> {
     let north = Vector3::new(-sb * cl, -sb * sl, cb);
     let east = Vector3::new(-sl, cl, 0.0);
     let down = Vector3::new(-cb * cl, -cb * sl, -sb);

@@ -23,11 +23,10 @@ pub fn thrust_direction(delta_y: f64, delta_z: f64) -> Vector3<f64> {
 /// The burning engines of the segments `segments` at time `t` under ambient pressure
 /// `pressure_pa`: (engine index, its output).
 ///
-/// An engine identical to one already evaluated ([`crate::parts::Engine::same_output_as`]) and
-/// lit at the same time takes its twin's output instead of the same table lookups again: the
-/// paper's four boosters and its two core engines are each evaluated once. An engine of the
-/// same type with other scales (a campaign's dispersed engines) takes its type's curve sample
-/// ([`crate::parts::Engine::curve_sample`]) and applies its own scales.
+/// Engines of one type lit at the same time ([`crate::parts::Engine::same_curve_as`]: the
+/// paper's four boosters, its two core engines, a campaign's dispersed engines) look their
+/// type's tables up once ([`crate::parts::Engine::curve_sample`]) and each applies its own
+/// nozzle and scales.
 ///
 /// No engine is gated on an empty tank here: the `<tank>_depleted` event cuts the engines off
 /// at the located crossing. Gating inside an integration step would make the step that runs
@@ -39,11 +38,8 @@ pub fn burning<'a>(
     t: f64,
     pressure_pa: f64,
 ) -> impl Iterator<Item = (usize, EngineOutput)> + 'a {
-    // (engine, burn time, output) of the engines evaluated so far; a vehicle with more
-    // distinct engines than this evaluates the rest each on its own.
-    let mut evaluated = [(usize::MAX, 0.0, EngineOutput::default()); 8];
-    let mut n = 0;
-    // (engine, burn time, its type's curve sample) of the types sampled so far.
+    // (engine, burn time, its type's curve sample) of the types sampled so far; a vehicle
+    // with more distinct types than this samples the rest each on its own.
     let mut sampled = [(usize::MAX, 0.0, None::<CurveSample>); 8];
     let mut m = 0;
     v.engines.iter().enumerate().filter_map(move |(i, e)| {
@@ -51,34 +47,21 @@ pub fn burning<'a>(
             return None;
         }
         let tb = cfg.burn_time(i, t)?;
-        let twin = evaluated[..n]
+        let kin = sampled[..m]
             .iter()
-            .find(|(j, tj, _)| *tj == tb && e.same_output_as(&v.engines[*j]));
-        let output = match twin {
-            Some(&(_, _, o)) => o,
+            .find(|(j, tj, _)| *tj == tb && e.same_curve_as(&v.engines[*j]));
+        let curve = match kin {
+            Some(&(_, _, c)) => c,
             None => {
-                let kin = sampled[..m]
-                    .iter()
-                    .find(|(j, tj, _)| *tj == tb && e.same_curve_as(&v.engines[*j]));
-                let curve = match kin {
-                    Some(&(_, _, c)) => c,
-                    None => {
-                        let c = e.curve_sample(tb, t);
-                        if m < sampled.len() {
-                            sampled[m] = (i, tb, c);
-                            m += 1;
-                        }
-                        c
-                    }
-                };
-                let o = curve.map_or(EngineOutput::default(), |c| e.output_of(&c, pressure_pa));
-                if n < evaluated.len() {
-                    evaluated[n] = (i, tb, o);
-                    n += 1;
+                let c = e.curve_sample(tb, t);
+                if m < sampled.len() {
+                    sampled[m] = (i, tb, c);
+                    m += 1;
                 }
-                o
+                c
             }
         };
+        let output = curve.map_or(EngineOutput::default(), |c| e.output_of(&c, pressure_pa));
         Some((i, output))
     })
 }

@@ -109,27 +109,27 @@ impl Engine {
             return None;
         }
         let throttle = self.throttle_at(t_s);
-        let (thrust_vac_n, mass_flow_kg_s, fraction) = match &*self.curve {
+        let mass_flow_kg_s = self.curve_flow(burn_time_s);
+        let (thrust_vac_n, fraction) = match &*self.curve {
             ThrustCurve::Table {
                 thrust_vac_n,
-                mass_flow_kg_s,
                 max_mass_flow_kg_s,
+                ..
             } => {
-                let mdot = mass_flow_kg_s.eval_clamped(burn_time_s);
                 let fraction = if *max_mass_flow_kg_s > 0.0 {
-                    mdot / max_mass_flow_kg_s
+                    mass_flow_kg_s / max_mass_flow_kg_s
                 } else {
                     0.0
                 };
-                (thrust_vac_n.eval_clamped(burn_time_s), mdot, fraction)
+                (thrust_vac_n.eval_clamped(burn_time_s), fraction)
             }
             ThrustCurve::Rated {
                 thrust_vac_n,
-                mass_flow_kg_s,
                 start_transient_s,
+                ..
             } => {
                 let f = transient_fraction(burn_time_s, *start_transient_s);
-                (f * thrust_vac_n, f * mass_flow_kg_s, f)
+                (f * thrust_vac_n, f)
             }
         };
         Some(CurveSample {
@@ -163,15 +163,23 @@ impl Engine {
         if burn_time_s < 0.0 {
             return 0.0;
         }
-        let mdot = match &*self.curve {
+        Self::scaled_flow(
+            self.throttle_at(t_s),
+            self.curve_flow(burn_time_s),
+            self.thrust_scale,
+        )
+    }
+
+    /// The curve's mass flow at `burn_time_s` (≥ 0), kg/s, before the throttle and scales.
+    fn curve_flow(&self, burn_time_s: f64) -> f64 {
+        match &*self.curve {
             ThrustCurve::Table { mass_flow_kg_s, .. } => mass_flow_kg_s.eval_clamped(burn_time_s),
             ThrustCurve::Rated {
                 mass_flow_kg_s,
                 start_transient_s,
                 ..
             } => transient_fraction(burn_time_s, *start_transient_s) * mass_flow_kg_s,
-        };
-        Self::scaled_flow(self.throttle_at(t_s), mdot, self.thrust_scale)
+        }
     }
 
     /// The throttle k at flight time `t_s` (1 without a throttle table).
