@@ -26,7 +26,7 @@
 use super::{Dynamics, Kept, Observation};
 use crate::forces::{self, AeroLoads, BodyState, ForceSum};
 use crate::model::schema::InitialKind;
-use crate::model::{Config, Vehicle};
+use crate::model::{Config, StackMass, Vehicle};
 use crate::na::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use crate::record::Sample;
 
@@ -75,6 +75,8 @@ pub struct RigidBody {
     pad_q: UnitQuaternion<f64>,
     /// The forces of the present state.
     kept: Kept<RigidEval>,
+    /// The body's dry moments and tanks, gathered for its present set of segments.
+    mass: StackMass,
     /// Scratch for the integration stages.
     scratch: RigidEval,
     /// The stages' state and propellant flows, kept so that a step allocates nothing.
@@ -144,6 +146,7 @@ impl RigidBody {
             saved: None,
             pad_q: standing,
             kept: Kept::default(),
+            mass: v.stack_mass(&cfg.bodies[0]),
             scratch: RigidEval::default(),
             stage: RigidBodyState {
                 r,
@@ -164,7 +167,24 @@ impl RigidBody {
 
     /// The forces and the state's derivatives at (t, state), into `out`.
     pub fn eval(v: &Vehicle, cfg: &Config, t: f64, s: &RigidBodyState, out: &mut RigidEval) {
-        let mp = v.stack_mass_properties(&cfg.bodies[0], &s.propellant);
+        Self::eval_mass(v, cfg, None, t, s, out);
+    }
+
+    /// [`RigidBody::eval`], with the body's mass from `mass` where it is that of the
+    /// configuration's body (the same result, to the bit, as gathering it again).
+    fn eval_mass(
+        v: &Vehicle,
+        cfg: &Config,
+        mass: Option<&StackMass>,
+        t: f64,
+        s: &RigidBodyState,
+        out: &mut RigidEval,
+    ) {
+        let body = &cfg.bodies[0];
+        let mp = match mass {
+            Some(m) if m.describes(body) => m.properties(v, &s.propellant),
+            _ => v.stack_mass_properties(body, &s.propellant),
+        };
         out.mass_kg = mp.mass_kg;
         out.cg_m = mp.cg_m;
         out.inertia_kg_m2 = mp.inertia_kg_m2;
@@ -216,12 +236,13 @@ impl RigidBody {
     }
 
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, RigidEval> {
-        Self::kept_of(&self.kept, v, cfg, t, &self.state)
+        Self::kept_of(&self.kept, &self.mass, v, cfg, t, &self.state)
     }
 
     /// The kept evaluation of `state` (the present one) at `t`.
     fn kept_of<'k>(
         kept: &'k Kept<RigidEval>,
+        mass: &StackMass,
         v: &Vehicle,
         cfg: &Config,
         t: f64,
@@ -229,7 +250,7 @@ impl RigidBody {
     ) -> std::cell::Ref<'k, RigidEval> {
         kept.get_refreshed(
             t,
-            |e| Self::eval(v, cfg, t, state, e),
+            |e| Self::eval_mass(v, cfg, Some(mass), t, state, e),
             |e| Self::refresh(v, cfg, t, state, e),
         )
     }
@@ -278,6 +299,7 @@ impl Dynamics for RigidBody {
         let RigidBody {
             state: s0,
             kept,
+            mass,
             scratch,
             stage: s,
             stage_flows: kp,
@@ -297,7 +319,7 @@ impl Dynamics for RigidBody {
             if stage == 0 {
                 // The first stage is the present state's sum, kept for the computer's sensing,
                 // the events and the record: taken, not recomputed.
-                let e = Self::kept_of(kept, v, cfg, t, s0);
+                let e = Self::kept_of(kept, mass, v, cfg, t, s0);
                 kv[0] = e.accel;
                 kw[0] = e.w_dot;
                 kp[0].copy_from_slice(&e.sum.flows);
@@ -315,7 +337,7 @@ impl Dynamics for RigidBody {
                 {
                     *p = p0 + k * a;
                 }
-                Self::eval(v, cfg, t + fr[stage] * h, s, scratch);
+                Self::eval_mass(v, cfg, Some(mass), t + fr[stage] * h, s, scratch);
                 kv[stage] = scratch.accel;
                 kw[stage] = scratch.w_dot;
                 kp[stage].copy_from_slice(&scratch.sum.flows);
@@ -374,11 +396,12 @@ impl Dynamics for RigidBody {
         &self.state.propellant
     }
 
-    fn restructure(&mut self, _v: &Vehicle, _cfg: &Config, _t: f64) {
+    fn restructure(&mut self, v: &Vehicle, cfg: &Config, _t: f64) {
         // The reference point stays where it is in the stack frame (now fixed to the remaining
         // body, even if it lies outside its material): position and velocity are continuous.
         // The body is `cfg.bodies[0]`, which the forces read.
         self.kept.invalidate();
+        self.mass = v.stack_mass(&cfg.bodies[0]);
     }
 
     fn position_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {

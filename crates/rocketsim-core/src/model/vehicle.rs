@@ -2,7 +2,7 @@
 
 use crate::env::{Environment, Epoch, Geodetic};
 use crate::na::{Matrix3, Vector3};
-use crate::parts::{AeroModel, Engine, MassProperties, Tank};
+use crate::parts::{AeroModel, Engine, MassMoments, MassProperties, Tank};
 use crate::table::Table1;
 
 use super::load::Override;
@@ -26,6 +26,38 @@ pub struct Segment {
     pub length_m: f64,
     /// Diameter, m (0 when not declared).
     pub diameter_m: f64,
+}
+
+/// A set of segments' mass as a body flown over many steps needs it: each segment's dry
+/// moments about the stack origin and its tanks, gathered once ([`Vehicle::stack_mass`]), so
+/// that a step's every evaluation adds only the tanks' slugs to them. A body keeps one per
+/// configuration (the set changes only at a separation).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StackMass {
+    segments: Vec<usize>,
+    /// Per segment: its dry moments, its origin in the stack frame (m), its tanks.
+    parts: Vec<(MassMoments, Vector3<f64>, Vec<usize>)>,
+}
+
+impl StackMass {
+    /// Whether it is the mass of exactly the set `segments` (in that order).
+    pub fn describes(&self, segments: &[usize]) -> bool {
+        self.segments == segments
+    }
+
+    /// [`Vehicle::stack_mass_properties`] of its set in `v` (the vehicle it was gathered
+    /// from) with `propellant_kg` per tank: the same terms added in the same order, so the
+    /// same result to the bit.
+    pub fn properties(&self, v: &Vehicle, propellant_kg: &[f64]) -> MassProperties {
+        let mut total = MassMoments::zero();
+        for (dry, origin, tanks) in &self.parts {
+            total.add(dry);
+            for &i in tanks {
+                total.add(&v.tank_moments(i, propellant_kg[i], origin));
+            }
+        }
+        total.properties()
+    }
 }
 
 /// A joint between a segment and its parent.
@@ -474,40 +506,55 @@ impl Vehicle {
     /// Mass properties of a set of segments in the stack frame with the given propellant per
     /// tank (a negative amount counts as empty).
     ///
-    /// Summed as moments about the stack origin (mass, first moment Σm·c, second moment
-    /// Σ[I + m(|c|²1 − c·cᵀ)]), which add without re-centring, and moved to the centre of mass
-    /// once: this runs several times per integration step.
+    /// Summed as moments about the stack origin ([`MassMoments`]), which add without
+    /// re-centring, and moved to the centre of mass once. A body flown over many steps keeps
+    /// its [`StackMass`] instead, which holds the dry parts' moments: the same sum, to the bit.
     pub fn stack_mass_properties(
         &self,
         segments: &[usize],
         propellant_kg: &[f64],
     ) -> MassProperties {
-        let (mut m, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
-        let mut add = |p: &MassProperties, origin: &Vector3<f64>| {
-            let c = p.cg_m + origin;
-            m += p.mass_kg;
-            first += c * p.mass_kg;
-            second += p.inertia_kg_m2
-                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * p.mass_kg;
-        };
+        let mut total = MassMoments::zero();
         for &s in segments {
             let origin = self.segments[s].origin_in_stack_m;
-            add(&self.segments[s].dry, &origin);
+            total.add(&MassMoments::of(&self.segments[s].dry, &origin));
             for (i, tank) in self.tanks.iter().enumerate() {
                 if tank.segment == s {
-                    add(&tank.mass_properties(propellant_kg[i].max(0.0)), &origin);
+                    total.add(&self.tank_moments(i, propellant_kg[i], &origin));
                 }
             }
         }
-        if m <= 0.0 {
-            return MassProperties::zero();
-        }
-        let cg = first / m;
-        MassProperties {
-            mass_kg: m,
-            cg_m: cg,
-            inertia_kg_m2: second
-                - (Matrix3::identity() * cg.norm_squared() - cg * cg.transpose()) * m,
+        total.properties()
+    }
+
+    /// Tank `i`'s slug holding `propellant_kg` (negative: empty) as moments about the stack
+    /// origin, its segment's origin lying at `origin_m` there.
+    fn tank_moments(&self, i: usize, propellant_kg: f64, origin_m: &Vector3<f64>) -> MassMoments {
+        MassMoments::of(
+            &self.tanks[i].mass_properties(propellant_kg.max(0.0)),
+            origin_m,
+        )
+    }
+
+    /// The parts of the set `segments` whose mass does not change in flight, gathered once:
+    /// see [`StackMass`].
+    pub fn stack_mass(&self, segments: &[usize]) -> StackMass {
+        StackMass {
+            segments: segments.to_vec(),
+            parts: segments
+                .iter()
+                .map(|&s| {
+                    let origin = self.segments[s].origin_in_stack_m;
+                    let tanks = (0..self.tanks.len())
+                        .filter(|&i| self.tanks[i].segment == s)
+                        .collect();
+                    (
+                        MassMoments::of(&self.segments[s].dry, &origin),
+                        origin,
+                        tanks,
+                    )
+                })
+                .collect(),
         }
     }
 
@@ -542,7 +589,7 @@ impl Vehicle {
             second_dot += d_second * f;
         }
         let c = cg_m;
-        let p = Matrix3::identity() * c.norm_squared() - c * c.transpose();
+        let p = crate::parts::mass::parallel_axis(c);
         let d_pf = Matrix3::identity() * (2.0 * c.dot(&first_dot))
             - (first_dot * c.transpose() + c * first_dot.transpose());
         Some((
@@ -746,6 +793,52 @@ mod tests {
                 (c_dot - c_ref).norm() < 1e-7 * c_ref.norm() + 1e-12,
                 "{c_dot} vs {c_ref}"
             );
+        }
+    }
+
+    #[test]
+    fn a_kept_stack_mass_is_the_stack_summed_again_and_the_parts_combined() {
+        // `StackMass` adds the same terms in the same order, so its properties are those of
+        // `stack_mass_properties` to the bit; both agree with the parts combined pairwise
+        // about their common centre of mass (`MassProperties::combine`), an independent
+        // route, to rounding (1e-9 of the inertia's scale).
+        let v = Vehicle::paper().unwrap();
+        let n = v.segments.len();
+        let mut sets: Vec<Vec<usize>> = vec![(0..n).collect(), vec![], vec![n - 2, n - 1]];
+        sets.extend((0..n).map(|s| vec![s]));
+        let full: Vec<f64> = v.tanks.iter().map(|t| t.initial_propellant_kg).collect();
+        let loads = [
+            full.clone(),
+            full.iter().map(|p| p * 0.37).collect(),
+            full.iter().map(|_| -5.0).collect(),
+        ];
+        for set in &sets {
+            let kept = v.stack_mass(set);
+            assert!(kept.describes(set) && (set.is_empty() || !kept.describes(&set[1..])));
+            for p in &loads {
+                let a = v.stack_mass_properties(set, p);
+                let b = kept.properties(&v, p);
+                assert_eq!(a, b, "{set:?}");
+                let mut parts = MassProperties::zero();
+                for &s in set {
+                    let origin = v.segments[s].origin_in_stack_m;
+                    parts = parts.combine(&v.segments[s].dry.translated(&origin));
+                    for t in v.tanks.iter().filter(|t| t.segment == s) {
+                        let i = v.tanks.iter().position(|u| std::ptr::eq(u, t)).unwrap();
+                        let slug = t.mass_properties(p[i].max(0.0)).translated(&origin);
+                        parts = parts.combine(&slug);
+                    }
+                }
+                let scale = 1.0 + parts.inertia_kg_m2.norm();
+                assert!((a.mass_kg - parts.mass_kg).abs() <= 1e-9 * (1.0 + parts.mass_kg));
+                assert!((a.cg_m - parts.cg_m).norm() < 1e-9, "{set:?}");
+                assert!(
+                    (a.inertia_kg_m2 - parts.inertia_kg_m2).norm() < 1e-9 * scale,
+                    "{set:?}: {} vs {}",
+                    a.inertia_kg_m2,
+                    parts.inertia_kg_m2
+                );
+            }
         }
     }
 }

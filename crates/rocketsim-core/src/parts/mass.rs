@@ -47,15 +47,75 @@ impl MassProperties {
             return MassProperties::zero();
         }
         let cg = (self.cg_m * self.mass_kg + other.cg_m * other.mass_kg) / m;
-        let shift = |p: &MassProperties| {
-            let d = p.cg_m - cg;
-            p.inertia_kg_m2
-                + p.mass_kg * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
-        };
+        let shift =
+            |p: &MassProperties| p.inertia_kg_m2 + p.mass_kg * parallel_axis(&(p.cg_m - cg));
         MassProperties {
             mass_kg: m,
             cg_m: cg,
             inertia_kg_m2: shift(self) + shift(other),
+        }
+    }
+}
+
+/// The parallel-axis tensor P(c) = |c|²·1 − c·cᵀ (m²): a unit mass at `c` has inertia P(c)
+/// about the origin.
+pub fn parallel_axis(c: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::identity() * c.norm_squared() - c * c.transpose()
+}
+
+/// A body's mass moments about a frame's origin: its mass (kg), first moment Σm·c (kg·m) and
+/// second moment Σ[I + m·P(c)] (kg·m²). Unlike mass properties about the centre of mass,
+/// moments of parts add without re-centring, so a stack is summed as moments and moved to
+/// its centre of mass once ([`MassMoments::properties`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassMoments {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// First moment Σm·c, kg·m.
+    pub first_kg_m: Vector3<f64>,
+    /// Second moment Σ[I + m·P(c)] about the origin, kg·m².
+    pub second_kg_m2: Matrix3<f64>,
+}
+
+impl MassMoments {
+    /// Nothing.
+    pub fn zero() -> Self {
+        Self {
+            mass_kg: 0.0,
+            first_kg_m: Vector3::zeros(),
+            second_kg_m2: Matrix3::zeros(),
+        }
+    }
+
+    /// The moments of `p` (given in a frame whose origin lies at `-offset_m`, m, from this
+    /// one's: its points move by `offset_m`) about this frame's origin.
+    pub fn of(p: &MassProperties, offset_m: &Vector3<f64>) -> Self {
+        let c = p.cg_m + offset_m;
+        Self {
+            mass_kg: p.mass_kg,
+            first_kg_m: c * p.mass_kg,
+            second_kg_m2: p.inertia_kg_m2 + parallel_axis(&c) * p.mass_kg,
+        }
+    }
+
+    /// Adds another part's moments (about the same origin).
+    pub fn add(&mut self, other: &MassMoments) {
+        self.mass_kg += other.mass_kg;
+        self.first_kg_m += other.first_kg_m;
+        self.second_kg_m2 += other.second_kg_m2;
+    }
+
+    /// Mass, centre of mass and inertia about it; nothing for a mass that is not positive.
+    pub fn properties(&self) -> MassProperties {
+        let m = self.mass_kg;
+        if m <= 0.0 {
+            return MassProperties::zero();
+        }
+        let cg = self.first_kg_m / m;
+        MassProperties {
+            mass_kg: m,
+            cg_m: cg,
+            inertia_kg_m2: self.second_kg_m2 - parallel_axis(&cg) * m,
         }
     }
 }

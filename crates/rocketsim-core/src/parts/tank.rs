@@ -78,7 +78,7 @@ impl Tank {
             r2 / 4.0 + h * h / 4.0,
         ));
         // d(m·P(c))/dm = P(c) + m·dP, dP = 2(c·dc)1 − (dc·cᵀ + c·dcᵀ), m·dc = h/2·x.
-        let p = Matrix3::identity() * c.norm_squared() - c * c.transpose();
+        let p = super::mass::parallel_axis(&c);
         let m_dp = (Matrix3::identity() * (2.0 * c.x) - (x * c.transpose() + c * x.transpose()))
             * (h / 2.0);
         (first, own + p + m_dp)
