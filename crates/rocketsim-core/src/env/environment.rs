@@ -185,12 +185,45 @@ impl Environment {
     }
 
     /// Velocity relative to the air at r, v (in L) at time t: v − ω × R − wind, m/s.
+    /// `alt_m` is the altitude of r (the wind is a function of altitude).
     pub fn air_velocity(
         &self,
         r: &Vector3<f64>,
         v: &Vector3<f64>,
         t: f64,
         alt_m: f64,
+    ) -> Vector3<f64> {
+        self.air_velocity_with(r, v, alt_m, || self.ned_at(r, t))
+    }
+
+    /// The height of r (in L, m) and the velocity relative to the air (m/s, in L) of a body
+    /// at r moving with v (in L) at time t: [`Environment::altitude`] and
+    /// [`Environment::air_velocity`], the same values, with the point's foot on the
+    /// ellipsoid found once for both (the air data of every force sum need both).
+    pub fn altitude_and_air_velocity(
+        &self,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+        t: f64,
+    ) -> (f64, Vector3<f64>) {
+        if let (EarthShape::Wgs84, Some(foot)) = (self.earth, self.frame.foot(r)) {
+            let alt_m = foot.altitude();
+            return (
+                alt_m,
+                self.air_velocity_with(r, v, alt_m, || self.frame.ned_in_l_of(&foot)),
+            );
+        }
+        let alt_m = self.altitude(r, t);
+        (alt_m, self.air_velocity(r, v, t, alt_m))
+    }
+
+    /// v − ω × R − wind, the local NED axes (as columns in L) from `ned` when a wind blows.
+    fn air_velocity_with(
+        &self,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+        alt_m: f64,
+        ned: impl FnOnce() -> Matrix3<f64>,
     ) -> Vector3<f64> {
         let earth = self.earth_relative_velocity(r, v);
         let wind_ned = self.wind.at(alt_m) + self.added_wind_ned;
@@ -199,7 +232,7 @@ impl Environment {
         if wind_ned == Vector3::zeros() {
             earth
         } else {
-            earth - self.ned_at(r, t) * wind_ned
+            earth - ned() * wind_ned
         }
     }
 
@@ -392,5 +425,44 @@ mod tests {
         let (r0, v0) = added.pad_state(0.0);
         let rel = added.air_velocity(&r0, &v0, 0.0, 0.0);
         assert!((rel.norm() - 58f64.sqrt()).abs() < 1e-9, "{rel}");
+    }
+
+    #[test]
+    fn the_air_data_route_finds_the_altitude_and_air_velocity_of_the_separate_queries() {
+        // `altitude_and_air_velocity` finds the point's foot once for both values; they are
+        // the separate queries' to the bit, on every Earth shape, in calm air and in a wind
+        // (whose NED axes the foot gives), and NaN for a point that is not finite.
+        for earth in [EarthShape::Wgs84, EarthShape::Spherical, EarthShape::Flat] {
+            for wind in [
+                Wind::None,
+                Wind::Constant {
+                    north_m_s: 12.0,
+                    east_m_s: -7.0,
+                },
+            ] {
+                let env = Environment::new(
+                    earth,
+                    Geodetic::from_deg(28.5, -80.6, 3.0),
+                    1.2,
+                    Epoch::parse("2008-06-01 12:00:00").expect("epoch"),
+                    true,
+                    GravityModel::wgs84_j2(),
+                    Atmosphere::Us76,
+                    wind,
+                );
+                for (k, t) in [0.0, 37.5, 410.0].into_iter().enumerate() {
+                    let (r0, v0) = env.pad_state(t);
+                    let r = r0 + Vector3::new(3e4, 6e4 * k as f64, -2e3 * k as f64);
+                    let v = v0 + Vector3::new(900.0, 400.0, 30.0);
+                    let alt = env.altitude(&r, t);
+                    let (a, rel) = env.altitude_and_air_velocity(&r, &v, t);
+                    assert_eq!(a.to_bits(), alt.to_bits(), "{earth:?} {t}");
+                    assert_eq!(rel, env.air_velocity(&r, &v, t, alt), "{earth:?} {t}");
+                }
+                let bad = Vector3::from_element(f64::NAN);
+                let (a, rel) = env.altitude_and_air_velocity(&bad, &Vector3::zeros(), 0.0);
+                assert!(a.is_nan() && rel.iter().any(|x| x.is_nan()), "{earth:?}");
+            }
+        }
     }
 }

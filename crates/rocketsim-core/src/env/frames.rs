@@ -9,7 +9,7 @@ use std::f64::consts::TAU;
 
 use super::EnvError;
 use super::constants::OMEGA_EARTH_RAD_S;
-use super::wgs84::Geodetic;
+use super::wgs84::{Geodetic, MeridianFoot};
 use crate::na::{Matrix3, Vector3};
 
 /// Julian date of J2000.0 (2000-01-01 12:00:00), days.
@@ -333,7 +333,25 @@ impl LaunchFrame {
     /// Height above the ellipsoid of the point at `r` (L, m), m. The Earth's turn about its
     /// axis leaves the height unchanged, so no time is needed (nor the turn's sine and cosine).
     pub fn altitude(&self, r: &Vector3<f64>) -> f64 {
-        crate::env::wgs84::altitude_of_ecef(&(self.c_l_ecef0 * (self.r0 + r)))
+        crate::env::wgs84::altitude_of_ecef(&self.ecef0(r))
+    }
+
+    /// The point at `r` (L, m) in the ECEF axes of lift-off, m: where it lies against the
+    /// ellipsoid, which the Earth's turn about its axis does not change.
+    fn ecef0(&self, r: &Vector3<f64>) -> Vector3<f64> {
+        self.c_l_ecef0 * (self.r0 + r)
+    }
+
+    /// The meridian foot of the point at `r` (L, m), from which both its height
+    /// ([`MeridianFoot::altitude`]) and its NED axes ([`LaunchFrame::ned_in_l_of`]) follow;
+    /// `None` where `r` is not finite.
+    pub fn foot(&self, r: &Vector3<f64>) -> Option<MeridianFoot> {
+        MeridianFoot::of(&self.ecef0(r))
+    }
+
+    /// [`LaunchFrame::ned_in_l`] of the point whose foot is `foot`.
+    pub fn ned_in_l_of(&self, foot: &MeridianFoot) -> Matrix3<f64> {
+        self.c_l_ecef0.transpose() * foot.ned_to_ecef()
     }
 
     /// Geodetic coordinates of the point at `r` (L, m) at time `t` (s).
@@ -347,11 +365,11 @@ impl LaunchFrame {
     /// They do not depend on `t`: the Earth turns about the axis of its ellipsoid, which
     /// carries each NED frame into the next meridian's, so a point fixed in L keeps its
     /// latitude and its NED axes in L. They are found in the ECEF axes of lift-off, without
-    /// the turn's angle and without trigonometry ([`crate::env::wgs84::ned_to_ecef_at`]):
+    /// the turn's angle and without trigonometry ([`MeridianFoot::ned_to_ecef`]):
     /// with a wind, the local NED frame was a tenth of a dispersed flight's cost.
     pub fn ned_in_l(&self, r: &Vector3<f64>, _t: f64) -> Matrix3<f64> {
-        let ned = crate::env::wgs84::ned_to_ecef_at(&(self.c_l_ecef0 * (self.r0 + r)));
-        self.c_l_ecef0.transpose() * ned
+        self.foot(r)
+            .map_or(Matrix3::from_element(f64::NAN), |f| self.ned_in_l_of(&f))
     }
 
     /// Velocity relative to the rotating Earth (and the air at rest on it), m/s:

@@ -95,46 +95,81 @@ impl Geodetic {
     }
 }
 
-/// Height above the ellipsoid of an ECEF position, m (negative inside): the distance to the
-/// foot point of [`Geodetic::from_ecef`], without the latitude's and longitude's
-/// trigonometry (it is evaluated several times per integration step).
-pub fn altitude_of_ecef(r: &Vector3<f64>) -> f64 {
-    let p = (r.x * r.x + r.y * r.y).sqrt();
-    let z = r.z.abs();
-    if !(p.is_finite() && z.is_finite()) {
-        return f64::NAN;
+/// Where an ECEF position lies against the ellipsoid's meridian ellipse: its distance from
+/// the spin axis and its foot point, the nearest point of the ellipsoid's meridian. The
+/// height ([`MeridianFoot::altitude`]) and the local NED axes ([`MeridianFoot::ned_to_ecef`])
+/// both follow from it, so a place needing both (the air's data in a wind) finds it once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeridianFoot {
+    /// The position, ECEF, m.
+    pub r_m: Vector3<f64>,
+    /// Distance from the spin axis, m.
+    pub p_m: f64,
+    /// The foot point in the meridian half-plane of the position, folded to z ≥ 0:
+    /// (distance from the axis, height above the equatorial plane), m.
+    pub foot_m: (f64, f64),
+}
+
+impl MeridianFoot {
+    /// The foot of `r` (ECEF, m); `None` for a position that is not finite.
+    pub fn of(r: &Vector3<f64>) -> Option<MeridianFoot> {
+        let p = (r.x * r.x + r.y * r.y).sqrt();
+        if !(p.is_finite() && r.z.is_finite()) {
+            return None;
+        }
+        Some(MeridianFoot {
+            r_m: *r,
+            p_m: p,
+            foot_m: nearest_on_meridian_ellipse(p, r.z.abs()),
+        })
     }
-    let (x0, x1) = nearest_on_meridian_ellipse(p, z);
-    let d = (p - x0).hypot(z - x1);
-    let (a, b) = (WGS84_A_M, WGS84_B_M);
-    if (p / a) * (p / a) + (z / b) * (z / b) >= 1.0 {
-        d
-    } else {
-        -d
+
+    /// Height above the ellipsoid, m (negative inside): the distance to the foot point,
+    /// without the latitude's and longitude's trigonometry.
+    pub fn altitude(&self) -> f64 {
+        let (p, z) = (self.p_m, self.r_m.z.abs());
+        let (x0, x1) = self.foot_m;
+        let d = (p - x0).hypot(z - x1);
+        let (a, b) = (WGS84_A_M, WGS84_B_M);
+        if (p / a) * (p / a) + (z / b) * (z / b) >= 1.0 {
+            d
+        } else {
+            -d
+        }
+    }
+
+    /// The local north, east and down unit vectors (the columns, in ECEF):
+    /// [`Geodetic::ned_to_ecef`] of [`Geodetic::from_ecef`], to rounding, without its
+    /// arctangents and their sines and cosines. The longitude's cosine and sine are the
+    /// position's own (x, y)/p, the latitude's those of the ellipse normal at the foot point,
+    /// (b²·x0, a²·x1) normalised (on the spin axis, longitude 0 and latitude ±90°, as there).
+    pub fn ned_to_ecef(&self) -> Matrix3<f64> {
+        let (r, p) = (&self.r_m, self.p_m);
+        let (cl, sl) = if p > 0.0 {
+            (r.x / p, r.y / p)
+        } else {
+            (1.0, 0.0)
+        };
+        let (x0, x1) = self.foot_m;
+        let (nc, ns) = (WGS84_B_M * WGS84_B_M * x0, WGS84_A_M * WGS84_A_M * x1);
+        let h = nc.hypot(ns);
+        let cb = nc / h;
+        let sb = (ns / h).copysign(if r.z == 0.0 { 1.0 } else { r.z });
+        ned_axes(sb, cb, sl, cl)
     }
 }
 
+/// Height above the ellipsoid of an ECEF position, m (negative inside, NaN where not
+/// finite): [`MeridianFoot::altitude`], the distance to the foot point of
+/// [`Geodetic::from_ecef`] (it is evaluated several times per integration step).
+pub fn altitude_of_ecef(r: &Vector3<f64>) -> f64 {
+    MeridianFoot::of(r).map_or(f64::NAN, |f| f.altitude())
+}
+
 /// The local north, east and down unit vectors (the columns, in ECEF) at an ECEF position
-/// (m): [`Geodetic::ned_to_ecef`] of [`Geodetic::from_ecef`], to rounding, without its
-/// arctangents and their sines and cosines. The longitude's cosine and sine are the
-/// position's own (x, y)/p, the latitude's those of the ellipse normal at the foot point,
-/// (b²·x0, a²·x1) normalised (on the spin axis, longitude 0 and latitude ±90°, as there).
+/// (m), NaN where not finite: [`MeridianFoot::ned_to_ecef`].
 pub fn ned_to_ecef_at(r: &Vector3<f64>) -> Matrix3<f64> {
-    let p = r.x.hypot(r.y);
-    if !(p.is_finite() && r.z.is_finite()) {
-        return Matrix3::from_element(f64::NAN);
-    }
-    let (cl, sl) = if p > 0.0 {
-        (r.x / p, r.y / p)
-    } else {
-        (1.0, 0.0)
-    };
-    let (x0, x1) = nearest_on_meridian_ellipse(p, r.z.abs());
-    let (nc, ns) = (WGS84_B_M * WGS84_B_M * x0, WGS84_A_M * WGS84_A_M * x1);
-    let h = nc.hypot(ns);
-    let cb = nc / h;
-    let sb = (ns / h).copysign(if r.z == 0.0 { 1.0 } else { r.z });
-    ned_axes(sb, cb, sl, cl)
+    MeridianFoot::of(r).map_or(Matrix3::from_element(f64::NAN), |f| f.ned_to_ecef())
 }
 
 /// The north, east and down unit vectors (the columns, in ECEF) of the latitude's and the

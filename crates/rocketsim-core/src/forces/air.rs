@@ -42,9 +42,8 @@ impl AirData {
         q: &UnitQuaternion<f64>,
         t: f64,
     ) -> AirData {
-        let altitude_m = env.altitude(r_cg, t);
+        let (altitude_m, v_rel_l) = env.altitude_and_air_velocity(r_cg, v_cg, t);
         let air = env.air(altitude_m);
-        let v_rel_l = env.air_velocity(r_cg, v_cg, t, altitude_m);
         let v_rel_b = q.inverse_transform_vector(&v_rel_l);
         let airspeed_m_s = v_rel_l.norm();
         let (alpha_rad, beta_rad) = aero_angles(&v_rel_b);
