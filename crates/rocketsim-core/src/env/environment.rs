@@ -143,6 +143,17 @@ impl Environment {
         }
     }
 
+    /// A lower bound of [`Environment::altitude`] at r (in L), m, without the ellipsoid's
+    /// foot point: the height above the sphere of radius a that holds the ellipsoid (every
+    /// point of the ellipsoid lies within a of the centre, so no point is nearer to it than
+    /// to that sphere, inside or out). On a sphere or a plane it is the altitude.
+    pub fn altitude_lower_bound(&self, r: &Vector3<f64>, t: f64) -> f64 {
+        match self.earth {
+            EarthShape::Wgs84 => (self.r0 + r).norm() - WGS84_A_M,
+            _ => self.altitude(r, t),
+        }
+    }
+
     /// North, east, down unit vectors at the launch site, as columns in L.
     fn ned_in_l(&self) -> Matrix3<f64> {
         let (s, c) = self.azimuth_rad.sin_cos();
@@ -462,6 +473,42 @@ mod tests {
                 let bad = Vector3::from_element(f64::NAN);
                 let (a, rel) = env.altitude_and_air_velocity(&bad, &Vector3::zeros(), 0.0);
                 assert!(a.is_nan() && rel.iter().any(|x| x.is_nan()), "{earth:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_altitude_lower_bound_never_exceeds_the_altitude() {
+        // On the ellipsoid the bound is the height above the sphere of radius a: below the
+        // altitude everywhere (under the ground, at the poles, where they differ by a − b =
+        // 21 km, and far out, where they meet); on a sphere it is the altitude itself.
+        for earth in [EarthShape::Wgs84, EarthShape::Spherical] {
+            let env = Environment::new(
+                earth,
+                Geodetic::from_deg(62.0, 10.0, 500.0),
+                0.4,
+                Epoch::parse("2008-06-01 12:00:00").expect("epoch"),
+                true,
+                GravityModel::wgs84_j2(),
+                Atmosphere::Us76,
+                Wind::None,
+            );
+            let mut gap_far = f64::INFINITY;
+            for i in 0..400 {
+                let u = i as f64;
+                let dir = Vector3::new((u * 0.7).sin(), (u * 1.3).cos(), (u * 0.37).sin());
+                let reach = [-2e6, -3e4, -500.0, 0.0, 8e4, 6e5, 4e7][i % 7];
+                let r = dir.normalize() * (6.37e6 + reach) - env.r0();
+                let (low, alt) = (env.altitude_lower_bound(&r, 0.0), env.altitude(&r, 0.0));
+                assert!(low <= alt + 1e-6, "{earth:?}: {low} > {alt} at {r}");
+                if earth == EarthShape::Spherical {
+                    assert_eq!(low, alt);
+                } else if reach == 4e7 {
+                    gap_far = gap_far.min(alt - low);
+                }
+            }
+            if earth == EarthShape::Wgs84 {
+                assert!(gap_far < 2.2e4, "{gap_far}");
             }
         }
     }

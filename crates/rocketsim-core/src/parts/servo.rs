@@ -172,10 +172,13 @@ impl Servo {
         let w = self.params.natural_frequency_rad_s;
         let (r, l) = (self.params.rate_limit_rad_s, self.params.limit_rad);
         let e = self.x - self.cmd;
-        let bound = (self.v * self.v + w * w * e * e).sqrt();
+        let v_bound = self.v * self.v + w * w * e * e;
         // A margin well above rounding, so that the check at the step's end cannot trip.
         let margin = 1.0 - 1e-9;
-        bound < r * margin && self.cmd.abs() + bound / w < l * margin
+        // √V < r and |c| + √V/ωn < l, compared squared: the square root and the division
+        // were a third of the servos' time (perf), waiting on their latency.
+        let (rate, room) = (r * margin, (l * margin - self.cmd.abs()) * w);
+        v_bound < rate * rate && room > 0.0 && v_bound < room * room
     }
 
     fn clip(&self, v: f64) -> f64 {

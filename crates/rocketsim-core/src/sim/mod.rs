@@ -598,6 +598,11 @@ impl Simulation {
         // A metre of slack, because the reference point may start on the ground.
         let ground = v.initial.ground_alt_m;
         let (r, _) = self.dynamics.position_velocity();
+        // Well above the ellipsoid the bound settles it without the foot point (this runs
+        // every step).
+        if v.environment.altitude_lower_bound(&r, t) >= ground - 1.0 {
+            return None;
+        }
         let alt = v.environment.altitude(&r, t);
         if alt < ground - 1.0 {
             return Some((

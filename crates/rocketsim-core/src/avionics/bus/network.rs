@@ -17,7 +17,7 @@ use crate::avionics::bus::link458::{Frame, FrameReader, LinkFraming};
 use crate::avionics::bus::mil1553::{
     CommandWord, ModeCode, StatusWord, Timing, TransferFormat, Word,
 };
-use crate::avionics::bus::scaling::FixedPoint;
+use crate::avionics::bus::scaling::{FixedPoint, round_half_away};
 use crate::na::Vector3;
 use crate::parts::imu::ImuIncrements;
 
@@ -222,7 +222,7 @@ impl FaultKind {
 /// resolution of every wire time of the standard's words, gaps and responses), so that the
 /// record's times are exact decimals and a sum of wire times carries no float noise.
 pub fn wire_time(t_s: f64, us: f64) -> f64 {
-    let ticks = wire_ticks(t_s) + (us * 10.0).round() as i64;
+    let ticks = wire_ticks(t_s) + round_half_away(us * 10.0) as i64;
     // One division of two integers exact in f64: the nearest double to the decimal.
     ticks as f64 / 1e7
 }
@@ -230,7 +230,7 @@ pub fn wire_time(t_s: f64, us: f64) -> f64 {
 /// A time on the 0.1 µs wire clock, ticks (10 MHz) from t = 0: exact for every time
 /// [`wire_time`] gives.
 pub fn wire_ticks(t_s: f64) -> i64 {
-    (t_s * 1e7).round() as i64
+    round_half_away(t_s * 1e7) as i64
 }
 
 /// Parses `TERMINAL:KIND@TIME_S` (the CLI's `--fault`).

@@ -8,6 +8,28 @@
 
 use serde::{Deserialize, Serialize};
 
+/// `x.round()`, the nearest whole number with halves away from zero (−0.0 for −0.5 < x < 0,
+/// NaN and ±∞ as they are), to the bit, without the library call that `f64::round` is on the
+/// baseline x86-64 target: every bus word, IMU count and wire time of a flight is rounded.
+#[inline]
+pub fn round_half_away(x: f64) -> f64 {
+    // From 2^52 on every double is whole (and ±∞, NaN fail the test): they are their own
+    // rounding. Below it the truncation and the fraction x − t are exact.
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        let f = x - t;
+        if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            t.copysign(x)
+        }
+    } else {
+        x
+    }
+}
+
 /// Why a value could not be scaled, or a declaration is not valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScalingError {
@@ -92,7 +114,7 @@ impl FixedPoint {
         }
         let (lo, hi) = self.count_range();
         // Compare as f64 before converting, so that huge values cannot wrap.
-        let counts = (value / self.lsb).round();
+        let counts = round_half_away(value / self.lsb);
         let (count, saturated) = if counts < f64::from(lo) {
             (lo, true)
         } else if counts > f64::from(hi) {
@@ -139,6 +161,19 @@ mod tests {
         signed: true,
         bits: 12,
     };
+
+    proptest! {
+        #[test]
+        fn round_half_away_is_f64_round_to_the_bit(bits in any::<u64>(), k in -2_000_000i64..2_000_000) {
+            // Any double at all (NaN, ±∞, subnormals, huge), and the halves and their
+            // neighbours, where a rounding goes wrong if it goes wrong anywhere.
+            let half = k as f64 + 0.5;
+            for x in [f64::from_bits(bits), half, -half, half.next_up(), half.next_down(), k as f64] {
+                let (a, b) = (round_half_away(x), x.round());
+                prop_assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{x:e}: {a:e} vs {b:e}");
+            }
+        }
+    }
 
     #[test]
     fn sign_extension_12_bit() {
