@@ -219,16 +219,38 @@ fn nearest_on_meridian_ellipse(y0: f64, y1: f64) -> (f64, f64) {
     // Solve in σ = s + 1: inside the evolute with a tiny z the root sits at s ≈ −1 + z1, and
     // carrying s itself would cancel away every digit of σ.
     let shift = ratio - 1.0;
+    // G and its slope, from the two reciprocals (three divisions a step instead of five:
+    // this runs for every force sum).
     let g = |sigma: f64| {
-        let u = rz0 / (sigma + shift);
-        let v = z1 / sigma;
-        let value = u * u + v * v - 1.0;
-        let slope = -2.0 * (u * u / (sigma + shift) + v * v / sigma);
-        (value, slope)
+        let (i0, i1) = (1.0 / (sigma + shift), 1.0 / sigma);
+        let u = rz0 * i0;
+        let v = z1 * i1;
+        let (u2, v2) = (u * u, v * v);
+        (u2 + v2 - 1.0, -2.0 * (u2 * i0 + v2 * i1))
     };
     // Each term alone must be ≤ 1 at the root, so both bounds below are ≤ the root and G ≥ 0
     // there; G is convex and decreasing on σ > 0, so Newton from here never passes the root.
-    let mut sigma = z1.max(rz0 - shift);
+    let low = z1.max(rz0 - shift);
+    let mut sigma = low;
+    // From the bound the root takes six Newton steps for a point in flight; from this
+    // estimate, two. At the root σ = y1/x1 = 1 + h/(N(1 − e²)) (h the height, N the prime
+    // vertical radius); h is taken along the radius and N at the geocentric latitude, which
+    // errs by about 1e-5 of h. G at the estimate tells its side of the root: below it, Newton
+    // starts there; above it, the tangent there (G being convex) lands below the root.
+    let reach = (y0 * y0 + y1 * y1).sqrt();
+    let estimate = 1.0
+        + reach * (1.0 - 1.0 / (z0 * z0 + z1 * z1).sqrt()) * a / (b * b)
+            * (1.0 - WGS84_E2 * (y1 / reach) * (y1 / reach)).sqrt();
+    if estimate > low {
+        let (value, slope) = g(estimate);
+        sigma = if value > 0.0 {
+            estimate
+        } else if slope < 0.0 {
+            low.max(estimate - value / slope)
+        } else {
+            low
+        };
+    }
     for _ in 0..200 {
         let (value, slope) = g(sigma);
         if !(value > 0.0) || slope >= 0.0 {
@@ -479,5 +501,52 @@ mod tests {
         assert!(g.alt_m.is_nan() && g.lat_rad.is_nan());
         let g = Geodetic::from_ecef(&Vector3::new(f64::INFINITY, 0.0, 1.0));
         assert!(g.alt_m.is_nan());
+    }
+
+    #[test]
+    fn the_foot_point_is_the_root_a_bisection_finds() {
+        // The foot's σ (Newton from an estimate, or from the bounds) against 200 bisections of
+        // G(σ) = 0 on [low, hi], an independent and slow route: the foot points agree to
+        // 5e-8 m from 6 000 km under the ground (inside the evolute) to 40 000 km out, at the
+        // poles and on either side of the equator. (Deep inside, the bisection's own rounding
+        // of G reaches 1.3e-8 m, against 9e-9 m for the Newton root: 50-digit arithmetic.)
+        let (a, b) = (WGS84_A_M, WGS84_B_M);
+        let ratio = (a / b) * (a / b);
+        let bisected = |y0: f64, y1: f64| {
+            let (z0, z1) = (y0 / a, y1 / b);
+            let g = |s: f64| (ratio * z0 / (s + ratio - 1.0)).powi(2) + (z1 / s).powi(2) - 1.0;
+            let (mut lo, mut hi) = (z1.max(ratio * z0 - (ratio - 1.0)), 1.0 + (z0 + z1) * ratio);
+            assert!(g(lo) >= 0.0 && g(hi) <= 0.0);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if g(mid) > 0.0 { lo = mid } else { hi = mid }
+            }
+            let s = 0.5 * (lo + hi);
+            (ratio * z0 * a / (s + ratio - 1.0), y1 / s)
+        };
+        let mut n = 0;
+        for i in 0..3000 {
+            let u = i as f64;
+            let lat = (u * 0.618_033_988_7).fract() * 3.14 - 1.57;
+            let alt = [-6e6, -4e5, -1e3, 0.0, 30.0, 2e4, 1.5e5, 7e5, 4e7][i % 9];
+            let r = Geodetic {
+                lat_rad: lat,
+                lon_rad: u,
+                alt_m: alt,
+            }
+            .to_ecef();
+            let (y0, y1) = (r.x.hypot(r.y), r.z.abs());
+            if y1 == 0.0 {
+                continue;
+            }
+            let (x0, x1) = nearest_on_meridian_ellipse(y0, y1);
+            let (e0, e1) = bisected(y0, y1);
+            assert!(
+                (x0 - e0).abs() < 5e-8 && (x1 - e1).abs() < 5e-8,
+                "{lat} {alt}: ({x0}, {x1}) vs ({e0}, {e1})"
+            );
+            n += 1;
+        }
+        assert!(n > 2900);
     }
 }
