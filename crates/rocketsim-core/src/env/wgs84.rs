@@ -527,7 +527,7 @@ mod tests {
         let mut n = 0;
         for i in 0..3000 {
             let u = i as f64;
-            let lat = (u * 0.618_033_988_7).fract() * 3.14 - 1.57;
+            let lat = ((u * 0.618_033_988_7).fract() - 0.5) * 0.999 * std::f64::consts::PI;
             let alt = [-6e6, -4e5, -1e3, 0.0, 30.0, 2e4, 1.5e5, 7e5, 4e7][i % 9];
             let r = Geodetic {
                 lat_rad: lat,
