@@ -129,9 +129,11 @@ impl MeridianFoot {
     pub fn altitude(&self) -> f64 {
         let (p, z) = (self.p_m, self.r_m.z.abs());
         let (x0, x1) = self.foot_m;
-        let d = (p - x0).hypot(z - x1);
+        // Squares, not `hypot` (a library call) nor divisions: every term is well inside the
+        // range of a double for any point of the solar system.
+        let d = ((p - x0) * (p - x0) + (z - x1) * (z - x1)).sqrt();
         let (a, b) = (WGS84_A_M, WGS84_B_M);
-        if (p / a) * (p / a) + (z / b) * (z / b) >= 1.0 {
+        if (p * b) * (p * b) + (z * a) * (z * a) >= (a * b) * (a * b) {
             d
         } else {
             -d
@@ -152,7 +154,7 @@ impl MeridianFoot {
         };
         let (x0, x1) = self.foot_m;
         let (nc, ns) = (WGS84_B_M * WGS84_B_M * x0, WGS84_A_M * WGS84_A_M * x1);
-        let h = nc.hypot(ns);
+        let h = (nc * nc + ns * ns).sqrt();
         let cb = nc / h;
         let sb = (ns / h).copysign(if r.z == 0.0 { 1.0 } else { r.z });
         ned_axes(sb, cb, sl, cl)
