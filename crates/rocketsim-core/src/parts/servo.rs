@@ -80,6 +80,9 @@ const MAX_SUBSTEPS: usize = 100_000;
 const MAX_EVENTS: usize = 16;
 /// Relative slack for detecting a limit crossing (rounding must not trigger an event).
 const SLACK: f64 = 1e-12;
+/// Within this fraction of the limit of its command (and the rate's likewise), a servo is
+/// at rest on it.
+const SETTLED: f64 = 1e-15;
 
 /// One servo axis. Starts at rest at 0 with a 0 command.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,6 +164,17 @@ impl Servo {
         let hs = h / n as f64;
         for _ in 0..n {
             self.advance(hs);
+        }
+        // Settled on its command to 1e-15 of its limit (1e-16 rad for the paper's), in
+        // position and in the rate's scale ωn·e: at rest there (the exact solution's limit, which it only
+        // approaches). A servo no longer commanded (a separated booster's, half the paper's
+        // flight) then costs nothing.
+        let settled = SETTLED * self.params.limit_rad;
+        if (self.x - self.cmd).abs() <= settled
+            && self.v.abs() <= settled * self.params.natural_frequency_rad_s
+        {
+            self.x = self.cmd;
+            self.v = 0.0;
         }
     }
 
@@ -537,6 +551,36 @@ mod tests {
             max_free = max_free.max(free.position_rad());
         }
         assert!(max_free > l + 1e-3, "{max_free}");
+    }
+
+    #[test]
+    fn a_servo_settled_on_its_command_comes_to_rest_there_and_one_passing_through_does_not() {
+        // 5 Hz, ζ 0.7 (the paper's): from a 0.05 rad step the exact response is within 1e-16
+        // rad of the command after about 1.6 s (e^{−ζωn·t}); from then on the servo is at
+        // rest on its command, exactly, as the exact solution is in the limit.
+        let p = params(31.4, 0.7, 0.35, 0.1);
+        let mut s = Servo::new(p);
+        let mut at_rest = None;
+        for k in 1..=300 {
+            s.step(0.05, 0.01);
+            if s.position_rad() == 0.05 && s.rate_rad_s() == 0.0 {
+                at_rest.get_or_insert(k);
+            } else {
+                assert!(at_rest.is_none(), "left rest at step {k}");
+            }
+        }
+        let k = at_rest.expect("came to rest");
+        assert!((130..=220).contains(&k), "at rest after {k} steps");
+        // Moving through its command fast (no rate limit), it is not stopped there.
+        let mut fast = Servo::new(params(31.4, 0.2, f64::INFINITY, 0.1));
+        fast.set(-0.08);
+        let mut crossed = false;
+        for _ in 0..200 {
+            fast.step(0.0, 0.001);
+            crossed |= fast.position_rad() > 0.0;
+            assert!(fast.rate_rad_s() != 0.0 || fast.position_rad() != 0.0);
+        }
+        assert!(crossed, "the underdamped servo overshoots its command");
     }
 
     #[test]
