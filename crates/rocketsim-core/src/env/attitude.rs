@@ -45,14 +45,32 @@ pub fn quaternion_from_euler(pitch: f64, yaw: f64, roll: f64) -> UnitQuaternion<
 
 /// Yaw, pitch, roll (rad) of the body relative to north-east-down (aerospace z-y-x order),
 /// given C_BL and the N, E, D unit vectors in L as the columns of `ned_in_l`.
+///
+/// The pitch is the arctangent of the nose's vertical and horizontal components (an arcsine
+/// of the vertical one alone loses half its digits near ±90°). Pointing straight up or down
+/// (the nose's horizontal part below [`GIMBAL_LOCK`], a vehicle standing on the pad) yaw and
+/// roll turn about the same axis and only their combination is defined: the whole turn is
+/// given to the yaw and the roll is 0, the usual convention, instead of splitting it by the
+/// rounding of two vanishing numbers.
 pub fn ned_euler(c_bl: &Matrix3<f64>, ned_in_l: &Matrix3<f64>) -> [f64; 3] {
     // C_BN = C_BL · C_LN, where C_LN has the NED axes as columns.
     let c = c_bl * ned_in_l;
-    let pitch = (-c[(0, 2)]).clamp(-1.0, 1.0).asin();
+    let horizontal = c[(0, 0)].hypot(c[(0, 1)]);
+    let pitch = (-c[(0, 2)]).atan2(horizontal);
+    if horizontal < GIMBAL_LOCK {
+        // At ±90° of pitch the second row is (∓sin(ψ ∓ φ)..., cos(ψ ∓ φ), 0) (φ the roll):
+        // with φ = 0 it gives ψ.
+        return [(-c[(1, 0)]).atan2(c[(1, 1)]), pitch, 0.0];
+    }
     let yaw = c[(0, 1)].atan2(c[(0, 0)]);
     let roll = c[(1, 2)].atan2(c[(2, 2)]);
     [yaw, pitch, roll]
 }
+
+/// The cosine of the pitch below which [`ned_euler`] takes the attitude as pointing straight
+/// up or down: there the yaw and roll apart are known to no better than the rounding of the
+/// matrix (~1e-16) over it, a microradian at this bound.
+pub const GIMBAL_LOCK: f64 = 1e-10;
 
 /// C_BL of a body given its yaw, pitch, roll from north-east-down.
 pub fn c_bl_from_ned(yaw: f64, pitch: f64, roll: f64, ned_in_l: &Matrix3<f64>) -> Matrix3<f64> {
@@ -144,6 +162,49 @@ mod tests {
             // Beyond the ten digits, the rounding of C_BL's entries (~2e-16) over h.
             assert!((got - w).norm() < 1e-9 * w.norm() + 1e-12, "{got} vs {w}");
         }
+    }
+
+    #[test]
+    fn ned_euler_angles_rebuild_the_attitude_even_pointing_straight_up() {
+        // Whatever the angles, they must give back the attitude; away from ±90° they are the
+        // angles themselves. Standing on the pad (pitch 90° to rounding), yaw and roll split
+        // one turn: all of it goes to the yaw, the same for a last-bit change of the frame,
+        // where an arcsine pitch and two vanishing arctangents scattered it by tens of degrees.
+        let ned = Matrix3::from_columns(&[
+            Vector3::new(0.6, 0.0, -0.8),
+            Vector3::new(0.8, 0.0, 0.6),
+            -Vector3::y(),
+        ]);
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (y, p, r) in [
+            (0.4, 0.3, -0.2),
+            (2.9, -1.2, 3.0),
+            (0.7, half_pi, 0.0),
+            (0.7, half_pi, 0.5),
+            (-1.1, -half_pi, 0.3),
+            (0.2, half_pi - 1e-7, -0.4),
+            (0.2, half_pi - 1e-13, -0.4),
+        ] {
+            let c = c_bl_from_ned(y, p, r, &ned);
+            let [y2, p2, r2] = ned_euler(&c, &ned);
+            let back = c_bl_from_ned(y2, p2, r2, &ned);
+            // Locked, the roll given to the yaw leaves O(cos pitch) of the attitude out.
+            let slack = 1e-14 + 4.0 * p.cos().abs();
+            assert!((back - c).norm() < slack, "{y} {p} {r}: {y2} {p2} {r2}");
+            assert!((p2 - p).abs() < 1e-14, "{p} vs {p2}");
+            if (half_pi - p.abs()) > 1e-6 {
+                assert!((y2 - y).abs() < 1e-12 && (r2 - r).abs() < 1e-12);
+            }
+        }
+        // Straight up, a frame moved by one ulp gives the same split.
+        let c = c_bl_from_ned(0.7, half_pi, 0.5, &ned);
+        let mut nudged = ned;
+        nudged[(0, 0)] = nudged[(0, 0)].next_up();
+        let (a, b) = (ned_euler(&c, &ned), ned_euler(&c, &nudged));
+        assert!(
+            a[2] == 0.0 && b[2] == 0.0 && (a[0] - b[0]).abs() < 1e-9,
+            "{a:?} {b:?}"
+        );
     }
 
     #[test]
