@@ -42,8 +42,17 @@ pub fn burning<'a>(
     // with more distinct types than this samples the rest each on its own.
     let mut sampled = [(usize::MAX, 0.0, None::<CurveSample>); 8];
     let mut m = 0;
+    // The set as bits (segments 0..64, every vehicle so far), so that each engine asks one
+    // bit instead of searching the list.
+    let bits = segments
+        .iter()
+        .try_fold(0u64, |b, &s| (s < 64).then(|| b | 1 << s));
     v.engines.iter().enumerate().filter_map(move |(i, e)| {
-        if !segments.contains(&e.segment) {
+        let inside = match bits {
+            Some(b) => e.segment < 64 && b >> e.segment & 1 == 1,
+            None => segments.contains(&e.segment),
+        };
+        if !inside {
             return None;
         }
         let tb = cfg.burn_time(i, t)?;

@@ -11,6 +11,8 @@ pub(super) struct EventEngine {
     fired: Vec<Option<f64>>,
     scheduled: Vec<Option<f64>>,
     sensor_kg: Vec<f64>,
+    /// Per tank, the engines it feeds (a depletion matters only while one of them burns).
+    fed: Vec<Vec<usize>>,
 }
 
 impl EventEngine {
@@ -31,13 +33,17 @@ impl EventEngine {
             }
         }
         // Every fed tank can run dry: its engines then flame out, located like any condition.
+        let fed: Vec<Vec<usize>> = (0..v.tanks.len())
+            .map(|ti| {
+                (0..v.engines.len())
+                    .filter(|&e| v.engines[e].tank == ti)
+                    .collect()
+            })
+            .collect();
         for (ti, tank) in v.tanks.iter().enumerate() {
-            let fed: Vec<usize> = (0..v.engines.len())
-                .filter(|&e| v.engines[e].tank == ti)
-                .collect();
-            if !fed.is_empty() {
+            if !fed[ti].is_empty() {
                 events.push(Event {
-                    cutoff: fed,
+                    cutoff: fed[ti].clone(),
                     ..watched(
                         format!("{}_depleted", tank.name),
                         Condition::Depleted(ti),
@@ -87,6 +93,7 @@ impl EventEngine {
             scheduled,
             events,
             sensor_kg,
+            fed,
         })
     }
 
@@ -164,11 +171,10 @@ impl EventEngine {
                 .map(|&k| prop[k] - self.sensor_kg[k])
                 .fold(f64::INFINITY, f64::min),
             Condition::Depleted(tank) => {
-                let burning = v
-                    .engines
-                    .iter()
-                    .enumerate()
-                    .any(|(e, eng)| eng.tank == *tank && cfg.burn_time(e, t).is_some());
+                let burning = self
+                    .fed
+                    .get(*tank)
+                    .is_some_and(|fed| fed.iter().any(|&e| cfg.burn_time(e, t).is_some()));
                 if burning { prop[*tank] } else { f64::INFINITY }
             }
             // Conditions fire on edges (positive → not positive), so a vehicle that starts on
