@@ -45,9 +45,9 @@ impl StackMass {
         self.segments == segments
     }
 
-    /// [`Vehicle::stack_mass_properties`] of its set in `v` (the vehicle it was gathered
-    /// from) with `propellant_kg` per tank: the same terms added in the same order, so the
-    /// same result to the bit.
+    /// Mass properties of its set in `v` (the vehicle it was gathered from, in the stack
+    /// frame) with `propellant_kg` per tank (a negative amount counts as empty): each
+    /// segment's dry moments, then its tanks' slugs, segment by segment.
     pub fn properties(&self, v: &Vehicle, propellant_kg: &[f64]) -> MassProperties {
         let mut total = MassMoments::zero();
         for (dry, origin, tanks) in &self.parts {
@@ -507,24 +507,14 @@ impl Vehicle {
     /// tank (a negative amount counts as empty).
     ///
     /// Summed as moments about the stack origin ([`MassMoments`]), which add without
-    /// re-centring, and moved to the centre of mass once. A body flown over many steps keeps
-    /// its [`StackMass`] instead, which holds the dry parts' moments: the same sum, to the bit.
+    /// re-centring, and moved to the centre of mass once: [`StackMass::properties`] of the
+    /// set gathered for this one call. A body flown over many steps keeps its [`StackMass`].
     pub fn stack_mass_properties(
         &self,
         segments: &[usize],
         propellant_kg: &[f64],
     ) -> MassProperties {
-        let mut total = MassMoments::zero();
-        for &s in segments {
-            let origin = self.segments[s].origin_in_stack_m;
-            total.add(&MassMoments::of(&self.segments[s].dry, &origin));
-            for (i, tank) in self.tanks.iter().enumerate() {
-                if tank.segment == s {
-                    total.add(&self.tank_moments(i, propellant_kg[i], &origin));
-                }
-            }
-        }
-        total.properties()
+        self.stack_mass(segments).properties(self, propellant_kg)
     }
 
     /// Tank `i`'s slug holding `propellant_kg` (negative: empty) as moments about the stack
@@ -798,8 +788,8 @@ mod tests {
 
     #[test]
     fn a_kept_stack_mass_is_the_stack_summed_again_and_the_parts_combined() {
-        // `StackMass` adds the same terms in the same order, so its properties are those of
-        // `stack_mass_properties` to the bit; both agree with the parts combined pairwise
+        // A `StackMass` gathered once serves every load as one gathered for each (no load
+        // leaves anything behind in it), and both agree with the parts combined pairwise
         // about their common centre of mass (`MassProperties::combine`), an independent
         // route, to rounding (1e-9 of the inertia's scale).
         let v = Vehicle::paper().unwrap();
