@@ -166,9 +166,9 @@ impl Servo {
             self.advance(hs);
         }
         // Settled on its command to 1e-15 of its limit (1e-16 rad for the paper's), in
-        // position and in the rate's scale ωn·e: at rest there (the exact solution's limit, which it only
-        // approaches). A servo no longer commanded (a separated booster's, half the paper's
-        // flight) then costs nothing.
+        // position and in the rate's scale ωn·e: at rest there, the limit the exact solution
+        // only approaches. A servo no longer commanded (a separated booster's, half the
+        // paper's flight) then costs nothing.
         let settled = SETTLED * self.params.limit_rad;
         if (self.x - self.cmd).abs() <= settled
             && self.v.abs() <= settled * self.params.natural_frequency_rad_s
