@@ -133,7 +133,8 @@ impl RigidBody {
                 )
             }
         };
-        let reference_m = v.stack_mass_properties(&cfg.bodies[0], &propellant).cg_m;
+        let mass = v.stack_mass(&cfg.bodies[0]);
+        let reference_m = mass.properties(v, &propellant).cg_m;
         RigidBody {
             state: RigidBodyState {
                 r,
@@ -146,7 +147,7 @@ impl RigidBody {
             saved: None,
             pad_q: standing,
             kept: Kept::default(),
-            mass: v.stack_mass(&cfg.bodies[0]),
+            mass,
             scratch: RigidEval::default(),
             stage: RigidBodyState {
                 r,

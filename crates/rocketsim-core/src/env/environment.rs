@@ -480,8 +480,9 @@ mod tests {
     #[test]
     fn the_altitude_lower_bound_never_exceeds_the_altitude() {
         // On the ellipsoid the bound is the height above the sphere of radius a: below the
-        // altitude everywhere (under the ground, at the poles, where they differ by a − b =
-        // 21 km, and far out, where they meet); on a sphere it is the altitude itself.
+        // altitude everywhere (under the ground, at the poles, and far out, where the gap
+        // tends to a less the local radius, at most a − b = 21.4 km); on a sphere it is the
+        // altitude itself.
         for earth in [EarthShape::Wgs84, EarthShape::Spherical] {
             let env = Environment::new(
                 earth,
