@@ -324,6 +324,8 @@ impl Dynamics for RigidBody {
                 kv[0] = e.accel;
                 kw[0] = e.w_dot;
                 kp[0].copy_from_slice(&e.sum.flows);
+                // The angles are held over the step: the stages swing the nozzles as it did.
+                scratch.sum.share_directions(&e.sum);
             } else {
                 let a = h * fr[stage];
                 s.r = s0.r + kr[stage - 1] * a;

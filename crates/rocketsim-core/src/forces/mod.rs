@@ -161,6 +161,15 @@ impl ForceSum {
         self.flows.resize(tanks, 0.0);
     }
 
+    /// Takes `other`'s kept thrust directions (a cache: the sum's value does not change).
+    /// An integrator whose stages sum into another buffer than the kept sum of the step's
+    /// start, under the same swing angles, then finds there the directions that sum just
+    /// computed instead of computing the same trigonometry again (the servos move every
+    /// step, so each of the swung engines' directions was computed twice a step).
+    pub fn share_directions(&mut self, other: &ForceSum) {
+        self.directions.clone_from(&other.directions);
+    }
+
     /// The resultant force, body axes, N.
     pub fn force_b(&self) -> Vector3<f64> {
         self.forces.iter().map(|f| f.force_b).sum()

@@ -106,8 +106,19 @@ pub(super) fn add(v: &Vehicle, cfg: &Config, out: &mut ForceSum) {
 /// The thrust directions last computed for each engine, by their angles: the swing angles
 /// are held over a step, so its integration stages (and the kept sum) take them from here
 /// instead of computing the same trigonometry again (a twentieth of a rigid-body flight).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct DirectionCache(Vec<Option<([f64; 2], Vector3<f64>)>>);
+
+impl Clone for DirectionCache {
+    fn clone(&self) -> Self {
+        DirectionCache(self.0.clone())
+    }
+
+    // Into the buffer already there: an integrator takes a cache every step.
+    fn clone_from(&mut self, source: &Self) {
+        self.0.clone_from(&source.0);
+    }
+}
 
 impl DirectionCache {
     /// The direction of engine `i` swung by `angles` (δy, δz, rad), see [`thrust_direction`].
