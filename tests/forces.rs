@@ -401,6 +401,86 @@ fn identical_engines_evaluated_once_push_as_each_evaluated_alone() {
     assert_eq!(d.sum.flows, e.sum.flows);
 }
 
+/// The paper's stack 20 s into a climb, in the air, turning and draining.
+fn turning_draining<'a>(
+    v: &Vehicle,
+    segments: &'a [usize],
+    q: rocketsim::na::UnitQuaternion<f64>,
+    propellant: &'a [f64],
+) -> BodyState<'a> {
+    BodyState {
+        segments,
+        root: v.root_of(segments),
+        proper: true,
+        r_cg: Vector3::new(3000.0, 6000.0, -50.0),
+        v_cg: Vector3::new(250.0, 420.0, 12.0),
+        q,
+        w_b: Vector3::new(0.01, -0.03, 0.02),
+        cg_m: Vector3::new(14.0, 0.01, -0.02),
+        mass_kg: 150_000.0,
+        propellant,
+    }
+}
+
+#[test]
+fn aerodynamics_with_control_deflections_follow_the_swing_when_listed_again() {
+    // A configuration without control-deflection terms (the paper's) loads the body by its
+    // state alone, and a sum listed again after the servos moved takes that load as it was.
+    // One with such a term follows the engines' swing (its equivalent deflections): listed
+    // again under new angles, its load is the whole sum's under them, not the one before.
+    use rocketsim::parts::aero::{AeroTables, CoefficientTable, ForceAxes, TERMS};
+    use rocketsim::table::Table1;
+    let mut v = Vehicle::paper().unwrap();
+    let mut cfg = Config::initial(&v);
+    cfg.held_down = false;
+    for e in cfg.engines.iter_mut().take(6) {
+        e.ignited_at = Some(-1.0);
+    }
+    let k = v
+        .aero
+        .iter()
+        .position(|a| a.describes(&cfg.bodies[0]))
+        .unwrap();
+    let term = |name: &str, value: f64| {
+        let i = TERMS.iter().position(|t| t.body == name).unwrap();
+        (i, CoefficientTable::Mach(Table1::constant(name, value)))
+    };
+    v.aero[k].force_axes = ForceAxes::Body;
+    v.aero[k].tables = AeroTables::Full(vec![
+        term("cx0", 0.3),
+        term("cy_alpha_per_rad", 3.0),
+        term("mz_alpha_per_rad", -1.0),
+        term("mz_delta_z_per_rad", -2.0),
+        term("cy_delta_z_per_rad", 0.5),
+    ]);
+    assert!(v.aero[k].uses_deflections());
+    let t = 20.0;
+    let rb = RigidBody::new(&v, &cfg, t);
+    let prop: Vec<f64> = rb.state().propellant.iter().map(|p| p * 0.8).collect();
+    let body = turning_draining(&v, &cfg.bodies[0], rb.state().q, &prop);
+    let whole = |cfg: &Config| {
+        let mut s = ForceSum::new(v.tanks.len());
+        forces::sum(&v, cfg, &body, t, AeroLoads::Full, &mut s);
+        s
+    };
+    let aero_of = |s: &ForceSum| {
+        let f = s.forces.iter().find(|f| f.source == Source::Aero(k));
+        let m = s.torques.iter().find(|m| m.source == Source::Aero(k));
+        (f.unwrap().force_b, m.unwrap().torque_b)
+    };
+    let mut listed = whole(&cfg);
+    let before = aero_of(&listed);
+    let mut swung = cfg.clone();
+    for (i, g) in swung.gimbal_rad.iter_mut().enumerate() {
+        *g = [0.01 * (i as f64 - 2.5), -0.004 * i as f64];
+    }
+    forces::resum_actuated(&v, &swung, &body, t, AeroLoads::Full, &mut listed);
+    assert_eq!(listed, whole(&swung));
+    let after = aero_of(&listed);
+    assert!((after.1 - before.1).norm() > 1e-3 * before.1.norm());
+    assert!((after.0 - before.0).norm() > 0.0);
+}
+
 #[test]
 fn forces_listed_again_after_the_actuators_moved_are_a_whole_sum_to_the_bit() {
     // Between one step's end and the next one's start only the servos (and the RCS) move:
@@ -417,18 +497,7 @@ fn forces_listed_again_after_the_actuators_moved_are_a_whole_sum_to_the_bit() {
     let t = 20.0;
     let mut rb = RigidBody::new(&v, &cfg, t);
     let prop: Vec<f64> = rb.state().propellant.iter().map(|p| p * 0.8).collect();
-    let body = BodyState {
-        segments: &cfg.bodies[0],
-        root: v.root_of(&cfg.bodies[0]),
-        proper: true,
-        r_cg: Vector3::new(3000.0, 6000.0, -50.0),
-        v_cg: Vector3::new(250.0, 420.0, 12.0),
-        q: rb.state().q,
-        w_b: Vector3::new(0.01, -0.03, 0.02),
-        cg_m: Vector3::new(14.0, 0.01, -0.02),
-        mass_kg: 150_000.0,
-        propellant: &prop,
-    };
+    let body = turning_draining(&v, &cfg.bodies[0], rb.state().q, &prop);
     let whole = |cfg: &Config| {
         let mut s = ForceSum::new(v.tanks.len());
         forces::sum(&v, cfg, &body, t, AeroLoads::Full, &mut s);

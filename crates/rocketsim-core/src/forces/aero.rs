@@ -2,23 +2,47 @@
 //! flight condition of its air data, its rates relative to the air and its equivalent control
 //! deflections, placed on the segment it acts on.
 
-use super::{AeroLoads, BodyState, ForceSum, PointForce, Source, Torque};
+use super::{AeroLoads, AirData, BodyState, ForceSum, PointForce, Source, Torque};
 use crate::model::{Config, Vehicle};
 use crate::na::Vector3;
 use crate::parts::aero::{AeroModel, FlightCondition, MomentReference};
 
-/// Adds the aerodynamic force (and moment) of the configuration describing `body`, if any.
-pub(super) fn add(
+/// The aerodynamic force and moment of one body at one instant, as they go into its sum.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Loads {
+    force: Option<PointForce>,
+    torque: Option<Torque>,
+    /// Whether they depend on the actuators (the configuration's control deflections are the
+    /// engines' swing angles), not on the state alone.
+    actuated: bool,
+}
+
+impl Loads {
+    /// Whether a sum listed again after only the actuators moved may take them as they are.
+    pub(super) fn of_state_alone(&self) -> bool {
+        !self.actuated
+    }
+
+    /// Lists them in `out`.
+    pub(super) fn push_into(&self, out: &mut ForceSum) {
+        out.forces.extend(self.force);
+        out.torques.extend(self.torque);
+    }
+}
+
+/// The aerodynamic force (and moment) of the configuration describing `body`, if any, in the
+/// air data `air`.
+pub(super) fn loads(
     v: &Vehicle,
     cfg: &Config,
     body: &BodyState,
     t: f64,
     loads: AeroLoads,
-    out: &mut ForceSum,
-) {
-    let air = out.air;
+    air: &AirData,
+) -> Loads {
+    let none = Loads::default();
     if !(air.dynamic_pressure_pa > 0.0 && air.airspeed_m_s > 0.0) {
-        return;
+        return none;
     }
     let Some((k, model)) = v
         .aero
@@ -26,22 +50,25 @@ pub(super) fn add(
         .enumerate()
         .find(|(_, a)| a.describes(body.segments))
     else {
-        return;
+        return none;
     };
     let on = model.acts_on.unwrap_or(body.root);
     if loads == AeroLoads::DragOnly {
         let drag = air.dynamic_pressure_pa
             * model.reference_area_m2
             * model.zero_lift_drag_coefficient(air.mach);
-        out.forces.push(PointForce {
-            source: Source::Aero(k),
-            segment: on,
-            at_m: body.cg_m,
-            force_b: -air.v_rel_b * (drag / air.airspeed_m_s),
-        });
-        return;
+        return Loads {
+            force: Some(PointForce {
+                source: Source::Aero(k),
+                segment: on,
+                at_m: body.cg_m,
+                force_b: -air.v_rel_b * (drag / air.airspeed_m_s),
+            }),
+            ..none
+        };
     }
     let earth_rate_b = body.q.inverse_transform_vector(&v.environment.earth_rate());
+    let actuated = model.uses_deflections();
     let fc = FlightCondition {
         dynamic_pressure_pa: air.dynamic_pressure_pa,
         density_kg_m3: air.density_kg_m3,
@@ -50,7 +77,7 @@ pub(super) fn add(
         alpha_rad: air.alpha_rad,
         beta_rad: air.beta_rad,
         rates_b: body.w_b - earth_rate_b,
-        deflection_rad: if model.uses_deflections() {
+        deflection_rad: if actuated {
             equivalent_deflections(v, cfg, body, t)
         } else {
             [0.0; 3]
@@ -58,18 +85,19 @@ pub(super) fn add(
     };
     let load = model.load(&fc);
     let at_m = moment_point(v, model, on, &body.cg_m);
-    out.forces.push(PointForce {
-        source: Source::Aero(k),
-        segment: on,
-        at_m,
-        force_b: load.force_b,
-    });
-    if load.moment_b != Vector3::zeros() {
-        out.torques.push(Torque {
+    Loads {
+        force: Some(PointForce {
+            source: Source::Aero(k),
+            segment: on,
+            at_m,
+            force_b: load.force_b,
+        }),
+        torque: (load.moment_b != Vector3::zeros()).then_some(Torque {
             source: Source::Aero(k),
             segment: on,
             torque_b: load.moment_b,
-        });
+        }),
+        actuated,
     }
 }
 

@@ -139,6 +139,8 @@ pub struct ForceSum {
     engines: Vec<(usize, f64)>,
     /// The same: −İ·ω, body axes, N·m (when the body turns while its tanks drain).
     inertia_torque_b: Option<Vector3<f64>>,
+    /// The same: the aerodynamics, once listed, when they do not depend on the actuators.
+    aero_of_state: Option<aero::Loads>,
 }
 
 impl ForceSum {
@@ -155,6 +157,7 @@ impl ForceSum {
         self.torques.clear();
         self.engines.clear();
         self.inertia_torque_b = None;
+        self.aero_of_state = None;
         self.thrust_n = 0.0;
         self.cg_rate_m_s = Vector3::zeros();
         self.flows.clear();
@@ -239,7 +242,8 @@ pub fn sum(
 /// The sum again after only the actuators moved (the engines' swing angles, the RCS torque in
 /// `cfg`), `out` holding [`sum`]'s result for the same `body` at the same `t` under the same
 /// configuration otherwise. What the state alone gives (the air data, the engines' thrust and
-/// flows, the inertia rate) is taken from `out`; the forces and torques are listed again, in
+/// flows, the inertia rate, the aerodynamics of a configuration without control deflections)
+/// is taken from `out`; the forces and torques are listed again, in
 /// the same order and from the same values as [`sum`] would, so the result is [`sum`]'s to
 /// the bit (it is how [`sum`] ends). A granularity whose servos move between the end of a
 /// step and the start of the next spends this instead of a whole sum.
@@ -254,7 +258,17 @@ pub fn resum_actuated(
     out.forces.clear();
     out.torques.clear();
     propulsion::add(v, cfg, out);
-    aero::add(v, cfg, body, t, aero_loads, out);
+    let aero = match out.aero_of_state {
+        Some(kept) => kept,
+        None => {
+            let computed = aero::loads(v, cfg, body, t, aero_loads, &out.air);
+            if computed.of_state_alone() {
+                out.aero_of_state = Some(computed);
+            }
+            computed
+        }
+    };
+    aero.push_into(out);
     separation::add(v, cfg, body, t, out);
     if body.proper && cfg.rcs_torque_n_m != Vector3::zeros() {
         out.torques.push(Torque {
