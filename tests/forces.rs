@@ -307,6 +307,7 @@ fn separation_rockets_push_the_segment_that_carries_them_for_their_burn() {
         cg_m: Vector3::zeros(),
         mass_kg: 0.0,
         propellant: &prop,
+        stack: None,
     };
     let rockets = |t: f64| {
         let mut sum = ForceSum::new(v.tanks.len());
@@ -419,6 +420,7 @@ fn turning_draining<'a>(
         cg_m: Vector3::new(14.0, 0.01, -0.02),
         mass_kg: 150_000.0,
         propellant,
+        stack: None,
     }
 }
 

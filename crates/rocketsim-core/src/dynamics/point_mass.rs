@@ -250,6 +250,7 @@ impl PointMass {
             cg_m: Vector3::zeros(),
             mass_kg: 0.0,
             propellant: prop,
+            stack: None,
         };
         forces::sum(v, cfg, &body, t, AeroLoads::DragOnly, &mut out.sum);
         out.mass_kg = Self::mass(v, cfg, prop);

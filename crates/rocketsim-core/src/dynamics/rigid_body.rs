@@ -134,7 +134,7 @@ impl RigidBody {
             }
         };
         let mass = v.stack_mass(&cfg.bodies[0]);
-        let reference_m = mass.properties(v, &propellant).cg_m;
+        let reference_m = mass.properties(&propellant).cg_m;
         RigidBody {
             state: RigidBodyState {
                 r,
@@ -183,24 +183,33 @@ impl RigidBody {
     ) {
         let body = &cfg.bodies[0];
         let mp = match mass {
-            Some(m) if m.describes(body) => m.properties(v, &s.propellant),
+            Some(m) if m.describes(body) => m.properties(&s.propellant),
             _ => v.stack_mass_properties(body, &s.propellant),
         };
         out.mass_kg = mp.mass_kg;
         out.cg_m = mp.cg_m;
         out.inertia_kg_m2 = mp.inertia_kg_m2;
-        Self::eval_with(v, cfg, t, s, out, forces::sum);
+        Self::eval_with(v, cfg, mass, t, s, out, forces::sum);
     }
 
     /// `out` (the evaluation at (t, state)) again after only the actuators moved.
-    fn refresh(v: &Vehicle, cfg: &Config, t: f64, s: &RigidBodyState, out: &mut RigidEval) {
-        Self::eval_with(v, cfg, t, s, out, forces::resum_actuated);
+    fn refresh(
+        v: &Vehicle,
+        cfg: &Config,
+        mass: &StackMass,
+        t: f64,
+        s: &RigidBodyState,
+        out: &mut RigidEval,
+    ) {
+        Self::eval_with(v, cfg, Some(mass), t, s, out, forces::resum_actuated);
     }
 
-    /// The forces by `sum` and the derivatives, `out`'s mass properties already those of `s`.
+    /// The forces by `sum` and the derivatives, `out`'s mass properties already those of `s`
+    /// (`mass`, where the body keeps it, gives the inertia rate).
     fn eval_with(
         v: &Vehicle,
         cfg: &Config,
+        mass: Option<&StackMass>,
         t: f64,
         s: &RigidBodyState,
         out: &mut RigidEval,
@@ -220,6 +229,7 @@ impl RigidBody {
             cg_m: cg,
             mass_kg,
             propellant: &s.propellant,
+            stack: mass,
         };
         sum(v, cfg, &body, t, AeroLoads::Full, &mut out.sum);
         let (force_b, moment_b) = out.sum.resultant(&cg);
@@ -252,7 +262,7 @@ impl RigidBody {
         kept.get_refreshed(
             t,
             |e| Self::eval_mass(v, cfg, Some(mass), t, state, e),
-            |e| Self::refresh(v, cfg, t, state, e),
+            |e| Self::refresh(v, cfg, mass, t, state, e),
         )
     }
 

@@ -237,6 +237,7 @@ mod tests {
             cg_m: Vector3::zeros(),
             mass_kg: 0.0,
             propellant: &[],
+            stack: None,
         };
         let [dx, dy, dz] = equivalent_deflections(&v, &cfg, &body, 70.0);
         // δx is roll, δy yaw, δz pitch.

@@ -35,7 +35,7 @@ pub mod separation;
 pub use air::{AirData, aero_angles};
 
 use crate::env::Environment;
-use crate::model::{Config, Vehicle};
+use crate::model::{Config, StackMass, Vehicle};
 use crate::na::{UnitQuaternion, Vector3};
 
 /// Where a force or torque comes from.
@@ -102,6 +102,9 @@ pub struct BodyState<'a> {
     pub mass_kg: f64,
     /// Propellant per tank, kg (for the inertia rate).
     pub propellant: &'a [f64],
+    /// The body's mass as it keeps it for its set of segments, if it does (the inertia rate
+    /// then comes from its polynomials; otherwise from the vehicle's tanks).
+    pub stack: Option<&'a StackMass>,
 }
 
 /// How much of the aerodynamics a granularity takes.
@@ -289,7 +292,8 @@ pub fn resum_actuated(
 /// −İ·ω about the body's centre of mass, body axes, N·m, and the rate of the centre of mass
 /// in the stack frame, m/s, along the current flows, in closed form
 /// ([`Vehicle::stack_mass_rates`]; the parallel-axis part of İ, as the centre of mass moves
-/// through the stack, is in it). `None` when nothing drains or nothing turns.
+/// through the stack, is in it; [`StackMass::rates`] where the body keeps its mass). `None`
+/// when nothing drains or nothing turns.
 fn inertia_rate(
     v: &Vehicle,
     body: &BodyState,
@@ -304,12 +308,17 @@ fn inertia_rate(
     {
         return None;
     }
-    let (i_dot, cg_rate) = v.stack_mass_rates(
-        body.segments,
-        body.propellant,
-        flows,
-        body.mass_kg,
-        &body.cg_m,
-    )?;
+    let (i_dot, cg_rate) = match body.stack {
+        Some(stack) if stack.describes(body.segments) => {
+            stack.rates(body.propellant, flows, body.mass_kg, &body.cg_m)
+        }
+        _ => v.stack_mass_rates(
+            body.segments,
+            body.propellant,
+            flows,
+            body.mass_kg,
+            &body.cg_m,
+        ),
+    }?;
     Some((-(i_dot * body.w_b), cg_rate))
 }

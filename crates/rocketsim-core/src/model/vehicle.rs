@@ -2,7 +2,7 @@
 
 use crate::env::{Environment, Epoch, Geodetic};
 use crate::na::{Matrix3, Vector3};
-use crate::parts::{AeroModel, Engine, MassMoments, MassProperties, Tank};
+use crate::parts::{AeroModel, Engine, MassMoments, MassProperties, SlugMoments, Tank};
 use crate::table::Table1;
 
 use super::load::Override;
@@ -28,15 +28,19 @@ pub struct Segment {
     pub diameter_m: f64,
 }
 
-/// A set of segments' mass as a body flown over many steps needs it: each segment's dry
-/// moments about the stack origin and its tanks, gathered once ([`Vehicle::stack_mass`]), so
-/// that a step's every evaluation adds only the tanks' slugs to them. A body keeps one per
+/// A set of segments' mass as a body flown over many steps needs it: the segments' dry
+/// moments about the stack origin, summed, and each tank's slug as polynomials in its
+/// propellant ([`SlugMoments`]), gathered once ([`Vehicle::stack_mass`]), so that a step's
+/// every evaluation adds only a polynomial per tank to them. A body keeps one per
 /// configuration (the set changes only at a separation).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StackMass {
     segments: Vec<usize>,
-    /// Per segment: its dry moments, its origin in the stack frame (m), its tanks.
-    parts: Vec<(MassMoments, Vector3<f64>, Vec<usize>)>,
+    /// The set's dry moments about the stack origin.
+    dry: MassMoments,
+    /// Each tank of the set (its index), segment by segment, with its slug's moments about
+    /// the stack origin.
+    tanks: Vec<(usize, SlugMoments)>,
 }
 
 impl StackMass {
@@ -45,18 +49,69 @@ impl StackMass {
         self.segments == segments
     }
 
-    /// Mass properties of its set in `v` (the vehicle it was gathered from, in the stack
-    /// frame) with `propellant_kg` per tank (a negative amount counts as empty): each
-    /// segment's dry moments, then its tanks' slugs, segment by segment.
-    pub fn properties(&self, v: &Vehicle, propellant_kg: &[f64]) -> MassProperties {
-        let mut total = MassMoments::zero();
-        for (dry, origin, tanks) in &self.parts {
-            total.add(dry);
-            for &i in tanks {
-                total.add(&v.tank_moments(i, propellant_kg[i], origin));
-            }
+    /// Mass properties of its set (in the stack frame) with `propellant_kg` per tank (a
+    /// negative amount counts as empty).
+    pub fn properties(&self, propellant_kg: &[f64]) -> MassProperties {
+        let mut total = self.dry;
+        for (i, slug) in &self.tanks {
+            total.add(&slug.moments(propellant_kg[*i]));
         }
         total.properties()
+    }
+
+    /// [`Vehicle::stack_mass_rates`] of its set, from its kept polynomials.
+    pub fn rates(
+        &self,
+        propellant_kg: &[f64],
+        flows_kg_s: &[f64],
+        mass_kg: f64,
+        cg_m: &Vector3<f64>,
+    ) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        let mut dot = MomentRates::default();
+        for (i, slug) in &self.tanks {
+            dot.add(
+                slug,
+                propellant_kg[*i],
+                flows_kg_s.get(*i).copied().unwrap_or(0.0),
+            );
+        }
+        dot.about_centre(mass_kg, cg_m)
+    }
+}
+
+/// The rates of a stack's moments (Ṁ, Ḟ, Ṡ) from its flowing tanks.
+#[derive(Default)]
+struct MomentRates {
+    mass: f64,
+    first: Vector3<f64>,
+    second: Matrix3<f64>,
+}
+
+impl MomentRates {
+    /// A tank holding `propellant_kg` with the slug `slug` flowing at `flow_kg_s`.
+    fn add(&mut self, slug: &SlugMoments, propellant_kg: f64, flow_kg_s: f64) {
+        if flow_kg_s == 0.0 || !(propellant_kg > 0.0) {
+            return;
+        }
+        let (d_first, d_second) = slug.derivatives(propellant_kg);
+        self.mass += flow_kg_s;
+        self.first += d_first * flow_kg_s;
+        self.second += d_second * flow_kg_s;
+    }
+
+    /// İ about the centre of mass and ċ of a stack of mass `mass_kg` centred at `cg_m`
+    /// ([`Vehicle::stack_mass_rates`] has the equations); `None` without mass.
+    fn about_centre(&self, mass_kg: f64, c: &Vector3<f64>) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        if !(mass_kg > 0.0) {
+            return None;
+        }
+        let p = crate::parts::mass::parallel_axis(c);
+        let d_pf = Matrix3::identity() * (2.0 * c.dot(&self.first))
+            - (self.first * c.transpose() + c * self.first.transpose());
+        Some((
+            self.second - d_pf + p * self.mass,
+            (self.first - c * self.mass) / mass_kg,
+        ))
     }
 }
 
@@ -514,37 +569,27 @@ impl Vehicle {
         segments: &[usize],
         propellant_kg: &[f64],
     ) -> MassProperties {
-        self.stack_mass(segments).properties(self, propellant_kg)
-    }
-
-    /// Tank `i`'s slug holding `propellant_kg` (negative: empty) as moments about the stack
-    /// origin, its segment's origin lying at `origin_m` there.
-    fn tank_moments(&self, i: usize, propellant_kg: f64, origin_m: &Vector3<f64>) -> MassMoments {
-        MassMoments::of(
-            &self.tanks[i].mass_properties(propellant_kg.max(0.0)),
-            origin_m,
-        )
+        self.stack_mass(segments).properties(propellant_kg)
     }
 
     /// The parts of the set `segments` whose mass does not change in flight, gathered once:
     /// see [`StackMass`].
     pub fn stack_mass(&self, segments: &[usize]) -> StackMass {
+        let mut dry = MassMoments::zero();
+        let mut tanks = Vec::new();
+        for &s in segments {
+            let origin = self.segments[s].origin_in_stack_m;
+            dry.add(&MassMoments::of(&self.segments[s].dry, &origin));
+            tanks.extend(
+                (self.tanks.iter().enumerate())
+                    .filter(|(_, t)| t.segment == s)
+                    .map(|(i, t)| (i, t.slug_moments(&origin))),
+            );
+        }
         StackMass {
             segments: segments.to_vec(),
-            parts: segments
-                .iter()
-                .map(|&s| {
-                    let origin = self.segments[s].origin_in_stack_m;
-                    let tanks = (0..self.tanks.len())
-                        .filter(|&i| self.tanks[i].segment == s)
-                        .collect();
-                    (
-                        MassMoments::of(&self.segments[s].dry, &origin),
-                        origin,
-                        tanks,
-                    )
-                })
-                .collect(),
+            dry,
+            tanks,
         }
     }
 
@@ -563,29 +608,16 @@ impl Vehicle {
         mass_kg: f64,
         cg_m: &Vector3<f64>,
     ) -> Option<(Matrix3<f64>, Vector3<f64>)> {
-        if !(mass_kg > 0.0) {
-            return None;
-        }
-        let (mut m_dot, mut first_dot, mut second_dot) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        let mut dot = MomentRates::default();
         for (i, tank) in self.tanks.iter().enumerate() {
             let f = flows_kg_s.get(i).copied().unwrap_or(0.0);
             if f == 0.0 || !(propellant_kg[i] > 0.0) || !segments.contains(&tank.segment) {
                 continue;
             }
             let origin = self.segments[tank.segment].origin_in_stack_m;
-            let (d_first, d_second) = tank.moment_derivatives(propellant_kg[i], &origin);
-            m_dot += f;
-            first_dot += d_first * f;
-            second_dot += d_second * f;
+            dot.add(&tank.slug_moments(&origin), propellant_kg[i], f);
         }
-        let c = cg_m;
-        let p = crate::parts::mass::parallel_axis(c);
-        let d_pf = Matrix3::identity() * (2.0 * c.dot(&first_dot))
-            - (first_dot * c.transpose() + c * first_dot.transpose());
-        Some((
-            second_dot - d_pf + p * m_dot,
-            (first_dot - c * m_dot) / mass_kg,
-        ))
+        dot.about_centre(mass_kg, cg_m)
     }
 
     /// Mass (kg) and centre of mass (stack frame, m) of a set of segments with the given
@@ -807,7 +839,7 @@ mod tests {
             assert!(kept.describes(set) && (set.is_empty() || !kept.describes(&set[1..])));
             for p in &loads {
                 let a = v.stack_mass_properties(set, p);
-                let b = kept.properties(&v, p);
+                let b = kept.properties(p);
                 assert_eq!(a, b, "{set:?}");
                 let mut parts = MassProperties::zero();
                 for &s in set {

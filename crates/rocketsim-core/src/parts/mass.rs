@@ -67,7 +67,7 @@ pub fn parallel_axis(c: &Vector3<f64>) -> Matrix3<f64> {
 /// second moment Σ[I + m·P(c)] (kg·m²). Unlike mass properties about the centre of mass,
 /// moments of parts add without re-centring, so a stack is summed as moments and moved to
 /// its centre of mass once ([`MassMoments::properties`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MassMoments {
     /// Mass, kg.
     pub mass_kg: f64,

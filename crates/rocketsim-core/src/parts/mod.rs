@@ -13,4 +13,4 @@ pub mod tank;
 pub use aero::{AeroCoefficients, AeroModel};
 pub use engine::{CurveSample, Engine, EngineOutput, ThrustCurve};
 pub use mass::{MassMoments, MassProperties};
-pub use tank::Tank;
+pub use tank::{SlugMoments, Tank};

@@ -47,6 +47,7 @@ impl Multibody {
             cg_m,
             mass_kg,
             propellant,
+            stack: None,
         })
     }
 
