@@ -247,13 +247,23 @@ impl RigidBody {
     }
 
     fn kept(&self, v: &Vehicle, cfg: &Config, t: f64) -> std::cell::Ref<'_, RigidEval> {
-        Self::kept_of(&self.kept, &self.mass, v, cfg, t, &self.state)
+        Self::kept_of(
+            &self.kept,
+            &self.mass,
+            &self.scratch,
+            v,
+            cfg,
+            t,
+            &self.state,
+        )
     }
 
-    /// The kept evaluation of `state` (the present one) at `t`.
+    /// The kept evaluation of `state` (the present one) at `t`; `stages` is the buffer the
+    /// integration stages summed into.
     fn kept_of<'k>(
         kept: &'k Kept<RigidEval>,
         mass: &StackMass,
+        stages: &RigidEval,
         v: &Vehicle,
         cfg: &Config,
         t: f64,
@@ -261,7 +271,11 @@ impl RigidBody {
     ) -> std::cell::Ref<'k, RigidEval> {
         kept.get_refreshed(
             t,
-            |e| Self::eval_mass(v, cfg, Some(mass), t, state, e),
+            |e| {
+                // The step's last stage summed at this time: the engines' curves are those.
+                e.sum.share_curves(&stages.sum);
+                Self::eval_mass(v, cfg, Some(mass), t, state, e)
+            },
             |e| Self::refresh(v, cfg, mass, t, state, e),
         )
     }
@@ -330,7 +344,7 @@ impl Dynamics for RigidBody {
             if stage == 0 {
                 // The first stage is the present state's sum, kept for the computer's sensing,
                 // the events and the record: taken, not recomputed.
-                let e = Self::kept_of(kept, mass, v, cfg, t, s0);
+                let e = Self::kept_of(kept, mass, scratch, v, cfg, t, s0);
                 kv[0] = e.accel;
                 kw[0] = e.w_dot;
                 kp[0].copy_from_slice(&e.sum.flows);

@@ -137,6 +137,8 @@ pub struct ForceSum {
     pub cg_rate_m_s: Vector3<f64>,
     /// The engines' last thrust directions (not part of the sum's value).
     directions: propulsion::DirectionCache,
+    /// The engines' last curve samples (not part of the sum's value).
+    curves: propulsion::CurveCache,
     /// What the state alone gave, kept for [`resum_actuated`]: each burning engine's index
     /// and thrust, N, in the order their forces are listed.
     engines: Vec<(usize, f64)>,
@@ -174,6 +176,12 @@ impl ForceSum {
     /// step, so each of the swung engines' directions was computed twice a step).
     pub fn share_directions(&mut self, other: &ForceSum) {
         self.directions.clone_from(&other.directions);
+    }
+
+    /// Takes `other`'s kept curve samples (a cache, as [`ForceSum::share_directions`]): a
+    /// sum at the time of `other`'s, in another buffer, finds the engines' curves there.
+    pub fn share_curves(&mut self, other: &ForceSum) {
+        self.curves.clone_from(&other.curves);
     }
 
     /// The resultant force, body axes, N.

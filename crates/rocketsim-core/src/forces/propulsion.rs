@@ -38,6 +38,19 @@ pub fn burning<'a>(
     t: f64,
     pressure_pa: f64,
 ) -> impl Iterator<Item = (usize, EngineOutput)> + 'a {
+    burning_with(v, cfg, segments, t, pressure_pa, None)
+}
+
+/// [`burning`], taking each engine's curve sample from `kept` where it holds the one of the
+/// same burn time and flight time (and keeping there those it samples).
+fn burning_with<'a>(
+    v: &'a Vehicle,
+    cfg: &'a Config,
+    segments: &'a [usize],
+    t: f64,
+    pressure_pa: f64,
+    mut kept: Option<&'a mut CurveCache>,
+) -> impl Iterator<Item = (usize, EngineOutput)> + 'a {
     // (engine, burn time, its type's curve sample) of the types sampled so far; a vehicle
     // with more distinct types than this samples the rest each on its own.
     let mut sampled = [(usize::MAX, 0.0, None::<CurveSample>); 8];
@@ -56,6 +69,12 @@ pub fn burning<'a>(
             return None;
         }
         let tb = cfg.burn_time(i, t)?;
+        if let Some(c) = kept.as_deref().and_then(|k| k.get(i, tb, t)) {
+            return Some((
+                i,
+                c.map_or(EngineOutput::default(), |c| e.output_of(&c, pressure_pa)),
+            ));
+        }
         let kin = sampled[..m]
             .iter()
             .find(|(j, tj, _)| *tj == tb && e.same_curve_as(&v.engines[*j]));
@@ -70,6 +89,9 @@ pub fn burning<'a>(
                 c
             }
         };
+        if let Some(k) = kept.as_deref_mut() {
+            k.put(i, tb, t, curve);
+        }
         let output = curve.map_or(EngineOutput::default(), |c| e.output_of(&c, pressure_pa));
         Some((i, output))
     })
@@ -78,7 +100,8 @@ pub fn burning<'a>(
 /// The output of every burning engine of `body`: its thrust (kept in `out` for
 /// [`add`]) and its tank's flow.
 pub(super) fn outputs(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {
-    for (i, output) in burning(v, cfg, body.segments, t, out.air.pressure_pa) {
+    let pressure = out.air.pressure_pa;
+    for (i, output) in burning_with(v, cfg, body.segments, t, pressure, Some(&mut out.curves)) {
         out.flows[v.engines[i].tank] -= output.mass_flow_kg_s;
         out.thrust_n += output.thrust_n;
         out.engines.push((i, output.thrust_n));
@@ -139,6 +162,48 @@ impl DirectionCache {
 
 /// A cache holds no part of the sum's value.
 impl PartialEq for DirectionCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Each engine's last curve sample, by its burn time and flight time (`None` inside: the
+/// engine gave no thrust there). The curves depend on time alone, and an RK4 step sums twice
+/// at each of its two new times (its two middle stages; its last stage and the state at its
+/// end): the second sum at a time takes the first one's samples.
+#[derive(Debug, Default)]
+pub struct CurveCache(Vec<Option<(f64, f64, Option<CurveSample>)>>);
+
+impl CurveCache {
+    /// Engine `i`'s sample at burn time `tb` and flight time `t`, s, if kept.
+    fn get(&self, i: usize, tb: f64, t: f64) -> Option<Option<CurveSample>> {
+        match self.0.get(i) {
+            Some(Some((b, at, c))) if *b == tb && *at == t => Some(*c),
+            _ => None,
+        }
+    }
+
+    fn put(&mut self, i: usize, tb: f64, t: f64, c: Option<CurveSample>) {
+        if self.0.len() <= i {
+            self.0.resize(i + 1, None);
+        }
+        self.0[i] = Some((tb, t, c));
+    }
+}
+
+impl Clone for CurveCache {
+    fn clone(&self) -> Self {
+        CurveCache(self.0.clone())
+    }
+
+    // Into the buffer already there, as `DirectionCache`'s.
+    fn clone_from(&mut self, source: &Self) {
+        self.0.clone_from(&source.0);
+    }
+}
+
+/// A cache holds no part of the sum's value.
+impl PartialEq for CurveCache {
     fn eq(&self, _: &Self) -> bool {
         true
     }
