@@ -444,16 +444,20 @@ fn step_servos(
         let piece = until - at;
         if piece > 0.0 {
             // Every servo is stepped over the same piece: each hands its e^{Aτ} to the next.
+            // One at rest on what it is commanded stays so, and is passed over (half of them,
+            // the engines that do not burn).
             let mut last: Option<&Servo> = None;
             for (i, s) in servos.iter_mut().enumerate() {
-                if let Some([sy, sz]) = s {
-                    if let Some(prev) = last {
-                        sy.share_transition(prev);
+                let Some([sy, sz]) = s else { continue };
+                for (servo, command) in [(sy, input[i][0]), (sz, input[i][1])] {
+                    if servo.rests_under(command) {
+                        continue;
                     }
-                    sy.step(input[i][0], piece);
-                    sz.share_transition(sy);
-                    sz.step(input[i][1], piece);
-                    last = Some(&*sz);
+                    if let Some(prev) = last {
+                        servo.share_transition(prev);
+                    }
+                    servo.step(command, piece);
+                    last = Some(servo);
                 }
             }
             at = until;

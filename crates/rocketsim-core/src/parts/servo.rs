@@ -216,6 +216,14 @@ impl Servo {
         w * w * (self.cmd - x) - 2.0 * z * w * v
     }
 
+    /// Whether [`Servo::step`] under `command_rad` would leave it as it is, whatever the step:
+    /// at rest on its command, which `command_rad` does not change.
+    pub fn rests_under(&self, command_rad: f64) -> bool {
+        self.x == self.cmd
+            && self.v == 0.0
+            && (!command_rad.is_finite() || self.clip(command_rad) == self.cmd)
+    }
+
     /// Exact solution of the linear mode after τ from (x, v), the command held.
     fn propagate(&self, x: f64, v: f64, tau: f64) -> (f64, f64) {
         let (w, z) = (self.params.natural_frequency_rad_s, self.params.damping);
@@ -639,6 +647,37 @@ mod tests {
         assert!((phase - ph).abs() < 1e-6, "phase {phase} vs {ph}");
         // The check is not vacuous: inside the bandwidth the response already lags and grows.
         assert!(g > 1.01 && ph < -0.1);
+    }
+
+    #[test]
+    fn a_servo_that_rests_under_a_command_is_left_as_it_was_by_a_step_under_it() {
+        // What the computer's servo loop passes over: at rest on its command, under that
+        // command again, a command clipped to it, or a non-finite one (held). A new command,
+        // a servo still moving, or one not yet on its command is stepped.
+        let p = params(40.0, 0.5, 1.0, 0.1);
+        let mut s = Servo::new(p);
+        s.set(0.1);
+        for (command, rests) in [
+            (0.1, true),
+            (0.3, true),
+            (f64::NAN, true),
+            (f64::INFINITY, true),
+            (0.05, false),
+            (-0.1, false),
+        ] {
+            assert_eq!(s.rests_under(command), rests, "{command}");
+            let mut stepped = s.clone();
+            stepped.step(command, 0.01);
+            let state = |s: &Servo| (s.x, s.v, s.cmd);
+            assert_eq!(state(&stepped) == state(&s), rests, "{command}");
+        }
+        s.step(0.05, 0.01);
+        assert!(s.rate_rad_s() != 0.0 && !s.rests_under(0.05));
+        // On the command in position but still moving: not at rest.
+        let mut moving = Servo::new(p);
+        moving.step(0.05, 0.005);
+        moving.x = moving.cmd;
+        assert!(moving.v != 0.0 && !moving.rests_under(0.05));
     }
 
     #[test]
