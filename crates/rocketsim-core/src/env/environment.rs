@@ -28,7 +28,8 @@ pub struct Environment {
     azimuth_rad: f64,
     r0: Vector3<f64>,
     omega: Vector3<f64>,
-    pole: Vector3<f64>,
+    /// The unit spin axis in L ([`super::gravity::spin_axis`] of the frame's pole).
+    spin_axis: Option<Vector3<f64>>,
 }
 
 impl Environment {
@@ -58,7 +59,7 @@ impl Environment {
         } else {
             Vector3::zeros()
         };
-        let pole = frame.pole();
+        let spin_axis = super::gravity::spin_axis(&frame.pole());
         Self {
             earth,
             frame,
@@ -71,7 +72,7 @@ impl Environment {
             azimuth_rad,
             r0,
             omega,
-            pole,
+            spin_axis,
         }
     }
 
@@ -104,7 +105,7 @@ impl Environment {
     /// Gravitational acceleration at r (in L), m/s².
     pub fn gravity_at(&self, r: &Vector3<f64>) -> Vector3<f64> {
         self.gravity
-            .acceleration(&(self.r0 + r), &self.pole, &Vector3::y())
+            .acceleration_about(&(self.r0 + r), self.spin_axis.as_ref(), &Vector3::y())
     }
 
     /// Geodetic position of r (in L) at time t.

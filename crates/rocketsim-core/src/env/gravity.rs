@@ -70,15 +70,26 @@ impl GravityModel {
         pole: &Vector3<f64>,
         up: &Vector3<f64>,
     ) -> Vector3<f64> {
+        self.acceleration_about(r_from_centre, spin_axis(pole).as_ref(), up)
+    }
+
+    /// [`GravityModel::acceleration`] with the spin axis given as [`spin_axis`] makes it (a
+    /// caller whose pole does not change normalises it once, not at every evaluation).
+    pub fn acceleration_about(
+        &self,
+        r_from_centre: &Vector3<f64>,
+        axis: Option<&Vector3<f64>>,
+        up: &Vector3<f64>,
+    ) -> Vector3<f64> {
         match *self {
             GravityModel::Constant { g } => -g * up,
             GravityModel::PointMass { mu } => point_mass(mu, r_from_centre),
             GravityModel::J2 { mu, ae, j2 } => {
                 let r = r_from_centre.norm();
-                let Some(w) = pole.try_normalize(0.0) else {
+                let Some(&w) = axis else {
                     return point_mass(mu, r_from_centre);
                 };
-                if !(r > 0.0) || !w.iter().all(|c| c.is_finite()) {
+                if !(r > 0.0) {
                     return point_mass(mu, r_from_centre);
                 }
                 let r_hat = r_from_centre / r;
@@ -112,6 +123,13 @@ impl GravityModel {
             }
         }
     }
+}
+
+/// The unit spin axis of `pole` as the J2 term takes it; `None` for a zero or non-finite
+/// pole (which drops the term).
+pub fn spin_axis(pole: &Vector3<f64>) -> Option<Vector3<f64>> {
+    pole.try_normalize(0.0)
+        .filter(|w| w.iter().all(|c| c.is_finite()))
 }
 
 fn point_mass(mu: f64, r: &Vector3<f64>) -> Vector3<f64> {
