@@ -71,7 +71,12 @@ def main():
         for i in range(args.repeat):
             wall, jsb_sim_s = jsbsim_once()
             times["jsbsim"].append(wall / jsb_sim_s)
-            for b, exe in builds.items():
+            # The builds take turns going first: the one right after JSBSim's run (or after
+            # the other's two-core campaign) ran measurably slower in its short flights.
+            order = list(builds.items())
+            if i % 2:
+                order.reverse()
+            for b, exe in order:
                 times[f"{b}:startup"].append(process_once([exe, "run", "--until", "0.01", "--json"]))
                 for f in fidelities:
                     cmd = [exe, "run", "--fidelity", f, "--until", str(until), "--json"]

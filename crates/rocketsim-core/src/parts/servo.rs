@@ -155,15 +155,18 @@ impl Servo {
         if self.x == self.cmd && self.v == 0.0 {
             return;
         }
-        let n = if self.within_limits_throughout() {
-            1
+        if self.within_limits_throughout() {
+            // The linear mode over the whole step: no limit can be reached, so neither a
+            // rate ramp, a stop nor the limits' clean-up of `advance` applies (its result,
+            // without its tests: a tenth of a rigid-body flight was the servos).
+            (self.x, self.v) = self.propagate(self.x, self.v, h);
         } else {
-            ((self.fastest_pole() * h / MAX_POLE_STEP).ceil()).clamp(1.0, MAX_SUBSTEPS as f64)
-                as usize
-        };
-        let hs = h / n as f64;
-        for _ in 0..n {
-            self.advance(hs);
+            let n = ((self.fastest_pole() * h / MAX_POLE_STEP).ceil())
+                .clamp(1.0, MAX_SUBSTEPS as f64) as usize;
+            let hs = h / n as f64;
+            for _ in 0..n {
+                self.advance(hs);
+            }
         }
         // Settled on its command to 1e-15 of its limit (1e-16 rad for the paper's), in
         // position and in the rate's scale ωn·e: at rest there, the limit the exact solution
