@@ -3,6 +3,7 @@
 mod common;
 
 use common::{G0, ballistic, fly, free_space_rocket, load};
+use rocketsim::record::Sample;
 
 /// Time at which the ballistic arc (100 m/s up) first reaches height h, s.
 fn rising_through(h: f64) -> f64 {
@@ -139,6 +140,52 @@ when = { quantity = "altitude_m", below = 300.0 }
         // Where it fired, the quantity is at its threshold (the state after the event).
         let s = f.at(0, f.event("low").unwrap().time_s).unwrap();
         assert!((s.alt_m - 300.0).abs() < 1e-4, "{fidelity:?}: {}", s.alt_m);
+    }
+}
+
+#[test]
+fn a_run_without_the_ground_track_records_the_same_flight_and_still_watches_it() {
+    // The ballistic arc northward at 100 m/s over a flat Earth: the ground range passes
+    // 500 m at 5 s. A run that does not place its samples on the ground track (a campaign's
+    // rows) records NaN in its two columns and everything else to the bit, and a condition
+    // on the ground range is located as in a run that records it.
+    let seq = r#"
+[[sequence]]
+name = "far"
+when = { quantity = "ground_range_m", above = 500.0 }
+"#;
+    let v = load(&ballistic(seq));
+    for fidelity in [
+        rocketsim::Fidelity::PointMass,
+        rocketsim::Fidelity::RigidBody,
+    ] {
+        let fly = |ground_track| {
+            let opts = rocketsim::RunOptions {
+                fidelity,
+                ground_track,
+                ..rocketsim::RunOptions::default()
+            };
+            rocketsim::simulate(&v, &opts).unwrap()
+        };
+        let (with, without) = (fly(true), fly(false));
+        let far = |f: &rocketsim::Flight| f.event("far").map(|e| e.time_s);
+        assert_eq!(far(&with), far(&without));
+        let t = far(&with).unwrap();
+        assert!((t - 5.0).abs() < 1e-6, "{fidelity:?}: {t}");
+        assert_eq!(with.samples.len(), without.samples.len());
+        let track = ["ground_range_m", "cross_range_m"];
+        for (a, b) in with.samples.iter().zip(&without.samples) {
+            for ((name, x), y) in Sample::COLUMNS.iter().zip(a.values()).zip(b.values()) {
+                if track.contains(name) {
+                    assert!(x.is_finite() && y.is_nan(), "{name}: {x} {y}");
+                } else {
+                    assert!(
+                        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                        "{name}"
+                    );
+                }
+            }
+        }
     }
 }
 

@@ -410,6 +410,7 @@ fn run(
         // The transfers' record goes only to the files of `--out`: without it, the buses fly
         // as declared and only their statistics are kept.
         record_bus: out.is_some(),
+        ground_track: true,
     };
     // The output directory is checked before the flight, so that a finished flight is not
     // lost to a path that cannot take it.

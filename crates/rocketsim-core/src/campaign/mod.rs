@@ -183,6 +183,9 @@ impl Campaign {
             fidelity: self.fidelity,
             seed: run_seed(self.seed, run),
             record_bus,
+            // A row reads the cut-off state, the dynamic pressure, the attitude error and
+            // the impacts; a run flown whole (`--run K --out`) keeps everything.
+            ground_track: record_bus,
             ..RunOptions::default()
         };
         match simulate(&v, &opts) {

@@ -17,6 +17,7 @@ pub use writers::{
 
 use crate::env::attitude::{euler_from_c_bl, ned_euler};
 use crate::env::constants::G0_M_S2;
+use crate::env::{Environment, Geodetic};
 use crate::forces::ForceSum;
 use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
@@ -99,10 +100,11 @@ pub struct Sample {
     /// What the flight computer saw (NaN without one).
     pub gnc: GncSample,
     /// Distance over the Earth's surface from the launch site to the point below, m
-    /// ([`Environment::ground_track`](crate::env::Environment::ground_track)).
+    /// ([`Environment::ground_track`](crate::env::Environment::ground_track)); NaN in a run
+    /// that does not record the ground track ([`RunOptions::ground_track`](crate::RunOptions::ground_track)).
     pub ground_range_m: f64,
     /// Signed distance of the point below from the launch azimuth's path, positive to its
-    /// right, m.
+    /// right, m (NaN as `ground_range_m`).
     pub cross_range_m: f64,
     /// Velocity relative to the rotating Earth in local north, east, down, m/s.
     pub velocity_ned_m_s: Vector3<f64>,
@@ -162,7 +164,6 @@ impl Sample {
         let attitude_rad = euler_from_c_bl(&c_bl);
         let geo = env.geodetic(&position_m, t);
         let ned = env.ned_at(&position_m, t);
-        let (ground_range_m, cross_range_m) = env.ground_track(&geo);
         let air = &forces.air;
         Sample {
             time_s: t,
@@ -193,11 +194,31 @@ impl Sample {
             },
             thrust_n: forces.thrust_n,
             gnc: GncSample::NOT_APPLICABLE,
-            ground_range_m,
-            cross_range_m,
+            // Placed by the run that records it ([`Sample::place_on_ground_track`]).
+            ground_range_m: f64::NAN,
+            cross_range_m: f64::NAN,
             velocity_ned_m_s: ned.transpose()
                 * env.earth_relative_velocity(&position_m, &velocity_m_s),
         }
+    }
+
+    /// Fills in the ground range and cross range of its point below (they cost a geodesic
+    /// each, half of a sample: [`Sample::of_body`] leaves them to the run that records them).
+    pub fn place_on_ground_track(&mut self, env: &Environment) {
+        let geo = Geodetic {
+            lat_rad: self.lat_rad,
+            lon_rad: self.lon_rad,
+            alt_m: self.alt_m,
+        };
+        (self.ground_range_m, self.cross_range_m) = env.ground_track(&geo);
+    }
+
+    /// Whether column `i` of [`Sample::COLUMNS`] is of the ground track.
+    pub fn is_ground_track_column(i: usize) -> bool {
+        matches!(
+            Self::COLUMNS.get(i),
+            Some(&("ground_range_m" | "cross_range_m"))
+        )
     }
 
     /// Vertical speed relative to the Earth, positive up, m/s.

@@ -224,7 +224,13 @@ fn quantity(q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) ->
         // The vehicle proper's sample as the recorder would write it now.
         let mut out = Vec::new();
         d.samples(v, cfg, t, &mut out);
-        return out.first().map_or(f64::NAN, |s| s.values()[i]);
+        let Some(s) = out.first_mut() else {
+            return f64::NAN;
+        };
+        if crate::record::Sample::is_ground_track_column(i) {
+            s.place_on_ground_track(&v.environment);
+        }
+        return s.values()[i];
     }
     let o = d.observe(v, cfg, t);
     match q {

@@ -76,6 +76,8 @@ pub struct Simulation {
     proper_impact: Option<crate::record::Impact>,
     /// The event conditions at a step's start and end, kept so that a step allocates nothing.
     conditions: [Vec<(usize, f64)>; 2],
+    /// Whether the recorded samples are placed on the ground track ([`RunOptions::ground_track`]).
+    ground_track: bool,
 }
 
 impl Simulation {
@@ -270,6 +272,7 @@ impl Simulation {
             guard_tripped: None,
             proper_impact: None,
             conditions: Default::default(),
+            ground_track: opts.ground_track,
         };
         let t0 = sim.time();
         sim.fire_due(t0);
@@ -376,6 +379,9 @@ impl Simulation {
             .samples(&self.vehicle, &self.cfg, self.time(), &mut out);
         if let Some(s) = out.first_mut() {
             s.gnc = self.gnc_sample();
+        }
+        for s in &mut out {
+            s.place_on_ground_track(&self.vehicle.environment);
         }
         out
     }
@@ -1073,6 +1079,11 @@ impl Simulation {
         self.dynamics.samples(&self.vehicle, &self.cfg, t, &mut out);
         if let Some(s) = out.first_mut() {
             s.gnc = self.gnc_sample();
+        }
+        if self.ground_track {
+            for s in &mut out {
+                s.place_on_ground_track(&self.vehicle.environment);
+            }
         }
         if self.guard_tripped.is_none()
             && let Some(s) = out.first()

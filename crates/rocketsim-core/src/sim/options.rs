@@ -60,6 +60,10 @@ pub struct RunOptions {
     /// Keep every bus transfer in the record (`Flight::bus`); a campaign, and the CLI's `run`
     /// without `--out`, turn it off (the buses fly the same; only their statistics are kept).
     pub record_bus: bool,
+    /// Place every recorded sample on the ground track (its ground range and cross range
+    /// from the launch site, a geodesic each); a campaign's rows, which do not read them,
+    /// turn it off, and the samples' two columns are then NaN.
+    pub ground_track: bool,
     /// Fly a run of more than [`MAX_STEPS`] physics steps (refused otherwise: a mistyped
     /// `dt` of 1e-9 s would run for hours without a word).
     pub allow_long_run: bool,
@@ -90,6 +94,7 @@ impl Default for RunOptions {
             sample_at_s: Vec::new(),
             faults: Vec::new(),
             record_bus: true,
+            ground_track: true,
             allow_long_run: false,
         }
     }
