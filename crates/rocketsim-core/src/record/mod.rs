@@ -146,7 +146,8 @@ impl Sample {
     /// The one way a sample is made, at every granularity: body `body`'s recorded point at
     /// time `t` (position and inertial velocity in L), its attitude `q` (body → L) and body
     /// rates, its mass, and the force sum of that state (air data, thrust, the load factor).
-    /// The flight computer's view is added by the scheduler.
+    /// The flight computer's view is added by the scheduler, and so is the ground track
+    /// ([`Sample::place_on_ground_track`]; NaN until then).
     #[allow(clippy::too_many_arguments)]
     pub fn of_body(
         v: &Vehicle,
