@@ -288,12 +288,23 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(vehicle: Option<PathBuf>, overrides: &[Override]) -> Result<Vehicle, Error> {
-    let source = match vehicle {
-        Some(p) => Source::file(p),
-        None => Source::Embedded,
-    };
-    Ok(Vehicle::from_source(&source, overrides)?)
+/// The vehicle of `--vehicle` (the embedded paper vehicle without it), overridden.
+pub(crate) fn load(vehicle: Option<PathBuf>, overrides: &[Override]) -> Result<Vehicle, Error> {
+    match vehicle {
+        Some(p) => Ok(Vehicle::from_source(&Source::file(p), overrides)?),
+        None if overrides.is_empty() => Ok(paper()?),
+        None => Ok(Vehicle::from_source(&Source::Embedded, overrides)?),
+    }
+}
+
+/// The embedded paper vehicle as this program's build built it (`build.rs`).
+static PAPER_SNAPSHOT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/paper.snapshot"));
+
+/// The embedded paper vehicle, read from the snapshot its build wrote: parsing and checking
+/// its files again was most of a start-up. Built from its files if the snapshot is refused
+/// (a test holds that it is not, and that it is the vehicle built anew).
+pub(crate) fn paper() -> Result<Vehicle, rocketsim_core::InputErrors> {
+    Vehicle::from_snapshot(PAPER_SNAPSHOT).or_else(|_| Vehicle::paper())
 }
 
 /// The `--set KEY=VALUE` options, by the parser campaign files and the FMU use.
@@ -827,4 +838,19 @@ fn env(lat: f64, lon: f64, alt: f64, as_json: bool) -> Result<ExitCode, Error> {
         println!("  gravity          {:.6} m/s²", g.norm());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vehicle the build wrote (its build script runs on the build machine, unoptimised)
+    /// is the one the library builds here, to the bit.
+    #[test]
+    fn the_embedded_snapshot_is_the_paper_vehicle_built_anew() {
+        let read = Vehicle::from_snapshot(PAPER_SNAPSHOT).expect("the build's snapshot is read");
+        let built = Vehicle::paper().unwrap();
+        assert!(read.to_snapshot() == built.to_snapshot());
+        assert!(PAPER_SNAPSHOT == built.to_snapshot().as_slice());
+    }
 }

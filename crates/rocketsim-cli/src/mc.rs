@@ -11,7 +11,7 @@ use std::time::Instant;
 use rocketsim_core::campaign::{
     Campaign, PAPER_CAMPAIGN, Row, Summary, globe, impact_ellipse, parse_dispersions, stats,
 };
-use rocketsim_core::{Error, Fidelity, InputError, Source, Vehicle};
+use rocketsim_core::{Error, Fidelity, InputError};
 
 /// What `rocketsim mc` was asked.
 pub struct McArgs {
@@ -51,11 +51,7 @@ fn campaign(a: &McArgs) -> Result<Campaign, Error> {
             ),
         )
     })?;
-    let source = match &a.vehicle {
-        Some(p) => Source::file(p),
-        None => Source::Embedded,
-    };
-    let v = Vehicle::from_source(&source, &a.set)?;
+    let v = crate::load(a.vehicle.clone(), &a.set)?;
     let (name, text) = match (&a.campaign, &a.vehicle) {
         (Some(p), _) => (
             p.display().to_string(),

@@ -302,7 +302,7 @@ fn check_axis(file: &str, col: &str, x: &[f64], lines: &[usize]) -> Result<(), I
 }
 
 /// What a table does outside its axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Outside {
     /// Hold the end values.
     Clamp,
@@ -325,7 +325,7 @@ pub struct OutOfRange {
 }
 
 /// A 1-D table with linear interpolation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Table1 {
     /// Name for messages (`file:column`).
     pub name: String,
@@ -333,6 +333,7 @@ pub struct Table1 {
     y: Vec<f64>,
     outside: Outside,
     /// The interval of the last lookup: a flight asks for nearby abscissae in turn.
+    #[serde(skip)]
     hint: Bracket,
 }
 
@@ -478,7 +479,7 @@ impl Table1 {
 }
 
 /// A 2-D table on a full grid with bilinear interpolation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Table2 {
     /// Name for messages.
     pub name: String,

@@ -32,7 +32,7 @@ use crate::table::{CsvTable, Outside, Table1};
 
 /// Scheduled gains of one channel: a0(t) in rad/rad and a1(t) in rad per rad/s, each linear
 /// between its time nodes and held at the end values outside them.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ChannelGains {
     a0: Table1,
     a1: Table1,

@@ -70,7 +70,7 @@ pub struct AtmosphereState {
 }
 
 /// Which atmosphere the vehicle flies through.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Atmosphere {
     /// US Standard Atmosphere 1976 ([`us76`]).
     #[default]

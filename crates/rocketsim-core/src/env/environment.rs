@@ -7,7 +7,7 @@ use crate::model::schema::EarthShape;
 use crate::na::{Matrix3, Vector3};
 
 /// Earth, frame, gravity, atmosphere and wind of one run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Environment {
     /// Shape of the Earth.
     pub earth: EarthShape,

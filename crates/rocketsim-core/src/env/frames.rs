@@ -19,7 +19,7 @@ pub const JD_J2000: f64 = 2_451_545.0;
 ///
 /// UT1 is taken equal to UTC: |UT1 − UTC| < 0.9 s, i.e. < 4″ of Earth rotation, which only
 /// affects where in ECI the launch site is, not the flight relative to the Earth.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Epoch {
     year: i32,
     month: u32,
@@ -222,7 +222,7 @@ pub fn eci_to_ecef(era_rad: f64) -> Matrix3<f64> {
 /// toward east), y along the geodetic up (the ellipsoid normal), z = x × y. L is fixed in
 /// inertial space from t = 0 (t in seconds from lift-off); the Earth turns under it. All
 /// positions `r` are in L components relative to the L origin (m), velocities in m/s.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LaunchFrame {
     site: Geodetic,
     azimuth_rad: f64,

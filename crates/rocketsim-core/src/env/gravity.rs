@@ -5,7 +5,7 @@ use crate::na::Vector3;
 
 /// A gravity field. Accelerations are gravitational only (no centrifugal term): the
 /// simulator integrates in the inertial frame L.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum GravityModel {
     /// Point mass plus the J2 zonal term.
     J2 {

@@ -4,7 +4,7 @@ use super::constants::{WGS84_A_M, WGS84_B_M, WGS84_E2};
 use crate::na::{Matrix3, Vector3};
 
 /// A point given by geodetic latitude, longitude and height above the WGS84 ellipsoid.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Geodetic {
     /// Geodetic latitude (angle of the ellipsoid normal above the equator), rad, in [−π/2, π/2].
     pub lat_rad: f64,

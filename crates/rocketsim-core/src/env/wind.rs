@@ -7,7 +7,7 @@ use crate::na::Vector3;
 ///
 /// Velocities are where the air goes TO (north and east components, m/s); the vertical
 /// component is always zero.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Wind {
     /// Still air.
     #[default]

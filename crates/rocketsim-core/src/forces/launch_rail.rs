@@ -23,7 +23,7 @@ use crate::env::attitude::{body_x, quaternion_from_euler};
 use crate::na::{UnitQuaternion, Vector3};
 
 /// A launch rail at the launch site.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LaunchRail {
     /// How far the vehicle travels along the rail before it is free, m.
     pub length_m: f64,

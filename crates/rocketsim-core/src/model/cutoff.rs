@@ -8,7 +8,7 @@
 use crate::na::Vector3;
 
 /// Gains of the cut-off functional and its value at the nominal cut-off.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CutoffGains {
     /// ∂target/∂(x, y, z, vx, vy, vz) in L: m/m for position, m/(m/s) = s for velocity.
     pub k: [f64; 6],

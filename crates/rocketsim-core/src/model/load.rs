@@ -11,7 +11,7 @@ use crate::error::{InputError, InputErrors};
 ///
 /// Array elements are addressed by index (`sequence[3].at_s`) or, for arrays of tables with a
 /// `name`, by that name (`sequence.stage2_cutoff.at_s`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Override {
     /// Dotted key.
     pub key: String,

@@ -7,6 +7,7 @@ mod cutoff;
 mod keys;
 pub mod load;
 pub mod schema;
+mod snapshot;
 pub mod source;
 pub mod spans;
 mod vehicle;
@@ -16,6 +17,7 @@ pub use configuration::{Config, EngineState};
 pub use cutoff::CutoffGains;
 pub use keys::DeclaredKey;
 pub use load::{Override, ParsedFile};
+pub use snapshot::SnapshotError;
 pub use source::Source;
 pub use vehicle::*;
 

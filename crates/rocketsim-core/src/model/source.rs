@@ -65,7 +65,7 @@ const PAPER_FILES: &[(&str, &str)] = &[
 ];
 
 /// A set of files a vehicle is read from; table paths are relative to the vehicle file.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum Source {
     /// A vehicle file on disk; its tables are beside it.
     Dir {

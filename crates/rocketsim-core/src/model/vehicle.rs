@@ -10,7 +10,7 @@ use super::schema::{DeviceKind, InitialKind, VehicleFile};
 use super::source::Source;
 
 /// A structural segment.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
     /// Name.
     pub name: String,
@@ -116,7 +116,7 @@ impl MomentRates {
 }
 
 /// A joint between a segment and its parent.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Joint {
     /// Name.
     pub name: String,
@@ -141,7 +141,7 @@ pub struct Joint {
 }
 
 /// A small motor on the departing segment of a joint.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SeparationRocket {
     /// Where it pushes, in the frame of the segment that carries it, m.
     pub at_m: Vector3<f64>,
@@ -153,7 +153,7 @@ pub struct SeparationRocket {
 }
 
 /// A quantity a condition can watch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Quantity {
     /// Geodetic altitude, m.
     AltitudeM,
@@ -212,7 +212,7 @@ impl Quantity {
 }
 
 /// A state-dependent condition.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Condition {
     /// Any of these tanks (indices) has fallen to its level sensor.
     LevelSensor(Vec<usize>),
@@ -234,7 +234,7 @@ pub enum Condition {
 }
 
 /// What makes an event fire.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Trigger {
     /// At a time, s.
     At(f64),
@@ -250,7 +250,7 @@ pub enum Trigger {
 }
 
 /// An event of the sequence.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Event {
     /// Name.
     pub name: String,
@@ -275,7 +275,7 @@ pub struct Event {
 }
 
 /// An inertial measurement unit fixed to a segment.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImuDecl {
     /// Name (also seeds its noise streams).
     pub name: String,
@@ -290,7 +290,7 @@ pub struct ImuDecl {
 }
 
 /// A control allocation: channel commands to the swing angles of some engines.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AllocationDecl {
     /// Name (the phase).
     pub name: String,
@@ -344,7 +344,7 @@ impl AllocationDecl {
 }
 
 /// Reaction-control attitude hold.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RcsDecl {
     /// Proportional gains about body x, y, z, N·m/rad.
     pub kp: Vector3<f64>,
@@ -355,7 +355,7 @@ pub struct RcsDecl {
 }
 
 /// The flight computer as declared.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ComputerDecl {
     /// Cycle, s.
     pub cycle_s: f64,
@@ -379,7 +379,7 @@ pub struct ComputerDecl {
 
 /// Lateral guidance: the yaw program is steered by Δψ = k_h·ΔH + k_ḣ·ΔḢ, with ΔH the
 /// predicted impact cross-range of the navigated state less its nominal value at that time.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LateralDecl {
     /// (k_h in rad/m, k_ḣ in rad per m/s).
     pub gains: [f64; 2],
@@ -392,7 +392,7 @@ pub struct LateralDecl {
 }
 
 /// Guidance programs.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Guidance {
     /// Pitch program against flight time, rad.
     pub pitch: Table1,
@@ -411,7 +411,7 @@ impl Guidance {
 }
 
 /// The initial state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Initial {
     /// Launch site or free state.
     pub kind: InitialKind,
@@ -436,7 +436,7 @@ pub struct Initial {
 }
 
 /// Step and recording settings.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimSettings {
     /// Physics step, s.
     pub dt_s: f64,
@@ -458,7 +458,7 @@ pub struct SimSettings {
 }
 
 /// One point of a published trajectory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReferencePoint {
     /// Time, s.
     pub time_s: f64,
@@ -469,7 +469,7 @@ pub struct ReferencePoint {
 }
 
 /// A published trajectory to compare with.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReferenceTrajectory {
     /// Rows selected by `source`.
     pub points: Vec<ReferencePoint>,
@@ -480,7 +480,7 @@ pub struct ReferenceTrajectory {
 }
 
 /// A validated vehicle, ready to fly.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Vehicle {
     /// Name.
     pub name: String,
@@ -531,6 +531,7 @@ pub struct Vehicle {
     pub reference: Option<ReferenceTrajectory>,
     /// The files as read for it, shared with the vehicles made from it by
     /// [`Vehicle::with_overrides`] (none of them reads a file again).
+    #[serde(skip)]
     pub(crate) read: std::sync::Arc<super::load::ReadOnce>,
 }
 

@@ -58,7 +58,7 @@ use crate::na::Vector3;
 use crate::table::{Table1, Table2};
 
 /// One coefficient's table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum CoefficientTable {
     /// Against Mach, held constant outside the table.
     Mach(Table1),
@@ -80,7 +80,7 @@ impl CoefficientTable {
 }
 
 /// The angle a 2-D coefficient table's second axis holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Incidence {
     /// The angle of attack α (column `alpha_deg`).
     #[default]
@@ -91,7 +91,7 @@ pub enum Incidence {
 }
 
 /// The axes the force coefficients are resolved in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ForceAxes {
     /// Body axes: C_x (resistance, along −x_b), C_y, C_z.
     #[default]
@@ -101,7 +101,7 @@ pub enum ForceAxes {
 }
 
 /// Where the aerodynamic moment is taken and the force acts.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum MomentReference {
     /// A point of the acting segment, in its frame, m.
     Point(Vector3<f64>),
@@ -223,7 +223,7 @@ impl Term {
 }
 
 /// The tables of the axisymmetric shorthand.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AxisymmetricTables {
     /// Axial-force coefficient C_A.
     pub ca: CoefficientTable,
@@ -236,7 +236,7 @@ pub struct AxisymmetricTables {
 }
 
 /// The coefficient tables of a configuration, by kind.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum AeroTables {
     /// The paper vehicle's shorthand (see the module notes for its mapping).
     Axisymmetric(Box<AxisymmetricTables>),
@@ -250,7 +250,7 @@ pub enum AeroTables {
 }
 
 /// An aerodynamic configuration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AeroModel {
     /// Name.
     pub name: String,

@@ -7,7 +7,7 @@ use crate::na::Vector3;
 use crate::table::Table1;
 
 /// How an engine's vacuum thrust and mass flow depend on its burn time.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ThrustCurve {
     /// Interpolated test data against burn time (s): vacuum thrust (N) and mass flow (kg/s).
     Table {
@@ -62,7 +62,7 @@ fn transient_fraction(burn_time_s: f64, start_transient_s: f64) -> f64 {
 }
 
 /// An engine mounted on a segment.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Engine {
     /// Name.
     pub name: String,

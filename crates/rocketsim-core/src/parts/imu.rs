@@ -27,7 +27,7 @@ use rand_distr::StandardNormal;
 
 /// Shape of the white noise (and of the bias-walk steps). Both have zero mean and unit
 /// variance before scaling, so an error budget given as σ means the same for either.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Noise {
     /// Uniform on [−√3, √3] (standard deviation 1): the source paper's choice. The white
     /// noise of one step of length h is then bounded by √3 · σ · √h.
@@ -43,7 +43,7 @@ pub enum Noise {
 /// vector x, i.e. `m` is the rotation vector of the body-to-sensor component transformation
 /// C_sb ≈ I + [m×] (equivalently, the sensor axes are the body axes turned by −m).
 /// The scale factor of each sensor axis then acts on what that axis senses.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImuErrors {
     /// Distribution of the white noise and of the bias-walk steps.
     pub noise: Noise,

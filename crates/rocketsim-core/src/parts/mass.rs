@@ -3,7 +3,7 @@
 use crate::na::{Matrix3, Vector3};
 
 /// Mass, centre of mass and inertia about the centre of mass, in one frame's axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MassProperties {
     /// Mass, kg.
     pub mass_kg: f64,

@@ -26,7 +26,7 @@
 //! active the result is the exact solution up to rounding, whatever the step.
 
 /// Parameters of one servo axis (SI units: rad, rad/s).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ServoParams {
     /// Natural frequency ωn, rad/s (finite, > 0).
     pub natural_frequency_rad_s: f64,

@@ -66,7 +66,7 @@ impl SlugMoments {
 }
 
 /// A tank on a segment.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tank {
     /// Name.
     pub name: String,

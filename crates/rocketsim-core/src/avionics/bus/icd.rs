@@ -15,7 +15,7 @@
 use crate::avionics::bus::scaling::FixedPoint;
 
 /// What a message carries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PayloadKind {
     /// An IMU's velocity and angle increments (RT→BC): `dv_x`, `dv_y`, `dv_z` (m/s),
     /// `dtheta_x`, `dtheta_y`, `dtheta_z` (rad).
@@ -140,7 +140,7 @@ impl PayloadKind {
 }
 
 /// One field of a message: a slot's value, scaled, in some bits of one word.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FieldDecl {
     /// Its name (the slot's).
     pub name: String,
@@ -159,7 +159,7 @@ pub struct FieldDecl {
 }
 
 /// One declared message.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MessageDecl {
     /// Its name (the ICD's).
     pub name: String,

@@ -771,7 +771,7 @@ impl TransferFormat {
 /// sync (4.3.3.8 to 4.3.3.10), which is the dead time plus 2 µs (half a bit time before the end,
 /// one and a half into the 3 µs sync); [`Timing::validate`] holds them to the standard that
 /// way.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timing {
     /// RT response dead time, µs: the standard's 4..=12 µs response time is 2..=10 of dead
     /// time.

@@ -35,7 +35,7 @@ pub const ID_BOOSTER_COMMAND: u8 = 1;
 pub const LOST_AFTER_CYCLES: u32 = 3;
 
 /// The declared network (resolved from `[buses]`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NetworkDecl {
     /// The 1553B bus, if declared.
     pub mil1553: Option<Mil1553Decl>,
@@ -45,7 +45,7 @@ pub struct NetworkDecl {
 
 /// The 1553B bus: its timing and its terminals; the schedule is one slot per terminal
 /// message in each minor frame the terminal is due (a minor frame is one computer cycle).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Mil1553Decl {
     /// Its name in `[buses]` (the recorder's channel name).
     pub name: String,
@@ -85,7 +85,7 @@ impl Mil1553Decl {
 }
 
 /// A remote terminal and when the bus controller polls it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TerminalDecl {
     /// Name (what `--fault NAME:KIND@T` names).
     pub name: String,
@@ -107,7 +107,7 @@ impl TerminalDecl {
 }
 
 /// What a terminal carries.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Role {
     /// IMU `k`: its Δv and Δθ counts (six data words).
     Imu(usize),
@@ -120,7 +120,7 @@ pub enum Role {
 }
 
 /// The 458 link from the computer to the boosters' servo controllers.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Link458Decl {
     /// Name (what `--fault NAME:corrupt@T` names).
     pub name: String,
@@ -150,7 +150,7 @@ pub struct Scaling {
 }
 
 /// A fault injected from a time on.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FaultDecl {
     /// A terminal's name, `bus-a`/`bus-b`, or the 458 link's name.
     pub target: String,
@@ -161,7 +161,7 @@ pub struct FaultDecl {
 }
 
 /// The kinds of fault.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FaultKind {
     /// The terminal stops answering (for good).
     NoResponse,
