@@ -492,6 +492,7 @@ pub struct Vehicle {
     /// relative to the vehicle file as written there, sorted.
     pub files: Vec<String>,
     /// Overrides applied.
+    #[serde(with = "overrides_as_toml")]
     pub overrides: Vec<Override>,
     /// The declaration as read (after overrides).
     pub spec: VehicleFile,
@@ -533,6 +534,38 @@ pub struct Vehicle {
     /// [`Vehicle::with_overrides`] (none of them reads a file again).
     #[serde(skip)]
     pub(crate) read: std::sync::Arc<super::load::ReadOnce>,
+}
+
+/// A vehicle's overrides as (key, TOML text) in its serialised form: a TOML value is read
+/// back by asking the bytes what it is, which a snapshot's form (postcard) cannot answer.
+mod overrides_as_toml {
+    use super::Override;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(overrides: &[Override], s: S) -> Result<S::Ok, S::Error> {
+        let pairs: Result<Vec<(&str, String)>, _> = overrides
+            .iter()
+            .map(|o| {
+                let mut t = toml::Table::new();
+                t.insert("v".into(), o.value.clone());
+                toml::to_string(&t).map(|text| (o.key.as_str(), text))
+            })
+            .collect();
+        pairs.map_err(serde::ser::Error::custom)?.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Override>, D::Error> {
+        Vec::<(String, String)>::deserialize(d)?
+            .into_iter()
+            .map(|(key, text)| {
+                let mut t: toml::Table = toml::from_str(&text).map_err(D::Error::custom)?;
+                let value = t
+                    .remove("v")
+                    .ok_or_else(|| D::Error::custom("an override without its value"))?;
+                Ok(Override { key, value })
+            })
+            .collect()
+    }
 }
 
 impl Vehicle {
