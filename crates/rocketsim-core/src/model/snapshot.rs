@@ -100,7 +100,8 @@ impl Vehicle {
     }
 
     /// The vehicle [`Vehicle::to_snapshot`] wrote. Bytes from another build (their stamp
-    /// differs) or damaged bytes are refused with the reason.
+    /// differs), cut short or otherwise not decoding are refused with the reason. The bytes
+    /// are trusted: the vehicle they hold is not validated again, as a vehicle file is.
     pub fn from_snapshot(bytes: &[u8]) -> Result<Vehicle, SnapshotError> {
         let (stamp, rest) =
             postcard::take_from_bytes::<&str>(bytes).map_err(|_| SnapshotError::OtherBuild {

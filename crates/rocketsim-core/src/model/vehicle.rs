@@ -480,6 +480,10 @@ pub struct ReferenceTrajectory {
 }
 
 /// A validated vehicle, ready to fly.
+///
+/// Its serde form is what [`Vehicle::to_snapshot`] writes: a vehicle read back from it is not
+/// validated again. Vehicles come from their files ([`Vehicle::load`], [`Vehicle::from_toml`],
+/// [`Vehicle::from_source`]), which check everything.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Vehicle {
     /// Name.
