@@ -292,32 +292,7 @@ pub(super) fn check_burn_coverage(
             continue;
         }
         let usable = tank.initial_propellant_kg - tank.propellant_at_sensor().unwrap_or(0.0);
-        // Ignition time of each engine (from timed events; conditions cannot be known here).
-        let ign = |e: &Engine| {
-            let idx = engines.iter().position(|x| std::ptr::eq(x, e));
-            sequence.iter().find_map(|ev| match ev.trigger {
-                Trigger::At(t) if idx.is_some_and(|i| ev.ignite.contains(&i)) => Some(t),
-                _ => None,
-            })
-        };
-        // Found once: the search per engine and per tick was most of a vehicle's build.
-        // Identical engines lit together (the core's two, stage 2's four) flow as one, times
-        // their number.
-        let mut feeds: Vec<Feed> = Vec::new();
-        for e in &fed {
-            let ignition_s = ign(e);
-            match feeds
-                .iter_mut()
-                .find(|f| f.ignition_s == ignition_s && f.engine.same_output_as(e))
-            {
-                Some(twin) => twin.count += 1.0,
-                None => feeds.push(Feed {
-                    engine: e,
-                    ignition_s,
-                    count: 1.0,
-                }),
-            }
-        }
+        let feeds = feeds_of(engines, ti, sequence);
         // A tank fed as one already checked (the four boosters) burns as that one did.
         let known = checked.iter().find(|c| {
             c.usable == usable
@@ -352,6 +327,34 @@ pub(super) fn check_burn_coverage(
     }
 }
 
+/// The engines that tank `tank` feeds, identical ones lit together (the core's two, stage
+/// 2's four) as one feed times their number; each lit at its timed ignition (an ignition by a
+/// condition cannot be known here).
+fn feeds_of<'a>(engines: &'a [Engine], tank: usize, sequence: &[Event]) -> Vec<Feed<'a>> {
+    let ignition = |i: usize| {
+        sequence.iter().find_map(|ev| match ev.trigger {
+            Trigger::At(t) if ev.ignite.contains(&i) => Some(t),
+            _ => None,
+        })
+    };
+    let mut feeds: Vec<Feed> = Vec::new();
+    for (i, e) in engines.iter().enumerate().filter(|(_, e)| e.tank == tank) {
+        let ignition_s = ignition(i);
+        match feeds
+            .iter_mut()
+            .find(|f| f.ignition_s == ignition_s && f.engine.same_output_as(e))
+        {
+            Some(twin) => twin.count += 1.0,
+            None => feeds.push(Feed {
+                engine: e,
+                ignition_s,
+                count: 1.0,
+            }),
+        }
+    }
+    feeds
+}
+
 /// Engines of one tank that flow alike: `count` identical engines lit at `ignition_s`.
 struct Feed<'a> {
     engine: &'a Engine,
@@ -376,32 +379,235 @@ struct CheckedTank<'a> {
     overrun: Option<(f64, f64)>,
 }
 
-/// Integrates a tank's feeds at full throttle until its `usable` propellant is gone; returns
-/// when the first thrust table ends and when the tank would be empty, if that is after it.
+/// When a tank's feeds have drawn its `usable` propellant: the first time the integral of
+/// their flow reaches it, if it does within [`BURN_HORIZON_S`] of the first table's end;
+/// returns that end and the time, if the time is more than [`BURN_SLACK_S`] after it.
+///
+/// Each feed's flow is its throttle (linear in flight time between the throttle table's
+/// nodes) times its curve's flow (linear in burn time between the thrust table's nodes, or
+/// the rated engine's ramp), so the tank's flow is a quadratic between the nodes of them all,
+/// which Simpson's rule integrates exactly. (It was summed in 10 ms ticks: more than half of
+/// a dispersed vehicle's build, which a campaign repeats for every run.)
 fn burn_overrun(feeds: &[Feed], usable: f64) -> Option<(f64, f64)> {
     let t0 = feeds.iter().filter_map(|f| f.ignition_s).reduce(f64::min)?;
-    let dt = 0.01;
-    let mut used = 0.0;
-    let mut t = t0;
     let t_end = feeds
         .iter()
         .filter_map(|f| f.ignition_s.map(|ti| ti + f.engine.table_end_s()))
         .fold(f64::INFINITY, f64::min);
-    while used < usable && t < t_end + 1e3 {
-        let flow: f64 = feeds
-            .iter()
-            .map(|f| {
-                f.ignition_s.map_or(0.0, |ti| {
-                    f.count * f.engine.mass_flow_kg_s(t - ti + dt / 2.0, t)
-                })
-            })
-            .sum();
-        if flow <= 0.0 && t > t_end {
-            break;
-        }
-        used += flow * dt;
-        t += dt;
+    if !t_end.is_finite() {
+        // Rated engines alone: no table to run out.
+        return None;
     }
-    // One step of slack: the burn and the table may end on the same tick.
-    (used >= usable && t > t_end + 2.0 * dt).then_some((t_end, t))
+    let t_empty = emptying_time(feeds, usable, t0, t_end + BURN_HORIZON_S)?;
+    (t_empty > t_end + BURN_SLACK_S).then_some((t_end, t_empty))
+}
+
+/// How long after the first table's end the check follows a tank, s.
+const BURN_HORIZON_S: f64 = 1e3;
+/// A tank may empty this long after its table ends, s: the two may end on one step.
+const BURN_SLACK_S: f64 = 0.01;
+
+/// The first time by `horizon` (s) at which the feeds, lit from `t0` (s), have drawn
+/// `usable` kg, if any.
+fn emptying_time(feeds: &[Feed], usable: f64, t0: f64, horizon: f64) -> Option<f64> {
+    // The flow at t; at an ignition time itself the engine counts only when `lit_at_t`
+    // (from the right): the flow jumps there.
+    let flow = |t: f64, lit_at_t: bool| -> f64 {
+        feeds
+            .iter()
+            .filter_map(|f| {
+                let tb = t - f.ignition_s?;
+                (tb > 0.0 || (lit_at_t && tb == 0.0))
+                    .then(|| f.count * f.engine.mass_flow_kg_s(tb, t))
+            })
+            .sum()
+    };
+    let mut nodes: Vec<f64> = vec![t0, horizon];
+    for f in feeds {
+        let Some(ti) = f.ignition_s else { continue };
+        nodes.push(ti);
+        nodes.extend(f.engine.flow_nodes().iter().map(|n| ti + n));
+        if let Some(k) = &f.engine.throttle {
+            nodes.extend_from_slice(k.axis());
+        }
+    }
+    nodes.retain(|&t| t >= t0 && t <= horizon);
+    nodes.sort_by(f64::total_cmp);
+    nodes.dedup();
+    // ∫ₐᵇ of the flow, exact for the quadratic it is between two nodes.
+    let simpson = |a: f64, b: f64| {
+        (b - a) / 6.0 * (flow(a, true) + 4.0 * flow(0.5 * (a + b), true) + flow(b, false))
+    };
+    let mut used = 0.0;
+    for w in nodes.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let piece = simpson(a, b);
+        if used + piece >= usable {
+            // Inside the piece the integral grows monotonically (the flow is not negative):
+            // bisect for the time it reaches what is left.
+            let need = usable - used;
+            let (mut lo, mut hi) = (a, b);
+            while hi - lo > 1e-9 * (1.0 + hi.abs()) {
+                let mid = 0.5 * (lo + hi);
+                if simpson(a, mid) >= need {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(hi);
+        }
+        used += piece;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Vehicle;
+    use crate::na::Vector3;
+    use crate::parts::ThrustCurve;
+    use std::sync::Arc;
+
+    /// The feeds' draw summed in trapezoids of 0.1 ms from `t0`: an integration independent
+    /// of the check's (its error is below 0.1 ms of time, a jump at an ignition included).
+    fn emptying_by_steps(feeds: &[Feed], usable: f64, t0: f64) -> f64 {
+        let dt = 1e-4;
+        let flow = |t: f64| -> f64 {
+            feeds
+                .iter()
+                .filter_map(|f| {
+                    let tb = t - f.ignition_s?;
+                    (tb >= 0.0).then(|| f.count * f.engine.mass_flow_kg_s(tb, t))
+                })
+                .sum()
+        };
+        let (mut k, mut used, mut prev) = (0u32, 0.0, flow(t0));
+        loop {
+            let t = t0 + f64::from(k) * dt;
+            let next = flow(t + dt);
+            let piece = 0.5 * (prev + next) * dt;
+            if used + piece >= usable {
+                return t + dt * (usable - used) / piece;
+            }
+            assert!(k < 30_000_000, "the tank does not empty");
+            (used, prev, k) = (used + piece, next, k + 1);
+        }
+    }
+
+    fn rated(thrust_vac_n: f64, mass_flow_kg_s: f64, start_transient_s: f64) -> Engine {
+        Engine {
+            name: "rated".into(),
+            segment: 0,
+            tank: 0,
+            curve: Arc::new(ThrustCurve::Rated {
+                thrust_vac_n,
+                mass_flow_kg_s,
+                start_transient_s,
+            }),
+            throttle: None,
+            exit_area_m2: 0.0,
+            gimbal_point_m: Vector3::zeros(),
+            gimbal_limit_rad: 0.0,
+            thrust_scale: 1.0,
+            isp_scale: 1.0,
+            misalignment_rad: [0.0, 0.0],
+            servo: None,
+        }
+    }
+
+    #[test]
+    fn two_engines_lit_apart_empty_their_tank_when_the_integral_says() {
+        // Each draws m·min(tb/T, 1): lit at 0 and 5 s, they have drawn m(t − T/2) +
+        // m(t − 5 − T/2) once both ramps are over, so 9000 kg at t = (9000/m + 5 + T)/2.
+        // Without a ramp (T = 0) the second engine's flow jumps at 5 s, inside the burn.
+        let m = 67.98;
+        for ramp in [2.0, 0.0] {
+            let e = rated(2.0e5, m, ramp);
+            let feeds = [
+                Feed {
+                    engine: &e,
+                    ignition_s: Some(0.0),
+                    count: 1.0,
+                },
+                Feed {
+                    engine: &e,
+                    ignition_s: Some(5.0),
+                    count: 1.0,
+                },
+                // Lit by a condition: it cannot be known, and draws nothing here.
+                Feed {
+                    engine: &e,
+                    ignition_s: None,
+                    count: 1.0,
+                },
+            ];
+            let want = (9000.0 / m + 5.0 + ramp) / 2.0;
+            let got = emptying_time(&feeds, 9000.0, 0.0, 1e3).unwrap();
+            assert!(
+                (got - want).abs() < 1e-6,
+                "T = {ramp}: {got} against {want}"
+            );
+            assert!((emptying_by_steps(&feeds, 9000.0, 0.0) - want).abs() < 1e-4);
+            // Not within the horizon: none.
+            assert_eq!(emptying_time(&feeds, 9000.0, 0.0, want - 1.0), None);
+        }
+    }
+
+    #[test]
+    fn a_throttled_engine_empties_its_tank_as_fine_steps_find() {
+        let mut e = rated(2.0e5, 67.98, 1.5);
+        // Full flow to 10 s, down to half by 20 s, back up to 0.8 at 40 s: quadratic pieces
+        // where the ramp and the throttle overlap.
+        e.throttle = Some(Arc::new(
+            Table1::new(
+                "throttle",
+                vec![0.0, 0.5, 10.0, 20.0, 40.0],
+                vec![0.9, 1.0, 1.0, 0.5, 0.8],
+                Outside::Clamp,
+            )
+            .unwrap(),
+        ));
+        let feeds = [Feed {
+            engine: &e,
+            ignition_s: Some(0.2),
+            count: 2.0,
+        }];
+        for usable in [50.0, 1000.0, 5000.0, 9000.0] {
+            let got = emptying_time(&feeds, usable, 0.2, 1e3).unwrap();
+            let want = emptying_by_steps(&feeds, usable, 0.2);
+            assert!(
+                (got - want).abs() < 2e-4,
+                "{usable} kg: {got} against {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_paper_tanks_empty_when_the_flight_finds_them_at_their_sensors() {
+        let v = Vehicle::paper().unwrap();
+        let mut checked = 0;
+        for (ti, tank) in v.tanks.iter().enumerate() {
+            let feeds = feeds_of(&v.engines, ti, &v.sequence);
+            let Some(t0) = feeds.iter().filter_map(|f| f.ignition_s).reduce(f64::min) else {
+                continue;
+            };
+            let usable = tank.initial_propellant_kg - tank.propellant_at_sensor().unwrap_or(0.0);
+            let got = emptying_time(&feeds, usable, t0, t0 + 1e3).unwrap();
+            let want = emptying_by_steps(&feeds, usable, t0);
+            assert!(
+                (got - want).abs() < 2e-4,
+                "{}: {got} against {want}",
+                tank.name
+            );
+            if tank.name == "core" {
+                // The flight's exhausted stage-1 cut-off (tests/paper_flight.rs).
+                assert!((got - 62.73).abs() < 0.01, "{got}");
+            }
+            checked += 1;
+        }
+        assert!(checked >= 3, "{checked}");
+        assert!(v.engines.iter().any(|e| e.throttle.is_some()));
+    }
 }
