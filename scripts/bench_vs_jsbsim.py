@@ -48,6 +48,15 @@ def process_once(cmd):
     return time.perf_counter() - t0
 
 
+# A start takes a few milliseconds, so one spawn a round measured mostly what ran just before
+# it (the other build's two-core campaign): each round takes the median of this many.
+STARTS_PER_ROUND = 20
+
+
+def start_once(cmd):
+    return statistics.median(process_once(cmd) for _ in range(STARTS_PER_ROUND))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rocketsim", required=True, help="path of the rocketsim executable")
@@ -64,7 +73,7 @@ def main():
         builds["baseline"] = args.baseline
     times = {"jsbsim": []}
     for b in builds:
-        for k in ["startup", *fidelities, "mc"]:
+        for k in ["bare", "startup", *fidelities, "mc"]:
             times[f"{b}:{k}"] = []
     jsb_sim_s = None
     with tempfile.TemporaryDirectory() as tmp:
@@ -77,7 +86,8 @@ def main():
             if i % 2:
                 order.reverse()
             for b, exe in order:
-                times[f"{b}:startup"].append(process_once([exe, "run", "--until", "0.01", "--json"]))
+                times[f"{b}:bare"].append(start_once([exe, "--version"]))
+                times[f"{b}:startup"].append(start_once([exe, "run", "--until", "0.01", "--json"]))
                 for f in fidelities:
                     cmd = [exe, "run", "--fidelity", f, "--until", str(until), "--json"]
                     times[f"{b}:{f}"].append(process_once(cmd) / span)
@@ -106,9 +116,13 @@ def main():
     for b in builds:
         row += f" {med[f'{b}:mc']:.2f} | |"
     print(row)
-    row = "| start-up (`run --until 0.01`), ms |"
+    row = f"| start-up (`run --until 0.01`, median of {STARTS_PER_ROUND} a round), ms |"
     for b in builds:
         row += f" {med[f'{b}:startup'] * 1e3:.1f} | |"
+    print(row)
+    row = "| the bare process (`--version`, likewise), ms |"
+    for b in builds:
+        row += f" {med[f'{b}:bare'] * 1e3:.1f} | |"
     print(row)
     print()
     print(f"(median of {args.repeat}; spread per figure, min–max: " + ", ".join(
