@@ -223,18 +223,8 @@ impl Engine {
         }
     }
 
-    /// Burn-time nodes of the mass flow, s: between two of them (and after the last) the
-    /// curve's flow is linear in burn time.
-    pub fn flow_nodes(&self) -> Vec<f64> {
-        match &*self.curve {
-            ThrustCurve::Table { mass_flow_kg_s, .. } => mass_flow_kg_s.axis().to_vec(),
-            ThrustCurve::Rated {
-                start_transient_s, ..
-            } => vec![0.0, *start_transient_s],
-        }
-    }
-
-    /// Burn-time nodes of the thrust data inside (a, b): kinks of the thrust curve, s.
+    /// Burn-time nodes of the thrust data, s: between two of them (and after the last) the
+    /// curve's thrust and mass flow are linear in burn time (one table gives both).
     pub fn curve_nodes(&self) -> Vec<f64> {
         match &*self.curve {
             ThrustCurve::Table { thrust_vac_n, .. } => thrust_vac_n.axis().to_vec(),

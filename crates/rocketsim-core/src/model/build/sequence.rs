@@ -426,7 +426,7 @@ fn emptying_time(feeds: &[Feed], usable: f64, t0: f64, horizon: f64) -> Option<f
     for f in feeds {
         let Some(ti) = f.ignition_s else { continue };
         nodes.push(ti);
-        nodes.extend(f.engine.flow_nodes().iter().map(|n| ti + n));
+        nodes.extend(f.engine.curve_nodes().iter().map(|n| ti + n));
         if let Some(k) = &f.engine.throttle {
             nodes.extend_from_slice(k.axis());
         }
