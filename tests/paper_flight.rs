@@ -97,33 +97,13 @@ fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
 }
 
 #[test]
-fn the_state_at_120_s_is_the_same_with_sub_steps_held_under_half_the_step() {
-    // The point mass picks its own sub-steps inside the record interval; stepped tick by
-    // tick at dt = 5 ms, no sub-step is longer than 5 ms, a far finer integration.
-    let v = Vehicle::paper().unwrap();
-    let a = common::fly(&v, Some(0.01), &[]).at(0, 120.0).unwrap();
-    let opts = rocketsim::RunOptions {
-        dt_s: Some(0.005),
-        until_s: Some(120.5),
-        ..rocketsim::RunOptions::default()
-    };
-    let mut sim = rocketsim::Simulation::new(&v, &opts).unwrap();
-    while sim.step() {}
-    let b = sim.finish().at(0, 120.0).unwrap();
-    let dr = (a.position_m - b.position_m).norm();
-    let dv = (a.velocity_m_s - b.velocity_m_s).norm();
-    println!("spans against 5 ms sub-steps at 120 s: |Δr| = {dr:.3e} m, |Δv| = {dv:.3e} m/s");
-    // [J]'s bound on the cut-off state (0.5 m, 0.01 m/s), and well inside the 0.05 % (~70 m,
-    // 1.4 m/s) of the Table 2 check.
-    assert!(dr < 0.5 && dv < 0.01, "|Δr| {dr} m, |Δv| {dv} m/s");
-}
-
-#[test]
 fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
-    // `run` lets the point mass span a record interval (0.1 s, ten ticks) in one step of its
-    // own error control; `step` advances one tick (10 ms) at a time. The two are the same
-    // integrator asked for different lengths: the records, the events and the states must
-    // agree to what its tolerance leaves (1e-5 m a sub-step: well under a millimetre here).
+    // `run` hands the point mass a record interval (0.1 s, ten ticks) at a time; `step` one
+    // tick (10 ms). Its sub-steps are those its error control asks for either way (a state
+    // inside one is read from its continuous extension), so what differs is where the events'
+    // conditions are sampled: each crossing is located to 1e-9 s, a few micrometres at
+    // 3 km/s, and the configuration changes there. The records, the events and the states
+    // must agree to that: under 0.1 mm and 1e-5 m/s (measured 1.2e-5 m, 1.0e-6 m/s).
     use rocketsim::{RunOptions, Simulation};
     let v = Vehicle::paper().unwrap();
     let opts = RunOptions {
@@ -154,7 +134,7 @@ fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
         dv = dv.max((a.velocity_m_s - b.velocity_m_s).norm());
     }
     println!("spans against ticks: |Δr| ≤ {dr:.3e} m, |Δv| ≤ {dv:.3e} m/s");
-    assert!(dr < 5e-3 && dv < 1e-4, "|Δr| {dr} m, |Δv| {dv} m/s");
+    assert!(dr < 1e-4 && dv < 1e-5, "|Δr| {dr} m, |Δv| {dv} m/s");
 
     // `run_until` between records stops on the last tick at or before its time.
     let mut sim = Simulation::new(&v, &opts).unwrap();

@@ -25,15 +25,16 @@ def stepped(fidelity, until):
 
 
 def test_stepping_the_point_mass_changes_its_flight_only_within_its_error_control():
-    # The point mass sizes its own sub-steps (a record interval at once under `simulate`):
-    # stepped tick by tick it takes other sub-steps, each held to 1e-5 m and 1e-7 m/s.
+    # The point mass sizes its own sub-steps whatever it is handed (a record interval at once
+    # under `simulate`, a tick here): what differs is where the events' conditions are
+    # sampled, each crossing located to 1e-9 s (a few micrometres at 3 km/s).
     want = rocketsim.simulate(fidelity="point-mass", seed=5)
     got = stepped("point-mass", None)
     assert [e[1] for e in got.events] == [e[1] for e in want.events]
     np.testing.assert_allclose([e[0] for e in got.events], [e[0] for e in want.events], atol=1e-6)
     np.testing.assert_allclose(got.time, want.time, atol=1e-6)
-    np.testing.assert_allclose(got.position, want.position, rtol=0, atol=5e-3)
-    np.testing.assert_allclose(got.velocity, want.velocity, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(got.position, want.position, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(got.velocity, want.velocity, rtol=0, atol=1e-5)
     assert got.outcome == want.outcome
 
 

@@ -421,7 +421,9 @@ fn run(
         // The transfers' record goes only to the files of `--out`: without it, the buses fly
         // as declared and only their statistics are kept.
         record_bus: out.is_some(),
-        ground_track: true,
+        // Likewise the ground track (a geodesic per sample, a tenth of a point-mass flight):
+        // only trajectory.csv and the globe files read it; the printed report does not.
+        ground_track: out.is_some(),
     };
     // The output directory is checked before the flight, so that a finished flight is not
     // lost to a path that cannot take it.

@@ -100,6 +100,17 @@ fn run_out_writes_trajectory_and_events() {
     );
     let last = traj.lines().last().unwrap();
     assert!(last.starts_with("10,"), "{last}");
+    // The ground track is placed on the samples of a run that writes them (a run without
+    // `--out` leaves it out): the ground range grows from 0 at the pad, and the cross range
+    // stays within a percent of it (the paper vehicle flies in its inertial launch plane;
+    // the Earth turns under it).
+    let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let (range, cross) = (col("ground_range_m"), col("cross_range_m"));
+    let cell = |row: &str, i: usize| row.split(',').nth(i).unwrap().parse::<f64>().unwrap();
+    let first = traj.lines().nth(1).unwrap();
+    assert!(cell(first, range).abs() < 1e-3, "{first}");
+    assert!(cell(last, range) > 10.0, "{last}");
+    assert!(cell(last, cross).abs() < 1e-2 * cell(last, range), "{last}");
     let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
     assert!(events.starts_with("time_s,name,cause\n") && events.contains("liftoff"));
     // The bus log: the sequencer's discretes even in the point mass (the paper's vehicle

@@ -472,6 +472,13 @@ impl Table1 {
         self.y[i - 1] + s * (self.y[i] - self.y[i - 1])
     }
 
+    /// The first axis node more than `margin` beyond `x` (where the interpolant next changes
+    /// slope), or None past the last.
+    pub fn node_after(&self, x: f64, margin: f64) -> Option<f64> {
+        let i = self.x.partition_point(|&n| n <= x + margin);
+        self.x.get(i).copied()
+    }
+
     /// The axis nodes strictly inside (a, b): where the interpolant has kinks.
     pub fn nodes_between(&self, a: f64, b: f64) -> impl Iterator<Item = f64> + '_ {
         self.x.iter().copied().filter(move |&x| x > a && x < b)
@@ -595,6 +602,24 @@ fn bracket(axis: &[f64], v: f64) -> (usize, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_node_after_a_point_is_the_first_beyond_its_margin() {
+        let t = Table1::new(
+            "t",
+            vec![0.0, 1.0, 3.0],
+            vec![1.0, 3.0, 7.0],
+            Outside::Clamp,
+        )
+        .unwrap();
+        assert_eq!(t.node_after(-5.0, 0.0), Some(0.0));
+        assert_eq!(t.node_after(0.0, 0.0), Some(1.0));
+        assert_eq!(t.node_after(0.5, 0.0), Some(1.0));
+        // A node within the margin counts as passed: a sub-step ended on it takes the next.
+        assert_eq!(t.node_after(1.0 - 1e-12, 1e-9), Some(3.0));
+        assert_eq!(t.node_after(1.0 - 1e-6, 1e-9), Some(1.0));
+        assert_eq!(t.node_after(3.0, 0.0), None);
+    }
 
     #[test]
     fn linear_interpolation_is_exact_on_a_line_and_holds_outside() {

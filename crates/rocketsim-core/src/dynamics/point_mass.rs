@@ -2,8 +2,12 @@
 //! attitude taken from the guidance command. Its step controls its own error: Dormand–Prince
 //! 5(4) sub-steps, each sized so that its local error stays under 1e-5 m, 1e-7 m/s and 1e-5 kg
 //! a tank, which lets the scheduler hand it a whole record interval where nothing else is due
-//! (it has no computer). Thrust, mass flow and the attitude programme are evaluated at each
-//! stage's own time, so they stay consistent inside the step.
+//! (it has no computer). Off the pad and the rail a sub-step is not cut short at the end of
+//! what it was handed: it runs its own length, and the states inside it (the records, the
+//! events' trial times) come from its continuous extension (Shampine's, of order 4), so the
+//! sub-steps are those the error asks for, not those the record interval leaves. Thrust, mass
+//! flow and the attitude programme are evaluated at each stage's own time, so they stay
+//! consistent inside the step.
 //!
 //! The forces are the force layer's sum for the vehicle proper with the programme attitude,
 //! of which the point mass takes the resultant force (no moments), and of the aerodynamics only
@@ -74,6 +78,108 @@ pub struct PointMass {
     /// step from the checkpoint is the same function of its length every time).
     hint: f64,
     saved_hint: f64,
+    /// The last sub-step taken, which the present state lies on.
+    segment: Segment,
+    saved_segment: Option<Segment>,
+}
+
+/// An accepted sub-step from t0 to t0 + h, kept for its continuous extension: the present
+/// state is read from it anywhere inside, and the next sub-step starts at its end.
+#[derive(Debug, Default)]
+struct Segment {
+    /// Whether the present state lies on it (off it after a change of configuration, on the
+    /// pad and on the rail, where the state is constrained at each sub-step's end).
+    live: bool,
+    /// Start, s.
+    t0: f64,
+    /// Length, s.
+    h: f64,
+    r0: Vector3<f64>,
+    v0: Vector3<f64>,
+    p0: Vec<f64>,
+    r1: Vector3<f64>,
+    v1: Vector3<f64>,
+    p1: Vec<f64>,
+    kr: [Vector3<f64>; 7],
+    kv: [Vector3<f64>; 7],
+    flows: [Vec<f64>; 7],
+}
+
+impl Segment {
+    /// Its end, s.
+    fn end(&self) -> f64 {
+        self.t0 + self.h
+    }
+
+    /// The state at `t` (inside the segment, or a nanosecond past either end) into `s`.
+    fn state_at(&self, t: f64, s: &mut PointMassState) {
+        let theta = (t - self.t0) / self.h;
+        s.r = continuous_extension(self.r0, self.r1, |i| self.kr[i], self.h, theta);
+        s.v = continuous_extension(self.v0, self.v1, |i| self.kv[i], self.h, theta);
+        for (i, p) in s.propellant.iter_mut().enumerate() {
+            *p = continuous_extension(self.p0[i], self.p1[i], |j| self.flows[j][i], self.h, theta);
+        }
+    }
+}
+
+impl Clone for Segment {
+    fn clone(&self) -> Self {
+        Segment {
+            live: self.live,
+            t0: self.t0,
+            h: self.h,
+            r0: self.r0,
+            v0: self.v0,
+            p0: self.p0.clone(),
+            r1: self.r1,
+            v1: self.v1,
+            p1: self.p1.clone(),
+            kr: self.kr,
+            kv: self.kv,
+            flows: self.flows.clone(),
+        }
+    }
+
+    // Field by field, so that a checkpoint reuses the buffers.
+    fn clone_from(&mut self, o: &Self) {
+        self.live = o.live;
+        self.t0 = o.t0;
+        self.h = o.h;
+        self.r0 = o.r0;
+        self.v0 = o.v0;
+        self.p0.clone_from(&o.p0);
+        self.r1 = o.r1;
+        self.v1 = o.v1;
+        self.p1.clone_from(&o.p1);
+        self.kr = o.kr;
+        self.kv = o.kv;
+        self.flows.clone_from(&o.flows);
+    }
+}
+
+/// Shampine's continuous extension of a Dormand–Prince 5(4) step (Hairer, Nørsett & Wanner,
+/// *Solving ODEs I*, §II.6, the dense output of DOPRI5): the state at t0 + θh from the step's
+/// two ends y0, y1 and its seven stage derivatives `k`, of order 4 (exact where the solution
+/// is a polynomial of degree 4), equal to y0 at θ = 0 and to y1 at θ = 1.
+fn continuous_extension<T>(y0: T, y1: T, k: impl Fn(usize) -> T, h: f64, theta: f64) -> T
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>,
+{
+    let rise = y1 - y0;
+    let first = k(0) * h - rise;
+    let second = rise - k(6) * h - first;
+    let fifth = (k(0) * DENSE_D[0]
+        + k(2) * DENSE_D[2]
+        + k(3) * DENSE_D[3]
+        + k(4) * DENSE_D[4]
+        + k(5) * DENSE_D[5]
+        + k(6) * DENSE_D[6])
+        * h;
+    let rest = 1.0 - theta;
+    y0 + (rise + (first + (second + fifth * rest) * theta) * rest) * theta
 }
 
 /// The seven stages of a Dormand–Prince sub-step: the derivatives of r (the velocity), of v
@@ -131,13 +237,26 @@ const DP_E: [f64; 7] = [
     22.0 / 525.0,
     -1.0 / 40.0,
 ];
+/// The weights of the continuous extension's last term (Shampine 1986, as in DOPRI5's
+/// CONTD5), per stage (the second has none).
+const DENSE_D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
 /// The local error a sub-step may leave in position, m.
 const ATOL_R_M: f64 = 1e-5;
 /// The local error a sub-step may leave in velocity, m/s.
 const ATOL_V_M_S: f64 = 1e-7;
 /// The local error a sub-step may leave in a tank's propellant, kg.
 const ATOL_PROPELLANT_KG: f64 = 1e-5;
-/// The longest sub-step, s: no longer than a record interval would ever ask for.
+/// The longest sub-step, s (a coast's error would allow longer; the events' conditions are
+/// looked for at the ends of what the scheduler hands, not of the sub-steps, so this only
+/// bounds how far a sub-step runs past a change of configuration it is then cut back from).
 const MAX_SUBSTEP_S: f64 = 1.0;
 /// The shortest sub-step, s, taken whatever its error estimate.
 const MIN_SUBSTEP_S: f64 = 1e-4;
@@ -171,6 +290,8 @@ impl PointMass {
             stage_propellant: Vec::new(),
             hint: MAX_SUBSTEP_S,
             saved_hint: MAX_SUBSTEP_S,
+            segment: Segment::default(),
+            saved_segment: None,
         }
     }
 
@@ -205,6 +326,38 @@ impl PointMass {
                 .rail
                 .map_or([std::f64::consts::FRAC_PI_2, 0.0, 0.0], |r| r.euler_rad()),
         }
+    }
+
+    /// The first instant more than a nanosecond after `t` at which one of the flight's
+    /// programmed inputs changes slope: a node of the attitude programme it flies, or of a
+    /// burning engine's curve or throttle. A sub-step ends there rather than straddle it: the
+    /// tables interpolate linearly, and a kink inside a sub-step is a first-order error its
+    /// estimate shrinks it for (the paper's pitch programme has one every second).
+    fn next_kink(v: &Vehicle, cfg: &Config, t: f64) -> f64 {
+        const MARGIN_S: f64 = 1e-9;
+        let mut next = f64::INFINITY;
+        if cfg.rail(v).is_none()
+            && cfg.attitude_override.is_none()
+            && let Some(g) = &v.guidance
+        {
+            for table in [Some(&g.pitch), g.yaw.as_ref(), g.roll.as_ref()]
+                .into_iter()
+                .flatten()
+            {
+                if let Some(n) = table.node_after(t, MARGIN_S) {
+                    next = next.min(n);
+                }
+            }
+        }
+        let body = &cfg.bodies[0];
+        for (i, e) in v.engines.iter().enumerate() {
+            if let (Some(lit), None) = (cfg.engines[i].ignited_at, cfg.engines[i].cut_at)
+                && body.contains(&e.segment)
+            {
+                next = next.min(e.next_node_after(lit, t, MARGIN_S));
+            }
+        }
+        next
     }
 
     /// The attitude (body → L) the point flies with at `t`.
@@ -268,6 +421,7 @@ impl Dynamics for PointMass {
     fn checkpoint(&mut self) {
         super::save(&mut self.saved, &self.state);
         self.saved_hint = self.hint;
+        super::save(&mut self.saved_segment, &self.segment);
     }
 
     fn rollback(&mut self) {
@@ -275,10 +429,16 @@ impl Dynamics for PointMass {
             self.state.clone_from(s);
         }
         self.hint = self.saved_hint;
+        if let Some(s) = &self.saved_segment {
+            self.segment.clone_from(s);
+        }
         self.kept.invalidate();
     }
 
     fn reconfigured(&mut self) {
+        // The segment ahead was flown with the configuration before: from here the next
+        // sub-step starts at the present state.
+        self.segment.live = false;
         self.kept.invalidate();
     }
 
@@ -294,29 +454,71 @@ impl Dynamics for PointMass {
             stages,
             stage_propellant: p,
             hint,
+            segment: seg,
             ..
         } = self;
         let n = s.propellant.len();
+        let t_end = t + h;
+        // On the pad and the rail each sub-step's end is put back on the constraint, so the
+        // sub-steps there end where they were asked to (the last one cut short).
+        let constrained = cfg.held_down || cfg.rail(v).is_some();
+        if constrained {
+            seg.live = false;
+        }
+        // Inside the segment the present state runs on: read from it, no force evaluated (a
+        // nanosecond past its end is the grid's rounding, not a new sub-step).
+        if seg.live && t_end <= seg.end() + 1e-9 {
+            seg.state_at(t_end, s);
+            kept.invalidate();
+            return Ok(());
+        }
         for f in stages.flows.iter_mut() {
             f.resize(n, 0.0);
         }
         p.resize(n, 0.0);
-        let t_end = t + h;
-        let mut tc = t;
-        // The first stage of the first sub-step is the present state's sum, kept for the
-        // events and the record; the first of each later one is the last stage of the one
-        // before (first same as last), unless the rail or the pad moved the state.
-        {
+        let mut tc;
+        // The first stage of the first sub-step is the kept sum of the present state, or
+        // where the present state lies on the segment, the segment's end's (first same as
+        // last); the first of each later sub-step is the last stage of the one before, unless
+        // the rail or the pad moved the state.
+        if seg.live {
+            tc = seg.end();
+            s.r = seg.r1;
+            s.v = seg.v1;
+            s.propellant.copy_from_slice(&seg.p1);
+            stages.kv[0] = seg.kv[6];
+            stages.flows[0].copy_from_slice(&seg.flows[6]);
+        } else {
+            tc = t;
             let e = kept.get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e));
             stages.kv[0] = e.accel;
             stages.flows[0].copy_from_slice(&e.sum.flows);
         }
-        let mut hs = hint.min(h);
+        // Where the state left the segment (a change of configuration), the first trial is
+        // no longer than what was handed: the controller's hint is of the flight before.
+        let mut hs = if seg.live { *hint } else { hint.min(h) };
         let last_valid = loop {
-            let remaining = t_end - tc;
-            // A last sliver is folded into the sub-step before it (1 ns on the grid).
-            let closing = hs >= remaining - 1e-9;
-            let hh = if closing { remaining } else { hs };
+            // The sub-step ends at the next kink of the programmed inputs if it would pass it.
+            let mut t_stop = tc + hs;
+            let kink = Self::next_kink(v, cfg, tc);
+            let mut cut_short = false;
+            if kink <= t_stop + 1e-9 {
+                cut_short = kink < t_stop;
+                t_stop = kink;
+            }
+            // A sub-step that would end within 1 ns of the end ends on it (the grid's own
+            // rounding); a longer one runs past it off the constraints (the state at the end
+            // is then read from it), and is cut short to the end on them.
+            let closing = if constrained {
+                t_stop >= t_end - 1e-9
+            } else {
+                (t_stop - t_end).abs() <= 1e-9
+            };
+            if closing {
+                cut_short |= t_end < t_stop;
+                t_stop = t_end;
+            }
+            let hh = t_stop - tc;
             let (r0, v0) = (s.r, s.v);
             stages.kr[0] = v0;
             for stage in 1..7 {
@@ -336,7 +538,7 @@ impl Dynamics for PointMass {
                 }
                 let (r, vel) = (r0 + dr * hh, v0 + dv * hh);
                 let ts = match stage {
-                    6 if closing => t_end,
+                    6 => t_stop,
                     _ => tc + DP_C[stage] * hh,
                 };
                 let out = if stage == 6 {
@@ -360,15 +562,20 @@ impl Dynamics for PointMass {
                 er += stages.kr[j] * *e;
                 ev += stages.kv[j] * *e;
             }
+            // The differences times the sub-step's length (a test takes them larger).
+            #[cfg(not(test))]
+            let scale = hh;
+            #[cfg(test)]
+            let scale = hh * tests::TIGHTER.get();
             let mut ratio: f64 = 0.0;
             if !cfg.held_down {
                 ratio = ratio
-                    .max((er * hh).amax() / ATOL_R_M)
-                    .max((ev * hh).amax() / ATOL_V_M_S);
+                    .max((er * scale).amax() / ATOL_R_M)
+                    .max((ev * scale).amax() / ATOL_V_M_S);
             }
             for i in 0..n {
                 let e: f64 = DP_E.iter().zip(&stages.flows).map(|(c, f)| f[i] * c).sum();
-                ratio = ratio.max((e * hh).abs() / ATOL_PROPELLANT_KG);
+                ratio = ratio.max((e * scale).abs() / ATOL_PROPELLANT_KG);
             }
             if !ratio.is_finite() {
                 return Err(format!(
@@ -378,16 +585,17 @@ impl Dynamics for PointMass {
             }
             // The usual step-size controller of an order-5 pair, with a safety factor and
             // bounded growth; a step that failed shrinks at most tenfold.
-            let grow = if ratio == 0.0 {
-                MAX_GROWTH
+            let wish = if ratio == 0.0 {
+                f64::INFINITY
             } else {
-                (0.9 * ratio.powf(-0.2)).clamp(0.1, MAX_GROWTH)
+                0.9 * ratio.powf(-0.2)
             };
+            let grow = wish.clamp(0.1, MAX_GROWTH);
             if ratio > 1.0 && hh > MIN_SUBSTEP_S {
                 hs = (hh * grow).max(MIN_SUBSTEP_S);
                 continue;
             }
-            let t_next = if closing { t_end } else { tc + hh };
+            let t_next = t_stop;
             let (r, vel) = if cfg.held_down {
                 // On the pad the vehicle moves with the Earth; only its propellant is
                 // integrated.
@@ -409,18 +617,42 @@ impl Dynamics for PointMass {
                 ));
             }
             let valid = r == stages.r5 && vel == stages.v5;
+            if !constrained {
+                // The accepted sub-step becomes the segment the state runs on.
+                seg.live = true;
+                seg.t0 = tc;
+                seg.h = t_next - tc;
+                seg.r0 = r0;
+                seg.v0 = v0;
+                seg.p0.clone_from(&s.propellant);
+                seg.r1 = r;
+                seg.v1 = vel;
+                seg.p1.clone_from(p);
+                seg.kr = stages.kr;
+                seg.kv = stages.kv;
+                std::mem::swap(&mut seg.flows, &mut stages.flows);
+                for f in stages.flows.iter_mut() {
+                    f.resize(n, 0.0);
+                }
+            }
             s.r = r;
             s.v = vel;
             s.propellant.copy_from_slice(p);
             tc = t_next;
-            // The hint is the size the controller asked for, not the closing sliver's.
-            if !closing || hh >= hs {
-                hs = hh * grow;
-            }
-            if closing {
+            // A sub-step cut short (at a kink, at the end) keeps the size asked for unless
+            // its own error says that was too long; one of its full size grows from itself.
+            hs = if cut_short {
+                hs.min(hh * wish)
+            } else {
+                hh * grow
+            };
+            if closing || tc > t_end {
                 break valid;
             }
-            if valid {
+            if !constrained {
+                stages.kv[0] = seg.kv[6];
+                stages.flows[0].copy_from_slice(&seg.flows[6]);
+            } else if valid {
                 stages.kv[0] = stages.kv[6];
                 let (first, rest) = stages.flows.split_at_mut(1);
                 first[0].copy_from_slice(&rest[5]);
@@ -431,7 +663,11 @@ impl Dynamics for PointMass {
             }
         };
         *hint = hs.min(MAX_SUBSTEP_S);
-        if last_valid {
+        if tc > t_end {
+            // The last sub-step ran past the end: the present state is read from it.
+            seg.state_at(t_end, s);
+            kept.invalidate();
+        } else if last_valid {
             kept.set(t_end, |e| std::mem::swap(e, &mut stages.last));
         } else {
             kept.invalidate();
@@ -456,6 +692,7 @@ impl Dynamics for PointMass {
 
     fn restructure(&mut self, _v: &Vehicle, _cfg: &Config, _t: f64) {
         // The mass follows `cfg.bodies[0]`; nothing else of a point changes at a separation.
+        self.segment.live = false;
         self.kept.invalidate();
     }
 
@@ -491,6 +728,130 @@ mod tests {
     use super::*;
     use crate::dynamics::rigid_body::{RigidBody, RigidEval};
     use crate::model::schema::InitialKind;
+
+    thread_local! {
+        /// How many times larger than itself a sub-step's error is taken (1: as flown), for
+        /// the convergence check below; per thread, as the tests run side by side.
+        pub(super) static TIGHTER: std::cell::Cell<f64> = const { std::cell::Cell::new(1.0) };
+    }
+
+    /// One Dormand–Prince step of y' = f(t, y) (scalar) from (t0, y0) over h: its end and
+    /// its seven stage derivatives.
+    fn dp_step(f: impl Fn(f64, f64) -> f64, t0: f64, y0: f64, h: f64) -> (f64, [f64; 7]) {
+        let mut k = [0.0; 7];
+        k[0] = f(t0, y0);
+        let mut y1 = y0;
+        for stage in 1..7 {
+            let y = y0 + h * (0..stage).map(|j| DP_A[stage - 1][j] * k[j]).sum::<f64>();
+            k[stage] = f(t0 + DP_C[stage] * h, y);
+            y1 = y;
+        }
+        (y1, k)
+    }
+
+    #[test]
+    fn the_continuous_extension_meets_both_ends_is_exact_for_a_quartic_and_of_order_four() {
+        // y' = 1 + 2t − 3t² + 4t³: y = t + t² − t³ + t⁴ is a quartic, which an order-4
+        // extension reproduces to round-off anywhere inside the step.
+        let f = |t: f64, _y: f64| 1.0 + 2.0 * t - 3.0 * t * t + 4.0 * t * t * t;
+        let exact = |t: f64| t + t * t - t.powi(3) + t.powi(4);
+        let (t0, h) = (0.3, 0.7);
+        let (y1, k) = dp_step(f, t0, exact(t0), h);
+        for theta in [0.0, 0.1, 0.25, 0.5, 0.8, 1.0] {
+            let y = continuous_extension(exact(t0), y1, |i| k[i], h, theta);
+            let want = exact(t0 + theta * h);
+            assert!(
+                (y - want).abs() < 1e-14 * 8.0,
+                "θ = {theta}: {y} against {want}"
+            );
+        }
+        let y0 = exact(t0);
+        assert_eq!(continuous_extension(y0, y1, |i| k[i], h, 0.0), y0);
+        assert_eq!(continuous_extension(y0, y1, |i| k[i], h, 1.0), y1);
+        // y' = y: the error at mid-step falls as h⁵ (local error of an order-4 extension),
+        // 32 times per halving; a lower order would fall 16 times or less.
+        let err = |h: f64| {
+            let (y1, k) = dp_step(|_, y| y, 0.0, 1.0, h);
+            (continuous_extension(1.0, y1, |i| k[i], h, 0.5) - (0.5 * h).exp()).abs()
+        };
+        let (e1, e2) = (err(0.1), err(0.05));
+        println!(
+            "mid-step errors {e1:.3e} (h 0.1) and {e2:.3e} (h 0.05): ratio {}",
+            e1 / e2
+        );
+        assert!(e1 / e2 > 24.0 && e1 / e2 < 40.0, "{e1} {e2}");
+    }
+
+    #[test]
+    fn the_next_kink_is_the_first_node_ahead_of_the_programme_or_a_burning_engine() {
+        // The paper vehicle just off the pad: its pitch programme has a node each second,
+        // and the stage-1 engines lit at −1 s have theirs at 0.1 s intervals of burn time
+        // early on, at 1 s later.
+        let v = Vehicle::paper().unwrap();
+        let mut cfg = Config::initial(&v);
+        cfg.held_down = false;
+        let pitch = v.guidance.as_ref().unwrap().pitch.axis().to_vec();
+        let lit: Vec<usize> = (0..v.engines.len())
+            .filter(|&i| v.engines[i].segment != v.engines[v.engines.len() - 1].segment)
+            .collect();
+        for &i in &lit {
+            cfg.engines[i].ignited_at = Some(-1.0);
+        }
+        for t in [0.05, 0.5, 7.3, 20.0, 40.99] {
+            let mut want = pitch.iter().copied().find(|&n| n > t + 1e-9).unwrap();
+            for &i in &lit {
+                for n in v.engines[i].curve_nodes() {
+                    if n - 1.0 > t + 1e-9 {
+                        want = want.min(n - 1.0);
+                        break;
+                    }
+                }
+            }
+            let got = PointMass::next_kink(&v, &cfg, t);
+            assert!((got - want).abs() < 1e-12, "t = {t}: {got} against {want}");
+        }
+        // Flown with a fixed attitude, the programme's nodes are not kinks of this flight.
+        cfg.attitude_override = Some([1.0, 0.0, 0.0]);
+        for &i in &lit {
+            cfg.engines[i].cut_at = Some(0.0);
+        }
+        assert_eq!(PointMass::next_kink(&v, &cfg, 7.3), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_paper_flight_at_tolerances_a_thousand_times_tighter_ends_where_it_did() {
+        // The error control's tolerances (1e-5 m, 1e-7 m/s, 1e-5 kg a sub-step) against the
+        // same flight with each sub-step's error taken a thousand times larger (sub-steps
+        // about a quarter as long): the cut-off state must agree within [J]'s bounds on it
+        // (0.5 m, 0.01 m/s), and the cut-off instant to the microsecond.
+        let v = Vehicle::paper().unwrap();
+        let opts = crate::RunOptions {
+            until_s: Some(121.0),
+            ..crate::RunOptions::default()
+        };
+        let cutoff = |tighter: f64| {
+            TIGHTER.set(tighter);
+            let f = crate::simulate(&v, &opts).unwrap();
+            TIGHTER.set(1.0);
+            let t = f
+                .events
+                .iter()
+                .find(|e| e.name == "stage2_cutoff")
+                .unwrap()
+                .time_s;
+            (t, f.at(0, t).unwrap())
+        };
+        let (ta, a) = cutoff(1.0);
+        let (tb, b) = cutoff(1e3);
+        let dr = (a.position_m - b.position_m).norm();
+        let dv = (a.velocity_m_s - b.velocity_m_s).norm();
+        println!(
+            "against tolerances 1000× tighter: Δt {:.3e} s, |Δr| {dr:.3e} m, |Δv| {dv:.3e} m/s",
+            ta - tb
+        );
+        assert!((ta - tb).abs() < 1e-6, "{ta} {tb}");
+        assert!(dr < 0.5 && dv < 0.01, "|Δr| {dr} m, |Δv| {dv} m/s");
+    }
 
     #[test]
     fn at_zero_incidence_and_gimbal_the_point_mass_force_is_the_rigid_bodys() {

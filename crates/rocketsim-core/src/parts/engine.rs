@@ -182,6 +182,35 @@ impl Engine {
         }
     }
 
+    /// The first flight time more than `margin_s` after `t_s` at which this engine, lit at
+    /// `ignited_s`, changes slope: a node of its curve (in burn time) or of its throttle table
+    /// (in flight time), s; infinite if there is none.
+    pub fn next_node_after(&self, ignited_s: f64, t_s: f64, margin_s: f64) -> f64 {
+        let tb = t_s - ignited_s;
+        let curve = match &*self.curve {
+            ThrustCurve::Table {
+                thrust_vac_n,
+                mass_flow_kg_s,
+                ..
+            } => [thrust_vac_n, mass_flow_kg_s]
+                .iter()
+                .filter_map(|c| c.node_after(tb, margin_s))
+                .fold(f64::INFINITY, f64::min),
+            ThrustCurve::Rated {
+                start_transient_s, ..
+            } => [0.0, *start_transient_s]
+                .into_iter()
+                .find(|&n| n > tb + margin_s)
+                .unwrap_or(f64::INFINITY),
+        };
+        let throttle = self
+            .throttle
+            .as_ref()
+            .and_then(|k| k.node_after(t_s, margin_s))
+            .unwrap_or(f64::INFINITY);
+        (ignited_s + curve).min(throttle)
+    }
+
     /// The throttle k at flight time `t_s` (1 without a throttle table).
     fn throttle_at(&self, t_s: f64) -> f64 {
         self.throttle.as_ref().map_or(1.0, |t| t.eval_clamped(t_s))
@@ -261,6 +290,40 @@ mod tests {
             misalignment_rad: [0.0; 2],
             servo: None,
         }
+    }
+
+    #[test]
+    fn the_next_node_is_the_transients_end_or_the_throttles_node_in_flight_time() {
+        // Lit at 64 s: the 1 s start transient ends at 65 s (burn time 1 s), and the throttle
+        // table's nodes are at flight times 65 s and 79.666 s.
+        let e = rated();
+        assert_eq!(e.next_node_after(64.0, 63.5, 1e-9), 64.0);
+        assert_eq!(e.next_node_after(64.0, 64.2, 1e-9), 65.0);
+        assert_eq!(e.next_node_after(64.0, 65.0, 1e-9), 79.666);
+        assert_eq!(e.next_node_after(64.0, 80.0, 1e-9), f64::INFINITY);
+        // A tabulated curve: its nodes in burn time, shifted by the ignition.
+        let mut t = rated();
+        t.throttle = None;
+        t.curve = Arc::new(ThrustCurve::Table {
+            thrust_vac_n: Table1::new(
+                "f",
+                vec![0.0, 0.5, 2.0],
+                vec![0.0, 1e5, 1e5],
+                Outside::Clamp,
+            )
+            .unwrap(),
+            mass_flow_kg_s: Table1::new(
+                "m",
+                vec![0.0, 0.5, 2.0],
+                vec![0.0, 30.0, 30.0],
+                Outside::Clamp,
+            )
+            .unwrap(),
+            max_mass_flow_kg_s: 30.0,
+        });
+        assert_eq!(t.next_node_after(-1.0, -1.0, 1e-9), -0.5);
+        assert_eq!(t.next_node_after(-1.0, 0.2, 1e-9), 1.0);
+        assert_eq!(t.next_node_after(-1.0, 1.0, 1e-9), f64::INFINITY);
     }
 
     #[test]

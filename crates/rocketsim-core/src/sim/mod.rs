@@ -448,8 +448,9 @@ impl Simulation {
     /// cycle, a characterized time, the end. Where a computer flies, or the granularity steps
     /// at the grid (rigid body, multibody), that is one step of the grid; the point mass,
     /// which controls its own error, spans up to a record interval in one go (its events
-    /// still split it, and are located inside it as at every step). Returns false once the
-    /// run has ended.
+    /// still split it, and are located inside it as at every step; its sub-steps may run
+    /// past the span's end, which is read from their continuous extension). Returns false
+    /// once the run has ended.
     pub fn step_span(&mut self) -> bool {
         self.step_ticks(self.span_ticks(i64::MAX))
     }
