@@ -124,8 +124,11 @@ fn the_added_wind_input_flies_as_the_same_declared_wind() {
     let (ya, za) = y(&mut a);
     let (yb, zb) = y(&mut b);
     let (ys, zs) = y(&mut still);
+    // The declared wind from 270° keeps a north component of 6·cos 270° ≈ −1e-15 m/s that the
+    // added one has not: the same flight but for the last digits, which the point mass's
+    // error control may answer with other sub-steps (1e-5 m and 1e-7 m/s each): within 1 mm.
     assert!(
-        (ya - yb).abs() < 1e-6 && (za - zb).abs() < 1e-6,
+        (ya - yb).abs() < 1e-3 && (za - zb).abs() < 1e-3,
         "{ya} {yb} {za} {zb}"
     );
     // And the wind did move the flight (drag along the air-relative velocity).

@@ -99,11 +99,14 @@ fn stage_1_ends_by_exhausted_cutoff_at_62_73_s() {
 #[test]
 fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
     // `run` hands the point mass a record interval (0.1 s, ten ticks) at a time; `step` one
-    // tick (10 ms). Its sub-steps are those its error control asks for either way (a state
-    // inside one is read from its continuous extension), so what differs is where the events'
-    // conditions are sampled: each crossing is located to 1e-9 s, a few micrometres at
-    // 3 km/s, and the configuration changes there. The records, the events and the states
-    // must agree to that: under 0.1 mm and 1e-5 m/s (measured 1.2e-5 m, 1.0e-6 m/s).
+    // tick (10 ms). Off the pad its sub-steps are those its error control asks for either
+    // way (a state inside one is read from its continuous extension); on the pad they end at
+    // each span's end, where the state is put back on the pad, so the two lift off with
+    // propellant that differs in its last digits, and a sub-step whose acceptance is marginal
+    // may then go either way (and the events' crossings are located to 1e-9 s). The records,
+    // the events and the states must agree to the error control's scale (1e-5 m and 1e-7 m/s
+    // a sub-step, some hundreds of them): under 1 mm and 1e-5 m/s (measured 9.0e-5 m,
+    // 9.5e-7 m/s).
     use rocketsim::{RunOptions, Simulation};
     let v = Vehicle::paper().unwrap();
     let opts = RunOptions {
@@ -134,7 +137,7 @@ fn the_point_mass_spanning_its_record_interval_flies_as_it_does_tick_by_tick() {
         dv = dv.max((a.velocity_m_s - b.velocity_m_s).norm());
     }
     println!("spans against ticks: |Δr| ≤ {dr:.3e} m, |Δv| ≤ {dv:.3e} m/s");
-    assert!(dr < 1e-4 && dv < 1e-5, "|Δr| {dr} m, |Δv| {dv} m/s");
+    assert!(dr < 1e-3 && dv < 1e-5, "|Δr| {dr} m, |Δv| {dv} m/s");
 
     // `run_until` between records stops on the last tick at or before its time.
     let mut sim = Simulation::new(&v, &opts).unwrap();

@@ -25,15 +25,17 @@ def stepped(fidelity, until):
 
 
 def test_stepping_the_point_mass_changes_its_flight_only_within_its_error_control():
-    # The point mass sizes its own sub-steps whatever it is handed (a record interval at once
-    # under `simulate`, a tick here): what differs is where the events' conditions are
-    # sampled, each crossing located to 1e-9 s (a few micrometres at 3 km/s).
+    # The point mass sizes its own sub-steps whatever it is handed off the pad (a record
+    # interval at once under `simulate`, a tick here); on the pad they end at each span's end,
+    # so the two lift off with propellant differing in its last digits, and a sub-step whose
+    # acceptance is marginal may then go either way: the error control's scale (1e-5 m and
+    # 1e-7 m/s a sub-step).
     want = rocketsim.simulate(fidelity="point-mass", seed=5)
     got = stepped("point-mass", None)
     assert [e[1] for e in got.events] == [e[1] for e in want.events]
     np.testing.assert_allclose([e[0] for e in got.events], [e[0] for e in want.events], atol=1e-6)
     np.testing.assert_allclose(got.time, want.time, atol=1e-6)
-    np.testing.assert_allclose(got.position, want.position, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(got.position, want.position, rtol=0, atol=1e-3)
     np.testing.assert_allclose(got.velocity, want.velocity, rtol=0, atol=1e-5)
     assert got.outcome == want.outcome
 

@@ -266,6 +266,7 @@ impl CsvTable {
             y: y.to_vec(),
             outside,
             hint: Bracket::default(),
+            kinks: Kinks::default(),
         })
     }
 }
@@ -335,6 +336,20 @@ pub struct Table1 {
     /// The interval of the last lookup: a flight asks for nearby abscissae in turn.
     #[serde(skip)]
     hint: Bracket,
+    /// The nodes where the slope changes ([`Table1::node_after`]), found when first asked.
+    #[serde(skip)]
+    kinks: Kinks,
+}
+
+/// The kinks of a table, a function of its nodes found once.
+#[derive(Debug, Default, Clone)]
+struct Kinks(std::sync::OnceLock<Vec<f64>>);
+
+/// Like the search hint, a cache that holds no part of the table's value.
+impl PartialEq for Kinks {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The index `i` of the last interval [x[i−1], x[i]) found, where the next search starts. An
@@ -397,6 +412,7 @@ impl Table1 {
             y,
             outside,
             hint: Bracket::default(),
+            kinks: Kinks::default(),
         })
     }
 
@@ -408,6 +424,7 @@ impl Table1 {
             y: vec![value],
             outside: Outside::Clamp,
             hint: Bracket::default(),
+            kinks: Kinks::default(),
         }
     }
 
@@ -472,11 +489,26 @@ impl Table1 {
         self.y[i - 1] + s * (self.y[i] - self.y[i - 1])
     }
 
-    /// The first axis node more than `margin` beyond `x` (where the interpolant next changes
-    /// slope), or None past the last.
+    /// The first axis node more than `margin` beyond `x` at which the interpolant changes
+    /// slope (by more than a millionth of it: a node between collinear neighbours, as in a
+    /// line resampled finely, is not a kink), or None past the last. The two ends are kinks
+    /// (the table holds its end values outside, or refuses them).
     pub fn node_after(&self, x: f64, margin: f64) -> Option<f64> {
-        let i = self.x.partition_point(|&n| n <= x + margin);
-        self.x.get(i).copied()
+        let kinks = self.kinks.0.get_or_init(|| {
+            let slope = |i: usize| (self.y[i + 1] - self.y[i]) / (self.x[i + 1] - self.x[i]);
+            (0..self.x.len())
+                .filter(|&i| {
+                    if i == 0 || i + 1 == self.x.len() {
+                        return true;
+                    }
+                    let (before, after) = (slope(i - 1), slope(i));
+                    (after - before).abs() > 1e-6 * before.abs().max(after.abs())
+                })
+                .map(|i| self.x[i])
+                .collect()
+        });
+        let i = kinks.partition_point(|&n| n <= x + margin);
+        kinks.get(i).copied()
     }
 
     /// The axis nodes strictly inside (a, b): where the interpolant has kinks.
@@ -608,7 +640,7 @@ mod tests {
         let t = Table1::new(
             "t",
             vec![0.0, 1.0, 3.0],
-            vec![1.0, 3.0, 7.0],
+            vec![1.0, 3.0, 4.0],
             Outside::Clamp,
         )
         .unwrap();
@@ -619,6 +651,20 @@ mod tests {
         assert_eq!(t.node_after(1.0 - 1e-12, 1e-9), Some(3.0));
         assert_eq!(t.node_after(1.0 - 1e-6, 1e-9), Some(1.0));
         assert_eq!(t.node_after(3.0, 0.0), None);
+        // A node between collinear neighbours is no kink; one where the slope turns is,
+        // however slightly beyond a millionth.
+        let line = Table1::new(
+            "line",
+            vec![0.0, 1.0, 2.0, 3.0, 4.0],
+            vec![0.0, 2.0, 4.0, 6.0 + 1e-3, 8.0 + 1e-3],
+            Outside::Clamp,
+        )
+        .unwrap();
+        assert_eq!(line.node_after(0.0, 1e-9), Some(2.0));
+        assert_eq!(line.node_after(2.0, 1e-9), Some(3.0));
+        assert_eq!(line.node_after(3.0, 1e-9), Some(4.0));
+        let flat = Table1::new("flat", vec![0.0, 1.0, 2.0], vec![5.0; 3], Outside::Clamp).unwrap();
+        assert_eq!(flat.node_after(0.5, 1e-9), Some(2.0));
     }
 
     #[test]

@@ -912,9 +912,9 @@ enum SimState {
 /// read `time`, `finished` and `state` between steps, replace the flight computer's commands
 /// with `set_attitude` / `set_gimbal` (degrees), and take the record with `flight()` (so far)
 /// or `finish()` (run to the end). Stepped without overrides it flies exactly the flight
-/// `simulate` returns (at point mass, which sizes its own sub-steps whatever the chunks, the
-/// events' instants are located to 1e-9 s from conditions sampled at other ends: states
-/// within 0.1 mm). The GIL is released while it steps.
+/// `simulate` returns (at point mass, which sizes its own sub-steps, stepped in other chunks
+/// it flies to its error control: under a millimetre for the paper's flight). The GIL is
+/// released while it steps.
 #[pyclass(module = "rocketsim", frozen)]
 struct Simulation {
     inner: std::sync::Mutex<SimState>,

@@ -5,9 +5,12 @@
 //! (it has no computer). Off the pad and the rail a sub-step is not cut short at the end of
 //! what it was handed: it runs its own length, and the states inside it (the records, the
 //! events' trial times) come from its continuous extension (Shampine's, of order 4), so the
-//! sub-steps are those the error asks for, not those the record interval leaves. Thrust, mass
-//! flow and the attitude programme are evaluated at each stage's own time, so they stay
-//! consistent inside the step.
+//! sub-steps are those the error asks for, not those the record interval leaves. A sub-step
+//! ends at the next kink of the tables it flies through (the attitude programme's nodes, the
+//! burning engines' curves and throttles), where a linear interpolant's slope turns and an
+//! order-5 step straddling it would be cut down by its error estimate. Thrust, mass flow and
+//! the attitude programme are evaluated at each stage's own time, so they stay consistent
+//! inside the step.
 //!
 //! The forces are the force layer's sum for the vehicle proper with the programme attitude,
 //! of which the point mass takes the resultant force (no moments), and of the aerodynamics only
@@ -494,26 +497,27 @@ impl Dynamics for PointMass {
             stages.kv[0] = e.accel;
             stages.flows[0].copy_from_slice(&e.sum.flows);
         }
-        // Where the state left the segment (a change of configuration), the first trial is
-        // no longer than what was handed: the controller's hint is of the flight before.
-        let mut hs = if seg.live { *hint } else { hint.min(h) };
+        // The controller's size whatever was handed, so that the sub-steps do not depend on
+        // how the flight is cut into spans (after a change of configuration the hint is of
+        // the flight before it, and a first trial too long costs one rejected sub-step).
+        let mut hs = *hint;
         let last_valid = loop {
-            // The sub-step ends at the next kink of the programmed inputs if it would pass it.
+            // The sub-step ends at the next kink of the programmed inputs if it would pass that
+            // one alone. Where it would pass two or more, the tables are fine at its scale (a
+            // programme tabulated at 100 Hz): each kink is then small, and the error control
+            // weighs them rather than a sub-step per node.
             let mut t_stop = tc + hs;
             let kink = Self::next_kink(v, cfg, tc);
             let mut cut_short = false;
-            if kink <= t_stop + 1e-9 {
+            if kink <= t_stop + 1e-9 && Self::next_kink(v, cfg, kink) > t_stop + 1e-9 {
                 cut_short = kink < t_stop;
                 t_stop = kink;
             }
-            // A sub-step that would end within 1 ns of the end ends on it (the grid's own
-            // rounding); a longer one runs past it off the constraints (the state at the end
-            // is then read from it), and is cut short to the end on them.
-            let closing = if constrained {
-                t_stop >= t_end - 1e-9
-            } else {
-                (t_stop - t_end).abs() <= 1e-9
-            };
+            // On the constraints a sub-step that would pass the end (or end within 1 ns of
+            // it, the grid's own rounding) is cut short to it. Off them it runs its length,
+            // wherever the end falls: the sub-steps are then the same however the flight is
+            // cut into spans, and the state at the end is read from the last one.
+            let closing = constrained && t_stop >= t_end - 1e-9;
             if closing {
                 cut_short |= t_end < t_stop;
                 t_stop = t_end;
@@ -639,14 +643,15 @@ impl Dynamics for PointMass {
             s.v = vel;
             s.propellant.copy_from_slice(p);
             tc = t_next;
-            // A sub-step cut short (at a kink, at the end) keeps the size asked for unless
-            // its own error says that was too long; one of its full size grows from itself.
+            // A sub-step grows from itself as its error allows; one cut short (at a kink, at
+            // the end) keeps at least the size asked for unless its own error says that was
+            // too long.
             hs = if cut_short {
-                hs.min(hh * wish)
+                (hh * grow).max(hs.min(hh * wish))
             } else {
                 hh * grow
             };
-            if closing || tc > t_end {
+            if closing || tc >= t_end - 1e-9 {
                 break valid;
             }
             if !constrained {
@@ -663,8 +668,9 @@ impl Dynamics for PointMass {
             }
         };
         *hint = hs.min(MAX_SUBSTEP_S);
-        if tc > t_end {
-            // The last sub-step ran past the end: the present state is read from it.
+        if tc != t_end {
+            // The last sub-step ended off the end (past it, or within 1 ns short of it): the
+            // present state is read from it.
             seg.state_at(t_end, s);
             kept.invalidate();
         } else if last_valid {
@@ -784,32 +790,35 @@ mod tests {
 
     #[test]
     fn the_next_kink_is_the_first_node_ahead_of_the_programme_or_a_burning_engine() {
-        // The paper vehicle just off the pad: its pitch programme has a node each second,
-        // and the stage-1 engines lit at −1 s have theirs at 0.1 s intervals of burn time
-        // early on, at 1 s later.
+        // The paper vehicle's upper stage flying alone, its engines lit at 65 s: the next
+        // kink is the nearest of the pitch programme's (each second) and of the engines'
+        // (their start transient's end, and the throttle table's nodes at 79.67 s, 100.96 s
+        // and 120.04 s of flight time).
         let v = Vehicle::paper().unwrap();
         let mut cfg = Config::initial(&v);
         cfg.held_down = false;
-        let pitch = v.guidance.as_ref().unwrap().pitch.axis().to_vec();
+        let stage2 = v.engines[v.engines.len() - 1].segment;
+        cfg.bodies[0] = vec![stage2];
+        let pitch = &v.guidance.as_ref().unwrap().pitch;
         let lit: Vec<usize> = (0..v.engines.len())
-            .filter(|&i| v.engines[i].segment != v.engines[v.engines.len() - 1].segment)
+            .filter(|&i| v.engines[i].segment == stage2)
             .collect();
         for &i in &lit {
-            cfg.engines[i].ignited_at = Some(-1.0);
+            cfg.engines[i].ignited_at = Some(65.0);
         }
-        for t in [0.05, 0.5, 7.3, 20.0, 40.99] {
-            let mut want = pitch.iter().copied().find(|&n| n > t + 1e-9).unwrap();
+        let mut from_engines = 0;
+        for t in [65.5, 70.5, 79.3, 100.5, 119.9, 120.02] {
+            let mut want = pitch.node_after(t, 1e-9).unwrap_or(f64::INFINITY);
             for &i in &lit {
-                for n in v.engines[i].curve_nodes() {
-                    if n - 1.0 > t + 1e-9 {
-                        want = want.min(n - 1.0);
-                        break;
-                    }
-                }
+                let n = v.engines[i].next_node_after(65.0, t, 1e-9);
+                from_engines += usize::from(n < want);
+                want = want.min(n);
             }
             let got = PointMass::next_kink(&v, &cfg, t);
             assert!((got - want).abs() < 1e-12, "t = {t}: {got} against {want}");
+            assert!(got > t, "t = {t}: {got}");
         }
+        assert!(from_engines > 0, "the engines' nodes never came first");
         // Flown with a fixed attitude, the programme's nodes are not kinks of this flight.
         cfg.attitude_override = Some([1.0, 0.0, 0.0]);
         for &i in &lit {

@@ -8,6 +8,9 @@ use crate::table::Table1;
 
 /// How an engine's vacuum thrust and mass flow depend on its burn time.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+// Its tables make the one variant larger than the other; an engine type holds one curve,
+// behind an `Arc` shared by its engines.
+#[allow(clippy::large_enum_variant)]
 pub enum ThrustCurve {
     /// Interpolated test data against burn time (s): vacuum thrust (N) and mass flow (kg/s).
     Table {

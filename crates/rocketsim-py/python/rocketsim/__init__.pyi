@@ -353,9 +353,9 @@ class Flight:
 class Simulation:
     """A run in progress, stepped from Python; with the same arguments as :func:`simulate`
     and no overrides it flies exactly the flight ``simulate`` returns (at point mass, which
-    sizes its own sub-steps whatever the chunks, the events' instants are located to 1e-9 s
-    from conditions sampled at other ends: states within 0.1 mm for the paper's flight). The
-    GIL is released while it steps. Angles are degrees at this boundary."""
+    sizes its own sub-steps, stepped in other chunks it flies to its error control: under a
+    millimetre for the paper's flight). The GIL is released while it steps. Angles are
+    degrees at this boundary."""
 
     def __init__(
         self,
