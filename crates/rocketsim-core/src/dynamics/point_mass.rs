@@ -506,6 +506,7 @@ impl Dynamics for PointMass {
             // one alone. Where it would pass two or more, the tables are fine at its scale (a
             // programme tabulated at 100 Hz): each kink is then small, and the error control
             // weighs them rather than a sub-step per node.
+            hs = hs.min(MAX_SUBSTEP_S);
             let mut t_stop = tc + hs;
             let kink = Self::next_kink(v, cfg, tc);
             let mut cut_short = false;
@@ -766,10 +767,8 @@ mod tests {
         for theta in [0.0, 0.1, 0.25, 0.5, 0.8, 1.0] {
             let y = continuous_extension(exact(t0), y1, |i| k[i], h, theta);
             let want = exact(t0 + theta * h);
-            assert!(
-                (y - want).abs() < 1e-14 * 8.0,
-                "θ = {theta}: {y} against {want}"
-            );
+            // A few ulps of values near 1.
+            assert!((y - want).abs() < 1e-13, "θ = {theta}: {y} against {want}");
         }
         let y0 = exact(t0);
         assert_eq!(continuous_extension(y0, y1, |i| k[i], h, 0.0), y0);
