@@ -61,8 +61,9 @@ pub struct RunOptions {
     /// without `--out`, turn it off (the buses fly the same; only their statistics are kept).
     pub record_bus: bool,
     /// Place every recorded sample on the ground track (its ground range and cross range
-    /// from the launch site, a geodesic each); a campaign's rows, which do not read them,
-    /// turn it off, and the samples' two columns are then NaN.
+    /// from the launch site, a geodesic each); a campaign's rows and the CLI's `run`
+    /// without `--out`, which do not read them, turn it off, and the samples' two columns
+    /// are then NaN (a condition on them still places the samples it asks about).
     pub ground_track: bool,
     /// Fly a run of more than [`MAX_STEPS`] physics steps (refused otherwise: a mistyped
     /// `dt` of 1e-9 s would run for hours without a word).
