@@ -86,7 +86,7 @@ pub struct PointMass {
     saved_segment: Option<Segment>,
 }
 
-/// An accepted sub-step from t0 to t0 + h, kept for its continuous extension: the present
+/// An accepted sub-step from t0 to t1, kept for its continuous extension: the present
 /// state is read from it anywhere inside, and the next sub-step starts at its end.
 #[derive(Debug, Default)]
 struct Segment {
@@ -95,8 +95,9 @@ struct Segment {
     live: bool,
     /// Start, s.
     t0: f64,
-    /// Length, s.
-    h: f64,
+    /// End, s: the instant the next sub-step starts from, kept as it was reached rather
+    /// than as t0 + (t1 − t0), which may round to another.
+    t1: f64,
     r0: Vector3<f64>,
     v0: Vector3<f64>,
     p0: Vec<f64>,
@@ -111,16 +112,17 @@ struct Segment {
 impl Segment {
     /// Its end, s.
     fn end(&self) -> f64 {
-        self.t0 + self.h
+        self.t1
     }
 
     /// The state at `t` (inside the segment, or a nanosecond past either end) into `s`.
     fn state_at(&self, t: f64, s: &mut PointMassState) {
-        let theta = (t - self.t0) / self.h;
-        s.r = continuous_extension(self.r0, self.r1, |i| self.kr[i], self.h, theta);
-        s.v = continuous_extension(self.v0, self.v1, |i| self.kv[i], self.h, theta);
+        let h = self.t1 - self.t0;
+        let theta = (t - self.t0) / h;
+        s.r = continuous_extension(self.r0, self.r1, |i| self.kr[i], h, theta);
+        s.v = continuous_extension(self.v0, self.v1, |i| self.kv[i], h, theta);
         for (i, p) in s.propellant.iter_mut().enumerate() {
-            *p = continuous_extension(self.p0[i], self.p1[i], |j| self.flows[j][i], self.h, theta);
+            *p = continuous_extension(self.p0[i], self.p1[i], |j| self.flows[j][i], h, theta);
         }
     }
 }
@@ -130,7 +132,7 @@ impl Clone for Segment {
         Segment {
             live: self.live,
             t0: self.t0,
-            h: self.h,
+            t1: self.t1,
             r0: self.r0,
             v0: self.v0,
             p0: self.p0.clone(),
@@ -147,7 +149,7 @@ impl Clone for Segment {
     fn clone_from(&mut self, o: &Self) {
         self.live = o.live;
         self.t0 = o.t0;
-        self.h = o.h;
+        self.t1 = o.t1;
         self.r0 = o.r0;
         self.v0 = o.v0;
         self.p0.clone_from(&o.p0);
@@ -626,7 +628,7 @@ impl Dynamics for PointMass {
                 // The accepted sub-step becomes the segment the state runs on.
                 seg.live = true;
                 seg.t0 = tc;
-                seg.h = t_next - tc;
+                seg.t1 = t_next;
                 seg.r0 = r0;
                 seg.v0 = v0;
                 seg.p0.clone_from(&s.propellant);
