@@ -494,7 +494,22 @@ impl Table1 {
     /// line resampled finely, is not a kink), or None past the last. The two ends are kinks
     /// (the table holds its end values outside, or refuses them).
     pub fn node_after(&self, x: f64, margin: f64) -> Option<f64> {
-        let kinks = self.kinks.0.get_or_init(|| {
+        let kinks = self.kinks();
+        let i = kinks.partition_point(|&n| n <= x + margin);
+        kinks.get(i).copied()
+    }
+
+    /// The last kink (as [`Table1::node_after`] counts them) more than `margin` below `x`, or
+    /// None before the first.
+    pub fn node_before(&self, x: f64, margin: f64) -> Option<f64> {
+        let kinks = self.kinks();
+        let i = kinks.partition_point(|&n| n < x - margin);
+        i.checked_sub(1).map(|i| kinks[i])
+    }
+
+    /// The axis nodes where the slope turns, ascending, found once.
+    fn kinks(&self) -> &[f64] {
+        self.kinks.0.get_or_init(|| {
             let slope = |i: usize| (self.y[i + 1] - self.y[i]) / (self.x[i + 1] - self.x[i]);
             (0..self.x.len())
                 .filter(|&i| {
@@ -506,9 +521,7 @@ impl Table1 {
                 })
                 .map(|i| self.x[i])
                 .collect()
-        });
-        let i = kinks.partition_point(|&n| n <= x + margin);
-        kinks.get(i).copied()
+        })
     }
 
     /// The axis nodes strictly inside (a, b): where the interpolant has kinks.
@@ -616,6 +629,19 @@ impl Table2 {
         let z11 = self.z[i1 * ny + j1];
         Ok((1.0 - s) * ((1.0 - t) * z00 + t * z01) + s * ((1.0 - t) * z10 + t * z11))
     }
+
+    /// The first node of the first axis more than `margin` beyond `x` (above it when `rising`,
+    /// below it otherwise), or None past the axis's end: where the interpolant along x may
+    /// change slope, at any y.
+    pub fn x_node_toward(&self, x: f64, rising: bool, margin: f64) -> Option<f64> {
+        if rising {
+            let i = self.x.partition_point(|&n| n <= x + margin);
+            self.x.get(i).copied()
+        } else {
+            let i = self.x.partition_point(|&n| n < x - margin);
+            i.checked_sub(1).map(|i| self.x[i])
+        }
+    }
 }
 
 /// Index of the interval holding v (clamped) and the fraction within it; `v` is not NaN.
@@ -665,6 +691,42 @@ mod tests {
         assert_eq!(line.node_after(3.0, 1e-9), Some(4.0));
         let flat = Table1::new("flat", vec![0.0, 1.0, 2.0], vec![5.0; 3], Outside::Clamp).unwrap();
         assert_eq!(flat.node_after(0.5, 1e-9), Some(2.0));
+    }
+
+    #[test]
+    fn the_node_before_a_point_is_the_last_kink_below_its_margin() {
+        // The same kinks as `node_after` finds, searched downwards (a Mach number falling).
+        let line = Table1::new(
+            "line",
+            vec![0.0, 1.0, 2.0, 3.0, 4.0],
+            vec![0.0, 2.0, 4.0, 6.0 + 1e-3, 8.0 + 1e-3],
+            Outside::Clamp,
+        )
+        .unwrap();
+        assert_eq!(line.node_before(9.0, 0.0), Some(4.0));
+        assert_eq!(line.node_before(4.0, 0.0), Some(3.0));
+        // 1 lies between collinear neighbours: no kink.
+        assert_eq!(line.node_before(2.0, 1e-9), Some(0.0));
+        assert_eq!(line.node_before(3.0 + 1e-12, 1e-9), Some(2.0));
+        assert_eq!(line.node_before(3.0 + 1e-6, 1e-9), Some(3.0));
+        assert_eq!(line.node_before(0.0, 0.0), None);
+    }
+
+    #[test]
+    fn a_2d_tables_first_axis_node_toward_a_side_is_the_next_beyond_its_margin() {
+        let csv = CsvTable::parse(
+            "c.csv",
+            "m,a,c\n0,0,1\n0,1,2\n0.8,0,3\n0.8,1,4\n2,0,5\n2,1,6\n",
+        )
+        .unwrap();
+        let t = Table2::from_long(&csv, "m", "a", "c", Outside::Clamp).unwrap();
+        assert_eq!(t.x_node_toward(0.5, true, 0.0), Some(0.8));
+        assert_eq!(t.x_node_toward(0.8, true, 0.0), Some(2.0));
+        assert_eq!(t.x_node_toward(0.8 - 1e-12, true, 1e-9), Some(2.0));
+        assert_eq!(t.x_node_toward(2.0, true, 0.0), None);
+        assert_eq!(t.x_node_toward(0.5, false, 0.0), Some(0.0));
+        assert_eq!(t.x_node_toward(0.8 + 1e-12, false, 1e-9), Some(0.0));
+        assert_eq!(t.x_node_toward(0.0, false, 0.0), None);
     }
 
     #[test]

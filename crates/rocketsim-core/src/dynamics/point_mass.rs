@@ -6,9 +6,11 @@
 //! what it was handed: it runs its own length, and the states inside it (the records, the
 //! events' trial times) come from its continuous extension (Shampine's, of order 4), so the
 //! sub-steps are those the error asks for, not those the record interval leaves. A sub-step
-//! ends at the next kink of the tables it flies through (the attitude programme's nodes, the
-//! burning engines' curves and throttles), where a linear interpolant's slope turns and an
-//! order-5 step straddling it would be cut down by its error estimate. Thrust, mass flow and
+//! ends at the next kink of the tables it flies through, where a linear interpolant's slope
+//! turns and an order-5 step straddling it would be cut down by its error estimate: the
+//! attitude programme's nodes and the burning engines' curves and throttles, known ahead; the
+//! drag table's Mach nodes and the atmosphere's layer bases, predicted from the last
+//! sub-steps' ends. Thrust, mass flow and
 //! the attitude programme are evaluated at each stage's own time, so they stay consistent
 //! inside the step.
 //!
@@ -107,6 +109,12 @@ struct Segment {
     kr: [Vector3<f64>; 7],
     kv: [Vector3<f64>; 7],
     flows: [Vec<f64>; 7],
+    /// The Mach number and the altitude (m) at the ends of the last three segments, oldest
+    /// first, and their instants, s (its own end last; NaN where the flight before was not
+    /// on segments): the parabolas through them predict where the air's tables turn,
+    /// [`PointMass::next_air_kinks`].
+    air: [[f64; 2]; 3],
+    air_t: [f64; 3],
 }
 
 impl Segment {
@@ -142,6 +150,8 @@ impl Clone for Segment {
             kr: self.kr,
             kv: self.kv,
             flows: self.flows.clone(),
+            air: self.air,
+            air_t: self.air_t,
         }
     }
 
@@ -159,7 +169,17 @@ impl Clone for Segment {
         self.kr = o.kr;
         self.kv = o.kv;
         self.flows.clone_from(&o.flows);
+        self.air = o.air;
+        self.air_t = o.air_t;
     }
+}
+
+/// The first kink after `tc` of a source whose next kink after a time is `node_after`, if a
+/// sub-step from `tc` to `t_stop` would pass it and no other kink of that source (one within
+/// a nanosecond of `t_stop` is not passed: the sub-step ends there).
+fn alone(node_after: &dyn Fn(f64) -> f64, tc: f64, t_stop: f64) -> Option<f64> {
+    let first = node_after(tc);
+    (first <= t_stop + 1e-9 && node_after(first) > t_stop - 1e-9).then_some(first)
 }
 
 /// Shampine's continuous extension of a Dormand–Prince 5(4) step (Hairer, Nørsett & Wanner,
@@ -338,9 +358,34 @@ impl PointMass {
     /// burning engine's curve or throttle. A sub-step ends there rather than straddle it: the
     /// tables interpolate linearly, and a kink inside a sub-step is a first-order error its
     /// estimate shrinks it for (the paper's pitch programme has one every second).
+    #[cfg(test)]
     fn next_kink(v: &Vehicle, cfg: &Config, t: f64) -> f64 {
-        const MARGIN_S: f64 = 1e-9;
         let mut next = f64::INFINITY;
+        Self::for_each_input(v, cfg, |node_after| next = next.min(node_after(t)));
+        next
+    }
+
+    /// Where a sub-step from `tc` to `t_stop` ends for the programmed inputs: at the first
+    /// kink of one input (a table of the programme, or a burning engine's curve and throttle)
+    /// that it would pass alone, or infinity. An input with two or more kinks inside the
+    /// sub-step is fine at its scale (a programme tabulated at 100 Hz): each kink is then
+    /// small, and the error control weighs them rather than a sub-step per node. Each input
+    /// on its own, because a strong kink (the stage-2 throttle's end of ramp) falls in
+    /// sub-steps that also hold a node of the programme. A kink counts as passed only
+    /// strictly inside: one at the end is where the sub-step ends anyway.
+    fn input_cut(v: &Vehicle, cfg: &Config, tc: f64, t_stop: f64) -> f64 {
+        let mut cut = f64::INFINITY;
+        Self::for_each_input(v, cfg, |node_after| {
+            cut = cut.min(alone(node_after, tc, t_stop).unwrap_or(cut));
+        });
+        cut
+    }
+
+    /// Calls `visit` with each programmed input's next kink after a time (infinity past its
+    /// last): the tables of the attitude programme the point flies, and each burning engine
+    /// of the vehicle proper (its curve in burn time and its throttle in flight time).
+    fn for_each_input(v: &Vehicle, cfg: &Config, mut visit: impl FnMut(&dyn Fn(f64) -> f64)) {
+        const MARGIN_S: f64 = 1e-9;
         if cfg.rail(v).is_none()
             && cfg.attitude_override.is_none()
             && let Some(g) = &v.guidance
@@ -349,9 +394,7 @@ impl PointMass {
                 .into_iter()
                 .flatten()
             {
-                if let Some(n) = table.node_after(t, MARGIN_S) {
-                    next = next.min(n);
-                }
+                visit(&|t| table.node_after(t, MARGIN_S).unwrap_or(f64::INFINITY));
             }
         }
         let body = &cfg.bodies[0];
@@ -359,10 +402,67 @@ impl PointMass {
             if let (Some(lit), None) = (cfg.engines[i].ignited_at, cfg.engines[i].cut_at)
                 && body.contains(&e.segment)
             {
-                next = next.min(e.next_node_after(lit, t, MARGIN_S));
+                visit(&|t| e.next_node_after(lit, t, MARGIN_S));
             }
         }
-        next
+    }
+
+    /// The next two instants after the segment's end at which the Mach number reaches a kink
+    /// of the drag coefficient the point mass flies, and the next two at which the altitude
+    /// reaches a base of the atmosphere's layers: the state's own kinks, which the sub-steps
+    /// cannot know ahead as they know the programme's. Each quantity runs on along the
+    /// parabola through the last three segments' ends (a line through the last two when
+    /// there are not three). A sub-step then ends at a kink rather than straddle it: a node
+    /// of the transonic table inside a 1 s sub-step had the error control reject it down to
+    /// a few hundredths, 8 to 15 sub-steps a node (the paper flight's nodes 0.8–1.3 at
+    /// 16–26 s), the tropopause 7. The tolerances want a kink hit to about a millisecond,
+    /// which a line's 20 ms misses and the parabola meets. A kink nearer than a hundredth of
+    /// the sub-step `hs` is left to the error control (that near the start it costs little).
+    fn next_air_kinks(v: &Vehicle, cfg: &Config, seg: &Segment, hs: f64) -> [[f64; 2]; 2] {
+        let none = [f64::INFINITY; 2];
+        let ahead = |q: usize, kink: &dyn Fn(f64, bool, f64) -> Option<f64>| -> [f64; 2] {
+            let [ta, tb, tc] = seg.air_t;
+            let [ya, yb, yc] = seg.air.map(|a| a[q]);
+            // Newton's divided differences: y(tc + τ) = yc + τ·(f1 + f2·(τ + tc − tb)).
+            let f1 = (yc - yb) / (tc - tb);
+            let f2 = if ta.is_finite() {
+                (f1 - (yb - ya) / (tb - ta)) / (tc - ta)
+            } else {
+                0.0
+            };
+            let rate = f1 + f2 * (tc - tb);
+            if !(rate.is_finite() && rate != 0.0 && f2.is_finite() && yc.is_finite()) {
+                return none;
+            }
+            let at = |y: f64| {
+                let mut tau = (y - yc) / rate;
+                for _ in 0..4 {
+                    let slope = f1 + f2 * (2.0 * tau + tc - tb);
+                    if !(slope * rate > 0.0) {
+                        break;
+                    }
+                    tau -= (yc + tau * (f1 + f2 * (tau + tc - tb)) - y) / slope;
+                }
+                if tau > 0.0 { tc + tau } else { f64::INFINITY }
+            };
+            let rising = rate > 0.0;
+            let Some(first) = kink(yc, rising, (rate * hs).abs() * 0.01) else {
+                return none;
+            };
+            let second = kink(first, rising, 0.0).map_or(f64::INFINITY, at);
+            [at(first), second]
+        };
+        let mach = match forces::aero::model_of(v, &cfg.bodies[0]) {
+            Some((_, model)) => ahead(0, &|m, rising, margin| {
+                model.zero_lift_drag_kink(m, rising, margin)
+            }),
+            None => none,
+        };
+        let atmosphere = &v.environment.atmosphere;
+        let altitude = ahead(1, &|h, rising, margin| {
+            atmosphere.kink_altitude_toward(h, rising, margin)
+        });
+        [mach, altitude]
     }
 
     /// The attitude (body → L) the point flies with at `t`.
@@ -482,6 +582,8 @@ impl Dynamics for PointMass {
         }
         p.resize(n, 0.0);
         let mut tc;
+        // The Mach number and the altitude at tc, for the segment that starts there.
+        let mut air_tc;
         // The first stage of the first sub-step is the kept sum of the present state, or
         // where the present state lies on the segment, the segment's end's (first same as
         // last); the first of each later sub-step is the last stage of the one before, unless
@@ -493,11 +595,13 @@ impl Dynamics for PointMass {
             s.propellant.copy_from_slice(&seg.p1);
             stages.kv[0] = seg.kv[6];
             stages.flows[0].copy_from_slice(&seg.flows[6]);
+            air_tc = seg.air[2];
         } else {
             tc = t;
             let e = kept.get(t, |e| Self::eval(v, cfg, t, &s.r, &s.v, &s.propellant, e));
             stages.kv[0] = e.accel;
             stages.flows[0].copy_from_slice(&e.sum.flows);
+            air_tc = [e.sum.air.mach, e.sum.air.altitude_m];
         }
         // The controller's size whatever was handed, so that the sub-steps do not depend on
         // how the flight is cut into spans (after a change of configuration the hint is of
@@ -510,11 +614,21 @@ impl Dynamics for PointMass {
             // weighs them rather than a sub-step per node.
             hs = hs.min(MAX_SUBSTEP_S);
             let mut t_stop = tc + hs;
-            let kink = Self::next_kink(v, cfg, tc);
             let mut cut_short = false;
-            if kink <= t_stop + 1e-9 && Self::next_kink(v, cfg, kink) > t_stop + 1e-9 {
-                cut_short = kink < t_stop;
-                t_stop = kink;
+            // Each source of kinks on its own (`input_cut`): the programmed inputs; the drag
+            // table where the Mach number reaches its nodes and the atmosphere where the
+            // altitude reaches its layers' bases (strong kinks of the state, which share most
+            // sub-steps with a node of the programme).
+            let mut cut = Self::input_cut(v, cfg, tc, t_stop);
+            if seg.live && seg.t1 == tc {
+                for [first, second] in Self::next_air_kinks(v, cfg, seg, hs) {
+                    let pair = |t: f64| if t < first { first } else { second };
+                    cut = cut.min(alone(&pair, tc, t_stop).unwrap_or(cut));
+                }
+            }
+            if cut.is_finite() {
+                cut_short = cut < t_stop;
+                t_stop = cut;
             }
             // On the constraints a sub-step that would pass the end (or end within 1 ns of
             // it, the grid's own rounding) is cut short to it. Off them it runs its length,
@@ -625,6 +739,17 @@ impl Dynamics for PointMass {
             }
             let valid = r == stages.r5 && vel == stages.v5;
             if !constrained {
+                let end = &stages.last.sum.air;
+                let air_end = [end.mach, end.altitude_m];
+                (seg.air, seg.air_t) = if seg.live && seg.t1 == tc {
+                    (
+                        [seg.air[1], seg.air[2], air_end],
+                        [seg.air_t[1], seg.air_t[2], t_stop],
+                    )
+                } else {
+                    ([[f64::NAN; 2], air_tc, air_end], [f64::NAN, tc, t_stop])
+                };
+                air_tc = air_end;
                 // The accepted sub-step becomes the segment the state runs on.
                 seg.live = true;
                 seg.t0 = tc;
@@ -826,6 +951,95 @@ mod tests {
             cfg.engines[i].cut_at = Some(0.0);
         }
         assert_eq!(PointMass::next_kink(&v, &cfg, 7.3), f64::INFINITY);
+    }
+
+    #[test]
+    fn a_sub_step_ends_at_the_first_kink_it_would_pass_alone_in_its_input() {
+        // The upper stage lit at 65 s, as above: its throttle's end of ramp at 79.666 s.
+        let v = Vehicle::paper().unwrap();
+        let mut cfg = Config::initial(&v);
+        cfg.held_down = false;
+        let stage2 = v.engines[v.engines.len() - 1].segment;
+        cfg.bodies[0] = vec![stage2];
+        for i in 0..v.engines.len() {
+            if v.engines[i].segment == stage2 {
+                cfg.engines[i].ignited_at = Some(65.0);
+            }
+        }
+        let throttle = 79.666299;
+        // The sub-step also holds the programme's node at 80 s: the throttle's kink is still
+        // alone in its own table, and the sub-step ends there.
+        let cut = PointMass::input_cut(&v, &cfg, 79.12, 80.12);
+        assert!((cut - throttle).abs() < 1e-6, "{cut}");
+        // A programme node at the sub-step's very end is not passed.
+        let cut = PointMass::input_cut(&v, &cfg, 79.12, 80.0);
+        assert!((cut - throttle).abs() < 1e-6, "{cut}");
+        // Two of the programme's nodes inside (71 and 72 s) and none of the engines': the
+        // programme is fine at this scale, nothing cuts.
+        assert_eq!(PointMass::input_cut(&v, &cfg, 70.5, 72.4), f64::INFINITY);
+        // One node inside: it ends there.
+        assert_eq!(PointMass::input_cut(&v, &cfg, 70.5, 71.4), 71.0);
+    }
+
+    #[test]
+    fn the_airs_kinks_are_predicted_where_the_parabola_of_the_last_segments_reaches_them() {
+        // Mach and altitude at three segment ends along exact parabolas: the predicted
+        // instants are where the parabolas reach the drag table's kink at Mach 0.8 (the
+        // paper's full stack) and the tropopause.
+        let v = Vehicle::paper().unwrap();
+        let mut cfg = Config::initial(&v);
+        cfg.held_down = false;
+        let mach = |t: f64| 0.7 + 0.05 * (t - 15.0) + 0.0003 * (t - 15.0).powi(2);
+        let alt = |t: f64| 9_000.0 + 280.0 * (t - 15.0) + 2.0 * (t - 15.0).powi(2);
+        let ts = [14.2, 15.0, 16.0];
+        let seg = Segment {
+            live: true,
+            t0: 15.0,
+            t1: 16.0,
+            air: ts.map(|t| [mach(t), alt(t)]),
+            air_t: ts,
+            ..Segment::default()
+        };
+        let [m, h] = PointMass::next_air_kinks(&v, &cfg, &seg, 1.0);
+        let root = |f: &dyn Fn(f64) -> f64, y: f64| {
+            let (mut a, mut b) = (16.0, 200.0);
+            for _ in 0..200 {
+                let c = 0.5 * (a + b);
+                if f(c) < y { a = c } else { b = c }
+            }
+            a
+        };
+        let tropopause = 6_356_766.0 * 11_000.0 / (6_356_766.0 - 11_000.0);
+        assert!((m[0] - root(&mach, 0.8)).abs() < 1e-9, "{m:?}");
+        assert!((m[1] - root(&mach, 0.9)).abs() < 1e-9, "{m:?}");
+        assert!((h[0] - root(&alt, tropopause)).abs() < 1e-9, "{h:?}");
+        assert!(h[1] > h[0], "{h:?}");
+        // Without three ends, the line through the last two.
+        let seg = Segment {
+            air: [
+                [f64::NAN; 2],
+                [mach(15.0), alt(15.0)],
+                [mach(16.0), alt(16.0)],
+            ],
+            air_t: [f64::NAN, 15.0, 16.0],
+            ..seg
+        };
+        let [m, _] = PointMass::next_air_kinks(&v, &cfg, &seg, 1.0);
+        let rate = mach(16.0) - mach(15.0);
+        assert!(
+            (m[0] - (16.0 + (0.8 - mach(16.0)) / rate)).abs() < 1e-9,
+            "{m:?}"
+        );
+        // A Mach number that does not change predicts nothing.
+        let seg = Segment {
+            air: [[0.5, 1000.0]; 3],
+            air_t: [14.0, 15.0, 16.0],
+            ..seg
+        };
+        assert_eq!(
+            PointMass::next_air_kinks(&v, &cfg, &seg, 1.0),
+            [[f64::INFINITY; 2]; 2]
+        );
     }
 
     #[test]

@@ -95,6 +95,26 @@ impl Atmosphere {
     }
 }
 
+impl Atmosphere {
+    /// The first geometric altitude more than `margin` m beyond `alt_m` (above it when
+    /// `rising`) at which the air's profile turns: a base of one of US76's seven layers, where
+    /// the temperature's gradient changes and with it the slopes of the density and the speed
+    /// of sound, or the top of the layers at 86 km. None beyond them, and in a vacuum, whose
+    /// pressure and density are zero throughout.
+    pub fn kink_altitude_toward(&self, alt_m: f64, rising: bool, margin: f64) -> Option<f64> {
+        if *self == Atmosphere::Vacuum {
+            return None;
+        }
+        let geometric = |h: f64| R0_GEOPOTENTIAL_M * h / (R0_GEOPOTENTIAL_M - h);
+        let bases = H_B[1..7].iter().map(|&h| geometric(h)).chain([86_000.0]);
+        if rising {
+            bases.filter(|&z| z > alt_m + margin).reduce(f64::min)
+        } else {
+            bases.filter(|&z| z < alt_m - margin).reduce(f64::max)
+        }
+    }
+}
+
 /// US Standard Atmosphere 1976 at geometric altitude `alt_m` (m); see the module notes for
 /// the treatment of each altitude band.
 pub fn us76(alt_m: f64) -> AtmosphereState {
@@ -464,6 +484,54 @@ fn log_linear(x: &[f64], ln_v: &[f64], xq: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_profiles_kinks_are_the_layer_bases_where_the_temperatures_gradient_changes() {
+        // The tropopause, 11 km geopotential: z = r0 H / (r0 − H) = 11 019.1 m.
+        let tropopause = 6_356_766.0 * 11_000.0 / (6_356_766.0 - 11_000.0);
+        let k = Atmosphere::Us76
+            .kink_altitude_toward(0.0, true, 0.0)
+            .unwrap();
+        assert!(
+            (k - tropopause).abs() < 1e-9 && (k - 11_019.1).abs() < 0.05,
+            "{k}"
+        );
+        // Each is a kink indeed: the temperature's slope differs on either side.
+        let slope = |a: f64, b: f64| (us76(b).temperature_k - us76(a).temperature_k) / (b - a);
+        let mut z = 0.0;
+        while let Some(next) = Atmosphere::Us76.kink_altitude_toward(z, true, 1e-6) {
+            if next < 86_000.0 {
+                let (below, above) = (
+                    slope(next - 10.0, next - 1.0),
+                    slope(next + 1.0, next + 10.0),
+                );
+                assert!(
+                    (below - above).abs() > 1e-4,
+                    "{next} m: {below} vs {above} K/m"
+                );
+            }
+            z = next;
+        }
+        assert_eq!(z, 86_000.0);
+        assert_eq!(
+            Atmosphere::Us76.kink_altitude_toward(90_000.0, true, 0.0),
+            None
+        );
+        // Downwards, and within the margin a base counts as passed.
+        assert_eq!(
+            Atmosphere::Us76.kink_altitude_toward(tropopause + 100.0, false, 0.0),
+            Some(tropopause)
+        );
+        assert_eq!(
+            Atmosphere::Us76.kink_altitude_toward(tropopause + 1e-6, false, 1e-3),
+            None
+        );
+        // No air, no kink in the drag it gives.
+        assert_eq!(
+            Atmosphere::Vacuum.kink_altitude_toward(0.0, true, 0.0),
+            None
+        );
+    }
 
     /// Half a unit in the last printed digit of a table entry such as "8.2196e-6" or "54048".
     fn half_unit(printed: &str) -> f64 {

@@ -30,6 +30,15 @@ impl Loads {
     }
 }
 
+/// The aerodynamic configuration describing the body of `segments` (sorted indices), if any,
+/// with its index among the vehicle's.
+pub(crate) fn model_of<'a>(v: &'a Vehicle, segments: &[usize]) -> Option<(usize, &'a AeroModel)> {
+    v.aero
+        .iter()
+        .enumerate()
+        .find(|(_, a)| a.describes(segments))
+}
+
 /// The aerodynamic force (and moment) of the configuration describing `body`, if any, in the
 /// air data `air`.
 pub(super) fn loads(
@@ -44,12 +53,7 @@ pub(super) fn loads(
     if !(air.dynamic_pressure_pa > 0.0 && air.airspeed_m_s > 0.0) {
         return none;
     }
-    let Some((k, model)) = v
-        .aero
-        .iter()
-        .enumerate()
-        .find(|(_, a)| a.describes(body.segments))
-    else {
+    let Some((k, model)) = model_of(v, body.segments) else {
         return none;
     };
     let on = model.acts_on.unwrap_or(body.root);

@@ -67,6 +67,17 @@ pub enum CoefficientTable {
 }
 
 impl CoefficientTable {
+    /// The first Mach number more than `margin` beyond `mach` (above it when `rising`) at
+    /// which the coefficient's slope along Mach may turn: a kink of a table against Mach, any
+    /// Mach node of a table against Mach and incidence. None past the table's end.
+    pub fn mach_kink_toward(&self, mach: f64, rising: bool, margin: f64) -> Option<f64> {
+        match self {
+            CoefficientTable::Mach(t) if rising => t.node_after(mach, margin),
+            CoefficientTable::Mach(t) => t.node_before(mach, margin),
+            CoefficientTable::MachIncidence(t) => t.x_node_toward(mach, rising, margin),
+        }
+    }
+
     /// The value at `mach` and `incidence_rad` (ignored by a table against Mach alone).
     pub fn eval(&self, mach: f64, incidence_rad: f64) -> f64 {
         match self {
@@ -407,16 +418,28 @@ impl AeroModel {
     /// The point-mass convention: the drag coefficient at zero incidence (C_x0 or C_D0), the
     /// drag of a trimmed vehicle whose lift the point mass does not model.
     pub fn zero_lift_drag_coefficient(&self, mach: f64) -> f64 {
-        // Only the one table (the point mass asks at every force evaluation).
-        let table = match &self.tables {
+        self.zero_lift_drag_table()
+            .map_or(0.0, |t| t.eval(mach, 0.0) * self.ca_scale)
+    }
+
+    /// The next Mach number beyond `mach` (above it when `rising`, more than `margin` away)
+    /// at which [`AeroModel::zero_lift_drag_coefficient`] may change slope, or None: where a
+    /// granularity that steps by its error ends a step rather than straddle the kink.
+    pub fn zero_lift_drag_kink(&self, mach: f64, rising: bool, margin: f64) -> Option<f64> {
+        self.zero_lift_drag_table()
+            .and_then(|t| t.mach_kink_toward(mach, rising, margin))
+    }
+
+    // Only the one table (the point mass asks at every force evaluation).
+    fn zero_lift_drag_table(&self) -> Option<&CoefficientTable> {
+        match &self.tables {
             AeroTables::Axisymmetric(a) => Some(&a.ca),
             AeroTables::Tumbling { cd } => Some(cd),
             AeroTables::Full(terms) => terms
                 .iter()
                 .find(|(k, _)| TERMS[*k].body == "cx0")
                 .map(|(_, t)| t),
-        };
-        table.map_or(0.0, |t| t.eval(mach, 0.0) * self.ca_scale)
+        }
     }
 
     /// Whether any control-deflection term is declared (the force layer recovers the
@@ -643,6 +666,52 @@ mod tests {
         assert!((m.load(&fc).force_b.x + 2000.0 * want).abs() < 1e-9);
         // The point mass's drag is the zero-incidence value.
         assert!((m.zero_lift_drag_coefficient(0.6) - 0.26).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_point_mass_drags_kinks_are_the_nodes_of_its_one_table_where_its_slope_turns() {
+        // C_x0 flat to Mach 0.8, then rising (the paper's shape): 0.5 is no kink, 0.8 is.
+        let cx0 = Table1::new(
+            "cx0",
+            vec![0.0, 0.5, 0.8, 1.2],
+            vec![0.8, 0.8, 0.8, 1.6],
+            Outside::Clamp,
+        )
+        .unwrap();
+        // A normal-force slope with nodes of its own, which the point mass never reads.
+        let cn = Table1::new(
+            "cn",
+            vec![0.0, 0.6, 1.2],
+            vec![2.0, 3.0, 2.5],
+            Outside::Clamp,
+        )
+        .unwrap();
+        let mut m = full(&[], ForceAxes::Body);
+        let k = |name: &str| TERMS.iter().position(|t| t.body == name).unwrap();
+        m.tables = AeroTables::Full(vec![
+            (k("cx0"), CoefficientTable::Mach(cx0)),
+            (k("cy_alpha_per_rad"), CoefficientTable::Mach(cn)),
+        ]);
+        assert_eq!(m.zero_lift_drag_kink(0.3, true, 0.0), Some(0.8));
+        assert_eq!(m.zero_lift_drag_kink(0.8, true, 0.0), Some(1.2));
+        assert_eq!(m.zero_lift_drag_kink(1.2, true, 0.0), None);
+        assert_eq!(m.zero_lift_drag_kink(1.0, false, 0.0), Some(0.8));
+        assert_eq!(m.zero_lift_drag_kink(0.8, false, 0.0), Some(0.0));
+        // Within the margin a node counts as passed.
+        assert_eq!(m.zero_lift_drag_kink(0.8 - 1e-6, true, 1e-3), Some(1.2));
+        // Against Mach and incidence: every Mach node.
+        let csv = CsvTable::parse(
+            "c.csv",
+            "mach,alpha_deg,cx0\n0,0,1\n0,10,1\n0.5,0,1\n0.5,10,1\n2,0,2\n2,10,2\n",
+        )
+        .unwrap();
+        let t = Table2::from_long(&csv, "mach", "alpha_deg", "cx0", Outside::Clamp).unwrap();
+        m.tables = AeroTables::Full(vec![(k("cx0"), CoefficientTable::MachIncidence(t))]);
+        assert_eq!(m.zero_lift_drag_kink(0.1, true, 0.0), Some(0.5));
+        assert_eq!(m.zero_lift_drag_kink(0.6, false, 0.0), Some(0.5));
+        // No drag table, no kink.
+        m.tables = AeroTables::Full(vec![]);
+        assert_eq!(m.zero_lift_drag_kink(0.1, true, 0.0), None);
     }
 
     #[test]
