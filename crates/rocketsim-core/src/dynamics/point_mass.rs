@@ -608,17 +608,15 @@ impl Dynamics for PointMass {
         // the flight before it, and a first trial too long costs one rejected sub-step).
         let mut hs = *hint;
         let last_valid = loop {
-            // The sub-step ends at the next kink of the programmed inputs if it would pass that
-            // one alone. Where it would pass two or more, the tables are fine at its scale (a
-            // programme tabulated at 100 Hz): each kink is then small, and the error control
-            // weighs them rather than a sub-step per node.
             hs = hs.min(MAX_SUBSTEP_S);
             let mut t_stop = tc + hs;
             let mut cut_short = false;
-            // Each source of kinks on its own (`input_cut`): the programmed inputs; the drag
-            // table where the Mach number reaches its nodes and the atmosphere where the
-            // altitude reaches its layers' bases (strong kinks of the state, which share most
-            // sub-steps with a node of the programme).
+            // The sub-step ends at the first kink it would pass alone in its source (`alone`):
+            // each programmed input (`input_cut`), the drag table where the Mach number
+            // reaches its nodes and the atmosphere where the altitude reaches its layers'
+            // bases (`next_air_kinks`). Where it would pass two or more of one source, that
+            // table is fine at its scale (a programme tabulated at 100 Hz) and the error
+            // control weighs them rather than a sub-step per node.
             let mut cut = Self::input_cut(v, cfg, tc, t_stop);
             if seg.live && seg.t1 == tc {
                 for [first, second] in Self::next_air_kinks(v, cfg, seg, hs) {
