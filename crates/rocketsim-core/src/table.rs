@@ -661,6 +661,18 @@ fn bracket(axis: &[f64], v: f64) -> (usize, f64) {
 mod tests {
     use super::*;
 
+    /// Kinks at 0, 2, 3 and 4; 1 lies between collinear neighbours, 3 turns the slope by a
+    /// two-thousandth.
+    fn kinked_line() -> Table1 {
+        Table1::new(
+            "line",
+            vec![0.0, 1.0, 2.0, 3.0, 4.0],
+            vec![0.0, 2.0, 4.0, 6.0 + 1e-3, 8.0 + 1e-3],
+            Outside::Clamp,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn the_node_after_a_point_is_the_first_beyond_its_margin() {
         let t = Table1::new(
@@ -679,13 +691,7 @@ mod tests {
         assert_eq!(t.node_after(3.0, 0.0), None);
         // A node between collinear neighbours is no kink; one where the slope turns is,
         // however slightly beyond a millionth.
-        let line = Table1::new(
-            "line",
-            vec![0.0, 1.0, 2.0, 3.0, 4.0],
-            vec![0.0, 2.0, 4.0, 6.0 + 1e-3, 8.0 + 1e-3],
-            Outside::Clamp,
-        )
-        .unwrap();
+        let line = kinked_line();
         assert_eq!(line.node_after(0.0, 1e-9), Some(2.0));
         assert_eq!(line.node_after(2.0, 1e-9), Some(3.0));
         assert_eq!(line.node_after(3.0, 1e-9), Some(4.0));
@@ -696,13 +702,7 @@ mod tests {
     #[test]
     fn the_node_before_a_point_is_the_last_kink_below_its_margin() {
         // The same kinks as `node_after` finds, searched downwards (a Mach number falling).
-        let line = Table1::new(
-            "line",
-            vec![0.0, 1.0, 2.0, 3.0, 4.0],
-            vec![0.0, 2.0, 4.0, 6.0 + 1e-3, 8.0 + 1e-3],
-            Outside::Clamp,
-        )
-        .unwrap();
+        let line = kinked_line();
         assert_eq!(line.node_before(9.0, 0.0), Some(4.0));
         assert_eq!(line.node_before(4.0, 0.0), Some(3.0));
         // 1 lies between collinear neighbours: no kink.

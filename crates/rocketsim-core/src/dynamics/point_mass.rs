@@ -912,6 +912,22 @@ mod tests {
         assert!(e1 / e2 > 24.0 && e1 / e2 < 40.0, "{e1} {e2}");
     }
 
+    /// The paper vehicle's upper stage flying alone, off the pad, its engines (returned) lit
+    /// at 65 s.
+    fn upper_stage_lit_at_65_s(v: &Vehicle) -> (Config, Vec<usize>) {
+        let mut cfg = Config::initial(v);
+        cfg.held_down = false;
+        let stage2 = v.engines[v.engines.len() - 1].segment;
+        cfg.bodies[0] = vec![stage2];
+        let lit: Vec<usize> = (0..v.engines.len())
+            .filter(|&i| v.engines[i].segment == stage2)
+            .collect();
+        for &i in &lit {
+            cfg.engines[i].ignited_at = Some(65.0);
+        }
+        (cfg, lit)
+    }
+
     #[test]
     fn the_next_kink_is_the_first_node_ahead_of_the_programme_or_a_burning_engine() {
         // The paper vehicle's upper stage flying alone, its engines lit at 65 s: the next
@@ -919,17 +935,8 @@ mod tests {
         // (their start transient's end, and the throttle table's nodes at 79.67 s, 100.96 s
         // and 120.04 s of flight time).
         let v = Vehicle::paper().unwrap();
-        let mut cfg = Config::initial(&v);
-        cfg.held_down = false;
-        let stage2 = v.engines[v.engines.len() - 1].segment;
-        cfg.bodies[0] = vec![stage2];
+        let (mut cfg, lit) = upper_stage_lit_at_65_s(&v);
         let pitch = &v.guidance.as_ref().unwrap().pitch;
-        let lit: Vec<usize> = (0..v.engines.len())
-            .filter(|&i| v.engines[i].segment == stage2)
-            .collect();
-        for &i in &lit {
-            cfg.engines[i].ignited_at = Some(65.0);
-        }
         let mut from_engines = 0;
         for t in [65.5, 70.5, 79.3, 100.5, 119.9, 120.02] {
             let mut want = pitch.node_after(t, 1e-9).unwrap_or(f64::INFINITY);
@@ -955,15 +962,7 @@ mod tests {
     fn a_sub_step_ends_at_the_first_kink_it_would_pass_alone_in_its_input() {
         // The upper stage lit at 65 s, as above: its throttle's end of ramp at 79.666 s.
         let v = Vehicle::paper().unwrap();
-        let mut cfg = Config::initial(&v);
-        cfg.held_down = false;
-        let stage2 = v.engines[v.engines.len() - 1].segment;
-        cfg.bodies[0] = vec![stage2];
-        for i in 0..v.engines.len() {
-            if v.engines[i].segment == stage2 {
-                cfg.engines[i].ignited_at = Some(65.0);
-            }
-        }
+        let (cfg, _) = upper_stage_lit_at_65_s(&v);
         let throttle = 79.666299;
         // The sub-step also holds the programme's node at 80 s: the throttle's kink is still
         // alone in its own table, and the sub-step ends there.
