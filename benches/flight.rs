@@ -5,7 +5,7 @@
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rocketsim::avionics::bus::{CommandWord, Frame, StatusWord, Word};
+use rocketsim::bus::{CommandWord, Frame, StatusWord, Word};
 use rocketsim::env::{Atmosphere, GravityModel};
 use rocketsim::na::Vector3;
 use rocketsim::{Fidelity, RunOptions, Simulation, Vehicle, simulate};

@@ -5,8 +5,8 @@
 
 mod common;
 
-use rocketsim::avionics::bus::network::{BusRecord, FaultDecl, FaultKind, parse_fault};
-use rocketsim::avionics::bus::{Frame, StatusWord, Word};
+use rocketsim::bus::{Frame, StatusWord, Word};
+use rocketsim::model::network::{BusRecord, FaultDecl, FaultKind, parse_fault};
 use rocketsim::record::Outcome;
 use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
 
@@ -639,8 +639,9 @@ fn the_decoded_view_has_every_field_of_every_transfer_whose_words_crossed() {
 
 #[test]
 fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
-    use rocketsim::avionics::bus::network::{Network, wire_time};
+    use rocketsim::bus::wire_time;
     use rocketsim::na::Vector3;
+    use rocketsim::network::Network;
     use rocketsim::parts::imu::ImuIncrements;
     let v = Vehicle::paper().unwrap();
     let decl = v.network.as_ref().unwrap();

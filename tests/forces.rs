@@ -8,8 +8,8 @@ mod common;
 use common::{Scratch, fly_as, paper_copy};
 use rocketsim::dynamics::rigid_body::{RigidBody, RigidEval};
 use rocketsim::env::{Geodetic, GravityModel, atmosphere::us76, environment::gravity_ned};
+use rocketsim::forces::Config;
 use rocketsim::forces::{self, AeroLoads, BodyState, ForceSum, Source};
-use rocketsim::model::Config;
 use rocketsim::na::Vector3;
 use rocketsim::{Fidelity, Vehicle};
 

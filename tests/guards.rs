@@ -5,7 +5,7 @@
 mod common;
 
 use common::{ballistic, fly_as, load};
-use rocketsim::avionics::bus::network::parse_fault;
+use rocketsim::model::network::parse_fault;
 use rocketsim::record::Outcome;
 use rocketsim::{Fidelity, Override, RunOptions, Vehicle, simulate};
 

@@ -5,7 +5,7 @@
 mod common;
 
 use common::fly_as;
-use rocketsim::avionics::guidance::{bearing, great_circle_m};
+use rocketsim::fsw::guidance::{bearing, great_circle_m};
 use rocketsim::{Fidelity, Vehicle};
 
 #[test]

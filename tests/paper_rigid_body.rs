@@ -5,7 +5,7 @@
 mod common;
 
 use common::{fly_as, paper_copy, without_normal_force};
-use rocketsim::avionics::guidance::ballistic_impact;
+use rocketsim::fsw::guidance::ballistic_impact;
 use rocketsim::{Fidelity, Flight, Override, Vehicle};
 
 fn rigid(v: &Vehicle, seed: u64) -> Flight {
@@ -260,7 +260,7 @@ fn perturbation_guidance_cuts_the_impact_error_of_a_weak_stage_2_tenfold() {
 #[test]
 fn an_imu_at_rest_on_the_pad_reads_normal_gravity_up_and_the_earth_rate() {
     use rocketsim::dynamics::{Dynamics, RigidBody};
-    use rocketsim::model::Config;
+    use rocketsim::forces::Config;
     let v = Vehicle::paper().unwrap();
     let cfg = Config::initial(&v);
     let t0 = v.sim.start_s;

@@ -2,7 +2,7 @@
 
 mod common;
 
-use rocketsim::avionics::bus::network::parse_fault;
+use rocketsim::model::network::parse_fault;
 use rocketsim::{Fidelity, Flight, RunOptions, Vehicle, simulate};
 
 #[test]

@@ -174,7 +174,7 @@ fn explosive_bolts_let_go_without_a_momentum_kick() {
     // A spinning, moving craft in free space: no external force, so the total momentum of
     // its bodies must not change through the separation and after it.
     use rocketsim::dynamics::{Dynamics, Multibody};
-    use rocketsim::model::Config;
+    use rocketsim::forces::Config;
     let text = craft("device = \"explosive-bolts\"", "", "").replace(
         "attitude_ned_deg = [0.0, 0.0, 0.0]",
         "attitude_ned_deg = [0.0, 0.0, 0.0]\nvelocity_ned_m_s = [100.0, 20.0, 0.0]\nbody_rates_rad_s = [0.3, 0.1, 0.2]",

@@ -118,7 +118,7 @@ delay_s = 150.0
 #[test]
 fn faults_where_no_computer_flies_are_said_to_change_nothing() {
     let v = Vehicle::paper().unwrap();
-    let fault = rocketsim::avionics::bus::network::parse_fault("imu1:no-response@40").unwrap();
+    let fault = rocketsim::model::network::parse_fault("imu1:no-response@40").unwrap();
     let opts = |fidelity| RunOptions {
         fidelity,
         faults: vec![fault.clone()],

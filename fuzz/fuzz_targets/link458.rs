@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use rocketsim_core::avionics::bus::{Frame, FrameReader};
+use rocketsim_core::bus::{Frame, FrameReader};
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(frame) = Frame::decode(data) {

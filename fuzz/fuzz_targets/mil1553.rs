@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use rocketsim_core::avionics::bus::{
+use rocketsim_core::bus::{
     CommandWord, ModeCode, StatusWord, Transfer, TransferFormat, Word, WordKind,
 };
 

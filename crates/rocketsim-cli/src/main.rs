@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
 
 mod fmu;
 mod mc;
-use rocketsim_core::avionics::bus::network::parse_fault;
+use rocketsim_core::model::network::parse_fault;
 use rocketsim_core::{
     Error, Fidelity, Flight, Override, RunOptions, Source, Vehicle,
     env::{Atmosphere, Geodetic, GravityModel, environment::gravity_ned},

@@ -8,18 +8,21 @@
 
 pub use rapier3d_f64::na;
 
-pub mod avionics;
+pub mod bus;
 pub mod campaign;
 pub mod cosim;
 pub mod dynamics;
 pub mod env;
 pub mod error;
 pub mod forces;
+pub mod fsw;
 pub mod model;
+pub mod network;
 pub mod parts;
 pub mod record;
 pub mod sim;
 pub mod table;
+pub mod units;
 
 pub use error::{Error, InputError, InputErrors};
 pub use model::{Override, Source, Vehicle};

@@ -11,10 +11,10 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use rocketsim_core::avionics::bus::network::{FaultDecl, parse_fault};
 use rocketsim_core::campaign::{Campaign as CoreCampaign, PAPER_CAMPAIGN, parse_dispersions};
 use rocketsim_core::env::environment::gravity_ned;
 use rocketsim_core::env::{Atmosphere, Geodetic, GravityModel};
+use rocketsim_core::model::network::{FaultDecl, parse_fault};
 use rocketsim_core::record::{Outcome, Sample};
 use rocketsim_core::{Error, Fidelity, InputErrors, Override, RunOptions, Source};
 

@@ -24,7 +24,7 @@ pub struct ImpactSet {
 /// the points a·cos θ along the major axis and b·sin θ across it, in the north-east plane of
 /// the mean sphere at its centre (the plane [`super::impact_ellipse`] measures in).
 pub fn ellipse_outline(e: &Ellipse, vertices: usize) -> Vec<(f64, f64)> {
-    let r = crate::avionics::guidance::MEAN_EARTH_RADIUS_M;
+    let r = crate::fsw::guidance::MEAN_EARTH_RADIUS_M;
     let (sb, cb) = e.major_bearing_deg.to_radians().sin_cos();
     let lat0 = e.mean_lat_deg.to_radians();
     let mut out: Vec<(f64, f64)> = (0..vertices)
@@ -155,7 +155,7 @@ mod tests {
             semi_minor_m: 1000.0,
             major_bearing_deg: 60.0,
         };
-        let r = crate::avionics::guidance::MEAN_EARTH_RADIUS_M;
+        let r = crate::fsw::guidance::MEAN_EARTH_RADIUS_M;
         let pts = ellipse_outline(&e, 36);
         assert_eq!(pts.first(), pts.last());
         let (sb, cb) = 60f64.to_radians().sin_cos();

@@ -2,8 +2,8 @@
 //! mass), and the ballistic impact of its burnout state is differentiated with respect to that
 //! state. A design-time tool: it flies the vehicle, and the flight software never calls it.
 
-use crate::avionics::guidance::{BallisticImpact, ballistic_impact};
 use crate::env::Environment;
+use crate::fsw::guidance::{BallisticImpact, ballistic_impact};
 use crate::model::CutoffGains;
 use crate::na::Vector3;
 

@@ -14,8 +14,8 @@ mod summary;
 pub use dispersion::{Dispersion, Distribution, draw, parse_dispersions, run_seed};
 pub use summary::{Ellipse, Stats, Summary, impact_ellipse, stats};
 
-use crate::avionics::guidance::ballistic_impact;
-use crate::model::Config;
+use crate::forces::Config;
+use crate::fsw::guidance::ballistic_impact;
 use crate::model::{Override, Vehicle};
 use crate::record::{Flight, Outcome};
 use crate::sim::{Fidelity, RunOptions, simulate};

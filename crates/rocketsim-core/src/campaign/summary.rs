@@ -96,7 +96,7 @@ pub fn impact_ellipse(lat_deg: &[f64], lon_deg: &[f64]) -> Option<Ellipse> {
     }
     let lat0 = pts.iter().map(|p| p.0).sum::<f64>() / n as f64;
     let lon0 = pts.iter().map(|p| p.1).sum::<f64>() / n as f64;
-    let r = crate::avionics::guidance::MEAN_EARTH_RADIUS_M;
+    let r = crate::fsw::guidance::MEAN_EARTH_RADIUS_M;
     let ne: Vec<(f64, f64)> = pts
         .iter()
         .map(|(la, lo)| {
@@ -170,7 +170,7 @@ mod tests {
         assert!((e.major_bearing_deg - 45.0).abs() < 1e-6, "{e:?}");
         assert!(e.semi_minor_m < 1e-6 * e.semi_major_m);
         // σ along the line: √2 · σ_north, σ_north = 0.01° · R · std(-5..5).
-        let r = crate::avionics::guidance::MEAN_EARTH_RADIUS_M;
+        let r = crate::fsw::guidance::MEAN_EARTH_RADIUS_M;
         let sd = (110.0f64 / 10.0).sqrt();
         let want = 3.0 * 2f64.sqrt() * 0.01f64.to_radians() * r * sd;
         assert!(

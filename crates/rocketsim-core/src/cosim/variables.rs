@@ -52,7 +52,7 @@ pub enum Role {
     Finished,
     /// Declared sequence event `i` has fired.
     Event(usize),
-    /// A built-in event ([`crate::sim::IMPACT_EVENT`], [`crate::sim::RAIL_EXIT_EVENT`]) has fired.
+    /// A built-in event ([`crate::model::run::IMPACT_EVENT`], [`crate::model::run::RAIL_EXIT_EVENT`]) has fired.
     BuiltIn(&'static str),
     /// Attitude command `k` (pitch, yaw, roll), deg.
     AttitudeCommand(usize),
@@ -110,7 +110,7 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
 
 /// The unit of a `trajectory.csv` column, from its name's suffix.
 fn column_unit(name: &str) -> Option<&'static str> {
-    crate::record::unit_of(name)
+    crate::units::unit_of(name)
 }
 
 /// Whether a run of `vehicle` at `fidelity` has a flight computer whose swing-angle commands
@@ -199,23 +199,23 @@ pub fn variables(vehicle: &Vehicle, fidelity: Fidelity) -> Vec<Variable> {
     }
     if vehicle.initial.rail.is_some() {
         push(
-            format!("event_{}", crate::sim::RAIL_EXIT_EVENT),
+            format!("event_{}", crate::model::run::RAIL_EXIT_EVENT),
             Boolean,
             Output,
             None,
             "the vehicle has left its launch rail".into(),
             None,
-            Role::BuiltIn(crate::sim::RAIL_EXIT_EVENT),
+            Role::BuiltIn(crate::model::run::RAIL_EXIT_EVENT),
         );
     }
     push(
-        format!("event_{}", crate::sim::IMPACT_EVENT),
+        format!("event_{}", crate::model::run::IMPACT_EVENT),
         Boolean,
         Output,
         None,
         "the vehicle proper has reached the ground (the run's end)".into(),
         None,
-        Role::BuiltIn(crate::sim::IMPACT_EVENT),
+        Role::BuiltIn(crate::model::run::IMPACT_EVENT),
     );
     for (k, c) in ["pitch_cmd_deg", "yaw_cmd_deg", "roll_cmd_deg"]
         .iter()

@@ -14,7 +14,9 @@ pub mod rigid_body;
 use std::cell::{Cell, Ref, RefCell};
 
 use crate::env::attitude;
-use crate::model::{Config, Vehicle};
+use crate::forces::Config;
+use crate::model::Vehicle;
+use crate::parts::imu::Sensed;
 use crate::record::Sample;
 
 pub use multibody::Multibody;
@@ -49,28 +51,6 @@ pub fn initial_c_bl(v: &Vehicle, t0: f64) -> crate::na::Matrix3<f64> {
     }
 }
 
-/// The Earth's rotation over `t` seconds from lift-off, as a rotation of L vectors (how a
-/// vehicle held on the pad turns).
-pub fn earth_turn(we: &crate::na::Vector3<f64>, t: f64) -> crate::na::UnitQuaternion<f64> {
-    match crate::na::Unit::try_new(*we, 0.0) {
-        Some(axis) => crate::na::UnitQuaternion::from_axis_angle(&axis, we.norm() * t),
-        None => crate::na::UnitQuaternion::identity(),
-    }
-}
-
-/// Specific force (body axes) on a vehicle held on the pad at `r` (L) with attitude `q`: the
-/// pad's reaction to gravity and the centripetal acceleration of the turning Earth, which the
-/// free-flight forces do not contain.
-pub fn pad_specific_force(
-    env: &crate::env::Environment,
-    r: &crate::na::Vector3<f64>,
-    q: &crate::na::UnitQuaternion<f64>,
-) -> crate::na::Vector3<f64> {
-    let we = env.earth_rate();
-    let centripetal = we.cross(&we.cross(&(env.r0() + r)));
-    q.inverse() * (centripetal - env.gravity_at(r))
-}
-
 /// What the event engine watches on the vehicle proper.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Observation {
@@ -84,72 +64,6 @@ pub struct Observation {
     pub mach: f64,
     /// Dynamic pressure, Pa.
     pub dynamic_pressure_pa: f64,
-}
-
-/// The true motion of the vehicle proper at one instant, as its sensors would sample it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sensed {
-    /// Time, s.
-    pub t_s: f64,
-    /// Position in L of the granularity's reference point, m.
-    pub r: crate::na::Vector3<f64>,
-    /// Inertial velocity in L of the reference point, m/s.
-    pub v: crate::na::Vector3<f64>,
-    /// Attitude: maps body-axis components to launch-frame components (v_L = q v_b q*).
-    pub q: crate::na::UnitQuaternion<f64>,
-    /// Inertial angular velocity, body axes, rad/s.
-    pub rate_b: crate::na::Vector3<f64>,
-    /// Angular acceleration, body axes, rad/s².
-    pub rate_dot_b: crate::na::Vector3<f64>,
-    /// Specific force at the centre of mass, body axes, m/s².
-    pub specific_force_b: crate::na::Vector3<f64>,
-    /// Centre of mass in the stack frame, m.
-    pub cg_m: crate::na::Vector3<f64>,
-    /// How fast the centre of mass moves through the structure as the tanks drain, stack
-    /// frame (body axes), m/s.
-    pub cg_rate_m_s: crate::na::Vector3<f64>,
-    /// Where the point `r`, `v` describe sits in the stack frame, m.
-    pub reference_m: crate::na::Vector3<f64>,
-    /// The rotation of the body over the step that just ended (body axes, rad), where the
-    /// granularity knows it exactly (multibody: the body's rate varies inside the step with
-    /// its joints, so sampling it at the step's ends would not integrate to the rotation).
-    pub step_rotation_b: Option<crate::na::Vector3<f64>>,
-    /// The mean specific force at the centre of mass over the step that just ended (body axes,
-    /// m/s²), where the granularity knows it exactly (multibody: the force it applied over the
-    /// step on the mass of mid-step; sampling its instants would lag the step by half a step).
-    pub step_specific_force_b: Option<crate::na::Vector3<f64>>,
-}
-
-impl Sensed {
-    /// Specific force at the structure point `at_m` (stack frame), body axes: the rigid-body
-    /// terms about the current centre of mass, and ω × ḋ of the centre of mass drifting away
-    /// from the point (d = point − cg) as the tanks drain.
-    pub fn specific_force_at(&self, at_m: &crate::na::Vector3<f64>) -> crate::na::Vector3<f64> {
-        crate::parts::imu::specific_force_at(
-            &self.specific_force_b,
-            &self.rate_b,
-            &self.rate_dot_b,
-            &(at_m - self.cg_m),
-        ) - self.rate_b.cross(&self.cg_rate_m_s)
-    }
-
-    /// The rotational part of the specific force at the structure point `at_m`: what
-    /// [`Sensed::specific_force_at`] adds to the centre of mass's.
-    pub fn rotational_specific_force_at(
-        &self,
-        at_m: &crate::na::Vector3<f64>,
-    ) -> crate::na::Vector3<f64> {
-        self.specific_force_at(at_m) - self.specific_force_b
-    }
-
-    /// Position and inertial velocity in L of the structure point `at_m` (stack frame).
-    pub fn point(
-        &self,
-        at_m: &crate::na::Vector3<f64>,
-    ) -> (crate::na::Vector3<f64>, crate::na::Vector3<f64>) {
-        let d = at_m - self.reference_m;
-        (self.r + self.q * d, self.v + self.q * self.rate_b.cross(&d))
-    }
 }
 
 /// The interface every granularity implements.

@@ -24,8 +24,9 @@ use super::{Dynamics, Kept, Observation};
 use crate::env::attitude::{
     c_bl, c_bl_from_ned, euler_from_c_bl, quaternion_from_euler, quaternion_l_to_b, rates_between,
 };
+use crate::forces::Config;
 use crate::forces::{self, AeroLoads, BodyState, ForceSum};
-use crate::model::{Config, Vehicle};
+use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
 use crate::record::Sample;
 
@@ -328,7 +329,8 @@ impl PointMass {
     fn attitude(v: &Vehicle, cfg: &Config, t: f64) -> [f64; 3] {
         if let Some(rail) = cfg.rail(v) {
             // The rail holds the attitude: along it, turning with the Earth.
-            let turn = super::earth_turn(&v.environment.earth_rate(), t) * rail.attitude();
+            let turn =
+                crate::env::pad::earth_turn(&v.environment.earth_rate(), t) * rail.attitude();
             return euler_from_c_bl(&turn.to_rotation_matrix().matrix().transpose());
         }
         if let Some(a) = cfg.attitude_override {

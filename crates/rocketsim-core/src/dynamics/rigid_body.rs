@@ -24,9 +24,10 @@
 //! reaction-control torque of [`Config`] held over the step.
 
 use super::{Dynamics, Kept, Observation};
+use crate::forces::Config;
 use crate::forces::{self, AeroLoads, BodyState, ForceSum};
 use crate::model::schema::InitialKind;
-use crate::model::{Config, StackMass, Vehicle};
+use crate::model::{StackMass, Vehicle};
 use crate::na::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use crate::record::Sample;
 
@@ -121,7 +122,7 @@ impl RigidBody {
         let (r, vel, w) = match v.initial.kind {
             InitialKind::LaunchSite => {
                 let (r, vel) = env.pad_state(t0);
-                q = super::earth_turn(&env.earth_rate(), t0) * standing;
+                q = crate::env::pad::earth_turn(&env.earth_rate(), t0) * standing;
                 (r, vel, q.inverse() * env.earth_rate())
             }
             InitialKind::Free => {
@@ -294,7 +295,7 @@ impl RigidBody {
         let env = &v.environment;
         let (r, vel) = env.pad_state(t);
         let we = env.earth_rate();
-        let q = super::earth_turn(&we, t) * self.pad_q;
+        let q = crate::env::pad::earth_turn(&we, t) * self.pad_q;
         (r, vel, q, q.inverse() * we)
     }
 }
@@ -440,7 +441,7 @@ impl Dynamics for RigidBody {
         let s = &self.state;
         let (specific, w_dot) = if cfg.held_down {
             (
-                super::pad_specific_force(&v.environment, &s.r, &s.q),
+                crate::env::pad::pad_specific_force(&v.environment, &s.r, &s.q),
                 Vector3::zeros(),
             )
         } else if let Some(rail) = cfg.rail(v) {

@@ -3,8 +3,21 @@
 
 use crate::env::constants::WGS84_A_M;
 use crate::env::{Atmosphere, AtmosphereState, Epoch, Geodetic, GravityModel, LaunchFrame, Wind};
-use crate::model::schema::EarthShape;
 use crate::na::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Shape of the Earth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EarthShape {
+    /// WGS84 ellipsoid.
+    #[default]
+    Wgs84,
+    /// A sphere of the WGS84 equatorial radius, or of `[environment] radius_m`.
+    Spherical,
+    /// A flat, non-rotating Earth with constant gravity (simple test cases).
+    Flat,
+}
 
 /// Earth, frame, gravity, atmosphere and wind of one run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

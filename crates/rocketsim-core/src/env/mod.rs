@@ -10,11 +10,13 @@ pub mod constants;
 pub mod environment;
 pub mod frames;
 pub mod gravity;
+pub mod launch_rail;
+pub mod pad;
 pub mod wgs84;
 pub mod wind;
 
 pub use atmosphere::{Atmosphere, AtmosphereState};
-pub use environment::Environment;
+pub use environment::{EarthShape, Environment};
 pub use frames::{Epoch, LaunchFrame};
 pub use gravity::GravityModel;
 pub use wgs84::Geodetic;

@@ -3,9 +3,10 @@
 //! deflections, placed on the segment it acts on.
 
 use super::{AeroLoads, AirData, BodyState, ForceSum, PointForce, Source, Torque};
-use crate::model::{Config, Vehicle};
+use crate::forces::Config;
+use crate::model::Vehicle;
 use crate::na::Vector3;
-use crate::parts::aero::{AeroModel, FlightCondition, MomentReference};
+use crate::parts::aero::{AeroModel, FlightCondition};
 
 /// The aerodynamic force and moment of one body at one instant, as they go into its sum.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -88,7 +89,7 @@ pub(super) fn loads(
         },
     };
     let load = model.load(&fc);
-    let at_m = moment_point(v, model, on, &body.cg_m);
+    let at_m = v.aero_moment_point(model, on, &body.cg_m);
     Loads {
         force: Some(PointForce {
             source: Source::Aero(k),
@@ -103,59 +104,6 @@ pub(super) fn loads(
         }),
         actuated,
     }
-}
-
-/// Where a configuration's moment is taken, stack frame, m: its declared point on the segment
-/// it acts on, or the centre of mass `cg_m`.
-fn moment_point(v: &Vehicle, model: &AeroModel, on: usize, cg_m: &Vector3<f64>) -> Vector3<f64> {
-    match model.moment_reference {
-        MomentReference::Point(p) => v.segments[on].origin_in_stack_m + p,
-        MomentReference::CentreOfMass => *cg_m,
-    }
-}
-
-/// The static margin of the set `segments` at Mach `mach`, with its tanks holding
-/// `propellant_kg` (per tank), m: how far the centre of pressure of a small incidence lies
-/// behind the centre of mass along the body axis (negative: ahead of it, statically
-/// unstable). The centre of pressure is where the normal force of a 1° angle of attack
-/// (less that of none) acts to give its pitching moment, from the configuration's own load:
-/// the same coefficients and moment reference as in flight. `None` without a configuration
-/// for the set or without a normal force.
-pub fn static_margin_m(
-    v: &Vehicle,
-    segments: &[usize],
-    propellant_kg: &[f64],
-    mach: f64,
-) -> Option<f64> {
-    let model = v.aero.iter().find(|a| a.describes(segments))?;
-    let on = model.acts_on.unwrap_or_else(|| v.root_of(segments));
-    let cg = v.stack_mass_properties(segments, propellant_kg).cg_m;
-    let at = moment_point(v, model, on, &cg);
-    // The speed of sound at sea level turns Mach into a speed; q̄ cancels in the ratio.
-    let speed = mach * 340.294;
-    let load = |alpha: f64| {
-        let v_rel_b = Vector3::new(alpha.cos(), -alpha.sin(), 0.0) * speed;
-        let (alpha_rad, beta_rad) = crate::forces::air::aero_angles(&v_rel_b);
-        let l = model.load(&FlightCondition {
-            dynamic_pressure_pa: 1e4,
-            density_kg_m3: 1.225,
-            mach,
-            v_rel_b,
-            alpha_rad,
-            beta_rad,
-            ..FlightCondition::default()
-        });
-        // The moment about the centre of mass.
-        (l.force_b, l.moment_b + (at - cg).cross(&l.force_b))
-    };
-    let (f1, m1) = load(1f64.to_radians());
-    let (f0, m0) = load(0.0);
-    let normal = f1.y - f0.y;
-    if normal.abs() < 1e-9 {
-        return None;
-    }
-    // A normal force F_y at x_cp − x_cg from the centre of mass pitches by (x_cp − x_cg)·F_y.
-    Some(-(m1.z - m0.z) / normal)
 }
 
 /// The equivalent channel deflections (δx roll, δy yaw, δz pitch), rad, of the actual swing

@@ -4,6 +4,7 @@
 
 use crate::env::Environment;
 use crate::na::{UnitQuaternion, Vector3};
+use crate::parts::aero::aero_angles;
 
 /// The air a body flies through at one instant, and its motion through it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -64,19 +65,5 @@ impl AirData {
             alpha_rad,
             beta_rad,
         }
-    }
-}
-
-/// Angle of attack and sideslip (rad) of an air-relative velocity given in body axes
-/// (zero at rest).
-pub fn aero_angles(v_rel_b: &Vector3<f64>) -> (f64, f64) {
-    let speed = v_rel_b.norm();
-    if speed > 0.0 {
-        (
-            (-v_rel_b.y).atan2(v_rel_b.x),
-            (v_rel_b.z / speed).clamp(-1.0, 1.0).asin(),
-        )
-    } else {
-        (0.0, 0.0)
     }
 }

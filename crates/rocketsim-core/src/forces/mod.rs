@@ -28,14 +28,16 @@
 
 pub mod aero;
 pub mod air;
+pub mod configuration;
 pub mod launch_rail;
 pub mod propulsion;
 pub mod separation;
 
-pub use air::{AirData, aero_angles};
+pub use air::AirData;
+pub use configuration::{Config, EngineState};
 
 use crate::env::Environment;
-use crate::model::{Config, StackMass, Vehicle};
+use crate::model::{StackMass, Vehicle};
 use crate::na::{UnitQuaternion, Vector3};
 
 /// Where a force or torque comes from.

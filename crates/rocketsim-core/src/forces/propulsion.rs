@@ -3,7 +3,8 @@
 //! and drains its tank.
 
 use super::{BodyState, ForceSum, PointForce, Source};
-use crate::model::{Config, Vehicle};
+use crate::forces::Config;
+use crate::model::Vehicle;
 use crate::na::Vector3;
 use crate::parts::{CurveSample, EngineOutput};
 

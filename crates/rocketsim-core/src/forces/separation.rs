@@ -2,7 +2,8 @@
 //! carries them, from the command on, for as long as their thrust table lasts.
 
 use super::{BodyState, ForceSum, PointForce, Source};
-use crate::model::{Config, Vehicle};
+use crate::forces::Config;
+use crate::model::Vehicle;
 
 /// Adds the thrust of every separation rocket carried by a segment of `body`.
 pub(super) fn add(v: &Vehicle, cfg: &Config, body: &BodyState, t: f64, out: &mut ForceSum) {

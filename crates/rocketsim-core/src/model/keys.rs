@@ -63,7 +63,7 @@ impl Vehicle {
 }
 
 fn unit_of_key(key: &str) -> Option<&'static str> {
-    crate::record::unit_of(key.rsplit('.').next().unwrap_or(key))
+    crate::units::unit_of(key.rsplit('.').next().unwrap_or(key))
 }
 
 fn walk(v: &toml::Value, prefix: &str, out: &mut Vec<DeclaredKey>) {

@@ -2,10 +2,12 @@
 //! validation with file:line errors, and the resolved [`Vehicle`] the simulation flies.
 
 mod build;
-mod configuration;
+pub mod control;
 mod cutoff;
 mod keys;
 pub mod load;
+pub mod network;
+pub mod run;
 pub mod schema;
 mod snapshot;
 pub mod source;
@@ -13,7 +15,6 @@ pub mod spans;
 mod vehicle;
 mod warnings;
 
-pub use configuration::{Config, EngineState};
 pub use cutoff::CutoffGains;
 pub use keys::DeclaredKey;
 pub use load::{Override, ParsedFile};

@@ -87,18 +87,7 @@ pub struct VehicleInfo {
     pub payload_segment: Option<String>,
 }
 
-/// Shape of the Earth.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum EarthShape {
-    /// WGS84 ellipsoid.
-    #[default]
-    Wgs84,
-    /// A sphere of the WGS84 equatorial radius, or of `[environment] radius_m`.
-    Spherical,
-    /// A flat, non-rotating Earth with constant gravity (simple test cases).
-    Flat,
-}
+pub use crate::env::EarthShape;
 
 /// Gravity model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
@@ -748,7 +737,7 @@ pub struct BusSpec {
     pub data_bits: Option<u8>,
     /// 458: `none`, `even` or `odd`.
     #[serde(default)]
-    pub parity: Option<crate::avionics::bus::Parity>,
+    pub parity: Option<crate::bus::Parity>,
     /// 458: stop bits, 1 or 2.
     #[serde(default)]
     pub stop_bits: Option<u8>,
@@ -882,16 +871,16 @@ pub struct LimitsSpec {
 pub struct ScalingSpec {
     /// Velocity increments, LSB in m/s (default 1e-4, signed 16 bits).
     #[serde(default)]
-    pub delta_v: Option<crate::avionics::bus::FixedPoint>,
+    pub delta_v: Option<crate::bus::FixedPoint>,
     /// Angle increments, LSB in rad (default 1e-7, signed 16 bits).
     #[serde(default)]
-    pub delta_theta: Option<crate::avionics::bus::FixedPoint>,
+    pub delta_theta: Option<crate::bus::FixedPoint>,
     /// Swing angles, LSB in rad (default 1e-4, signed 16 bits).
     #[serde(default)]
-    pub gimbal: Option<crate::avionics::bus::FixedPoint>,
+    pub gimbal: Option<crate::bus::FixedPoint>,
     /// Height, LSB in m (default 4, unsigned 16 bits: 0..262 km).
     #[serde(default)]
-    pub height: Option<crate::avionics::bus::FixedPoint>,
+    pub height: Option<crate::bus::FixedPoint>,
 }
 
 /// `[[faults]]`: a fault injected into the avionics from a time on.

@@ -165,7 +165,7 @@ pub enum Quantity {
     Mach,
     /// Dynamic pressure, Pa.
     DynamicPressurePa,
-    /// Column `i` of [`Sample::COLUMNS`](crate::record::Sample::COLUMNS) of the vehicle
+    /// Column `i` of [`Sample::COLUMNS`](crate::model::run::TRAJECTORY_COLUMNS) of the vehicle
     /// proper (its units; the flight computer's columns are NaN there and never cross).
     Column(usize),
 }
@@ -182,7 +182,7 @@ impl Quantity {
 
     /// Parses a name of [`Quantity::NAMES`] or of a recorded column.
     pub fn parse(name: &str) -> Option<Quantity> {
-        if let Some(i) = crate::record::Sample::COLUMNS
+        if let Some(i) = crate::model::run::TRAJECTORY_COLUMNS
             .iter()
             .position(|c| *c == name && *c != "time_s")
         {
@@ -206,7 +206,7 @@ impl Quantity {
             Quantity::AirspeedMS => "airspeed_m_s",
             Quantity::Mach => "mach",
             Quantity::DynamicPressurePa => "dynamic_pressure_pa",
-            Quantity::Column(i) => crate::record::Sample::COLUMNS[*i],
+            Quantity::Column(i) => crate::model::run::TRAJECTORY_COLUMNS[*i],
         }
     }
 }
@@ -362,7 +362,7 @@ pub struct ComputerDecl {
     /// IMU read first (index into [`Vehicle::imus`]).
     pub imu: Option<usize>,
     /// Attitude-control gains (pitch, yaw, roll), if declared.
-    pub gains: Option<[crate::avionics::control::ChannelGains; 3]>,
+    pub gains: Option<[crate::model::control::ChannelGains; 3]>,
     /// Output filter time constant, s.
     pub filter_tau_s: f64,
     /// Control allocations.
@@ -432,7 +432,7 @@ pub struct Initial {
     /// Height of the ground above the ellipsoid, m: a body descending through it impacts.
     pub ground_alt_m: f64,
     /// The launch rail, if the site has one.
-    pub rail: Option<crate::forces::launch_rail::LaunchRail>,
+    pub rail: Option<crate::env::launch_rail::LaunchRail>,
 }
 
 /// Step and recording settings.
@@ -525,9 +525,9 @@ pub struct Vehicle {
     /// The flight computer.
     pub computer: Option<ComputerDecl>,
     /// The avionics buses (None: ideal wiring, nothing on a wire).
-    pub network: Option<crate::avionics::bus::network::NetworkDecl>,
+    pub network: Option<crate::model::network::NetworkDecl>,
     /// Faults injected into the avionics.
-    pub faults: Vec<crate::avionics::bus::network::FaultDecl>,
+    pub faults: Vec<crate::model::network::FaultDecl>,
     /// Event sequence.
     pub sequence: Vec<Event>,
     /// Segment that marks the vehicle proper.
@@ -774,10 +774,10 @@ impl Vehicle {
             self.sim.start_s,
             self.sim.end_s,
             steps,
-            if steps > crate::sim::MAX_STEPS {
+            if steps > crate::model::run::MAX_STEPS {
                 format!(
                     " — more than the {} a run takes unless asked (--allow-long-run)",
-                    crate::sim::MAX_STEPS
+                    crate::model::run::MAX_STEPS
                 )
             } else {
                 String::new()
@@ -789,7 +789,7 @@ impl Vehicle {
     /// Physics steps from the start to the end time at the declared step (at most: an `end`
     /// event may come first).
     pub fn run_steps(&self) -> u64 {
-        crate::sim::step_count(self.sim.start_s, self.sim.end_s, self.sim.dt_s)
+        crate::model::run::step_count(self.sim.start_s, self.sim.end_s, self.sim.dt_s)
     }
 }
 

@@ -14,10 +14,40 @@ impl Vehicle {
         let full: Vec<f64> = self.tanks.iter().map(|t| t.initial_propellant_kg).collect();
         MARGIN_MACH
             .iter()
-            .filter_map(|&m| {
-                crate::forces::aero::static_margin_m(self, &all, &full, m).map(|x| (m, x))
-            })
+            .filter_map(|&m| self.static_margin_m(&all, &full, m).map(|x| (m, x)))
             .collect()
+    }
+
+    /// The static margin of the set `segments` at Mach `mach`, with its tanks holding
+    /// `propellant_kg` (per tank), m ([`crate::parts::aero::AeroModel::static_margin_m`] of
+    /// the set's configuration about its centre of mass). `None` without a configuration for
+    /// the set or without a normal force.
+    pub fn static_margin_m(
+        &self,
+        segments: &[usize],
+        propellant_kg: &[f64],
+        mach: f64,
+    ) -> Option<f64> {
+        let model = self.aero.iter().find(|a| a.describes(segments))?;
+        let on = model.acts_on.unwrap_or_else(|| self.root_of(segments));
+        let cg = self.stack_mass_properties(segments, propellant_kg).cg_m;
+        model.static_margin_m(mach, &cg, &self.aero_moment_point(model, on, &cg))
+    }
+
+    /// Where a configuration's moment is taken, stack frame, m: its declared point on the
+    /// segment `on` it acts on, or the centre of mass `cg_m`.
+    pub fn aero_moment_point(
+        &self,
+        model: &crate::parts::aero::AeroModel,
+        on: usize,
+        cg_m: &crate::na::Vector3<f64>,
+    ) -> crate::na::Vector3<f64> {
+        match model.moment_reference {
+            crate::parts::aero::MomentReference::Point(p) => {
+                self.segments[on].origin_in_stack_m + p
+            }
+            crate::parts::aero::MomentReference::CentreOfMass => *cg_m,
+        }
     }
 
     /// The time an event fires at if its trigger is a time (or a chain of delays from one), s.

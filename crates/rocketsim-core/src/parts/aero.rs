@@ -457,6 +457,62 @@ impl AeroModel {
     }
 }
 
+impl AeroModel {
+    /// The static margin at Mach `mach` about the centre of mass `cg_m`, the moment taken at
+    /// `at_m` (both stack frame, m), m: how far the centre of pressure of a small incidence
+    /// lies behind the centre of mass along the body axis (negative: ahead of it, statically
+    /// unstable). The centre of pressure is where the normal force of a 1° angle of attack
+    /// (less that of none) acts to give its pitching moment, from the configuration's own
+    /// load: the same coefficients and moment reference as in flight. `None` without a normal
+    /// force.
+    pub fn static_margin_m(
+        &self,
+        mach: f64,
+        cg_m: &Vector3<f64>,
+        at_m: &Vector3<f64>,
+    ) -> Option<f64> {
+        // The speed of sound at sea level turns Mach into a speed; q̄ cancels in the ratio.
+        let speed = mach * 340.294;
+        let load = |alpha: f64| {
+            let v_rel_b = Vector3::new(alpha.cos(), -alpha.sin(), 0.0) * speed;
+            let (alpha_rad, beta_rad) = aero_angles(&v_rel_b);
+            let l = self.load(&FlightCondition {
+                dynamic_pressure_pa: 1e4,
+                density_kg_m3: 1.225,
+                mach,
+                v_rel_b,
+                alpha_rad,
+                beta_rad,
+                ..FlightCondition::default()
+            });
+            // The moment about the centre of mass.
+            (l.force_b, l.moment_b + (*at_m - *cg_m).cross(&l.force_b))
+        };
+        let (f1, m1) = load(1f64.to_radians());
+        let (f0, m0) = load(0.0);
+        let normal = f1.y - f0.y;
+        if normal.abs() < 1e-9 {
+            return None;
+        }
+        // A normal force F_y at x_cp − x_cg from the centre of mass pitches by (x_cp − x_cg)·F_y.
+        Some(-(m1.z - m0.z) / normal)
+    }
+}
+
+/// Angle of attack and sideslip (rad) of an air-relative velocity given in body axes
+/// (zero at rest).
+pub fn aero_angles(v_rel_b: &Vector3<f64>) -> (f64, f64) {
+    let speed = v_rel_b.norm();
+    if speed > 0.0 {
+        (
+            (-v_rel_b.y).atan2(v_rel_b.x),
+            (v_rel_b.z / speed).clamp(-1.0, 1.0).asin(),
+        )
+    } else {
+        (0.0, 0.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,7 +20,7 @@
 //! the sensor's name ([`stream_rng`]): the same seed gives the same numbers, and two IMUs
 //! flying in one run draw independent streams.
 
-use crate::na::{Matrix3, Vector3};
+use crate::na::{Matrix3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -318,6 +318,66 @@ fn quantise(x: &Vector3<f64>, lsb: f64) -> Vector3<f64> {
         x.map(|c| (c / lsb).round() * lsb)
     } else {
         *x
+    }
+}
+
+/// The true motion of the vehicle proper at one instant, as its sensors would sample it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// Time, s.
+    pub t_s: f64,
+    /// Position in L of the granularity's reference point, m.
+    pub r: Vector3<f64>,
+    /// Inertial velocity in L of the reference point, m/s.
+    pub v: Vector3<f64>,
+    /// Attitude: maps body-axis components to launch-frame components (v_L = q v_b q*).
+    pub q: UnitQuaternion<f64>,
+    /// Inertial angular velocity, body axes, rad/s.
+    pub rate_b: Vector3<f64>,
+    /// Angular acceleration, body axes, rad/s².
+    pub rate_dot_b: Vector3<f64>,
+    /// Specific force at the centre of mass, body axes, m/s².
+    pub specific_force_b: Vector3<f64>,
+    /// Centre of mass in the stack frame, m.
+    pub cg_m: Vector3<f64>,
+    /// How fast the centre of mass moves through the structure as the tanks drain, stack
+    /// frame (body axes), m/s.
+    pub cg_rate_m_s: Vector3<f64>,
+    /// Where the point `r`, `v` describe sits in the stack frame, m.
+    pub reference_m: Vector3<f64>,
+    /// The rotation of the body over the step that just ended (body axes, rad), where the
+    /// granularity knows it exactly (multibody: the body's rate varies inside the step with
+    /// its joints, so sampling it at the step's ends would not integrate to the rotation).
+    pub step_rotation_b: Option<Vector3<f64>>,
+    /// The mean specific force at the centre of mass over the step that just ended (body axes,
+    /// m/s²), where the granularity knows it exactly (multibody: the force it applied over the
+    /// step on the mass of mid-step; sampling its instants would lag the step by half a step).
+    pub step_specific_force_b: Option<Vector3<f64>>,
+}
+
+impl Sensed {
+    /// Specific force at the structure point `at_m` (stack frame), body axes: the rigid-body
+    /// terms about the current centre of mass, and ω × ḋ of the centre of mass drifting away
+    /// from the point (d = point − cg) as the tanks drain.
+    pub fn specific_force_at(&self, at_m: &Vector3<f64>) -> Vector3<f64> {
+        specific_force_at(
+            &self.specific_force_b,
+            &self.rate_b,
+            &self.rate_dot_b,
+            &(at_m - self.cg_m),
+        ) - self.rate_b.cross(&self.cg_rate_m_s)
+    }
+
+    /// The rotational part of the specific force at the structure point `at_m`: what
+    /// [`Sensed::specific_force_at`] adds to the centre of mass's.
+    pub fn rotational_specific_force_at(&self, at_m: &Vector3<f64>) -> Vector3<f64> {
+        self.specific_force_at(at_m) - self.specific_force_b
+    }
+
+    /// Position and inertial velocity in L of the structure point `at_m` (stack frame).
+    pub fn point(&self, at_m: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let d = at_m - self.reference_m;
+        (self.r + self.q * d, self.v + self.q * self.rate_b.cross(&d))
     }
 }
 

@@ -18,10 +18,11 @@
 
 use super::Flight;
 use super::globe::epoch_minute;
-use crate::avionics::bus::mil1553::MID_PARITY_TO_MID_SYNC_US;
-use crate::avionics::bus::network::{BusRecord, wire_ticks};
+use crate::bus::mil1553::MID_PARITY_TO_MID_SYNC_US;
+use crate::bus::wire_ticks;
 use crate::env::Epoch;
 use crate::model::Vehicle;
+use crate::model::network::BusRecord;
 
 /// Chapter 10 data types this writer uses.
 pub mod data_type {

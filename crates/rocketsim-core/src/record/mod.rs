@@ -20,38 +20,9 @@ use crate::env::constants::G0_M_S2;
 use crate::env::{Environment, Geodetic};
 use crate::forces::ForceSum;
 use crate::model::Vehicle;
+use crate::model::run::Fidelity;
 use crate::na::{UnitQuaternion, Vector3};
-use crate::sim::Fidelity;
 use serde::{Deserialize, Serialize};
-
-/// The unit a name's suffix states (`alt_m` → m, `vx_m_s` → m/s, `dry_inertia_kg_m2` →
-/// kg·m²), the convention of every column and declared key; `None` for a name without one.
-pub fn unit_of(name: &str) -> Option<&'static str> {
-    // Longest suffix first: `_kg_m2` before `_m2`, `_m_s` before `_s`.
-    [
-        ("_kg_m2", "kg.m2"),
-        ("_kg_m3", "kg/m3"),
-        ("_kg_s", "kg/s"),
-        ("_m_s2", "m/s2"),
-        ("_m_s", "m/s"),
-        ("_rad_s", "rad/s"),
-        ("_per_rad2", "1/rad2"),
-        ("_per_rad", "1/rad"),
-        ("_deg", "deg"),
-        ("_rad", "rad"),
-        ("_kg", "kg"),
-        ("_pa", "Pa"),
-        ("_m2", "m2"),
-        ("_n", "N"),
-        ("_hz", "Hz"),
-        ("_us", "us"),
-        ("_s", "s"),
-        ("_m", "m"),
-    ]
-    .iter()
-    .find(|(suffix, _)| name.ends_with(suffix))
-    .map(|(_, u)| *u)
-}
 
 /// One recorded state of one body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -249,60 +220,7 @@ impl Sample {
     }
 
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 52] = [
-        "time_s",
-        "x_m",
-        "y_m",
-        "z_m",
-        "vx_m_s",
-        "vy_m_s",
-        "vz_m_s",
-        "mass_kg",
-        "lat_deg",
-        "lon_deg",
-        "alt_m",
-        "pitch_deg",
-        "yaw_deg",
-        "roll_deg",
-        "pitch_program_deg",
-        "yaw_program_deg",
-        "roll_program_deg",
-        "yaw_ned_deg",
-        "pitch_ned_deg",
-        "roll_ned_deg",
-        "q_w",
-        "q_x",
-        "q_y",
-        "q_z",
-        "p_rad_s",
-        "q_rad_s",
-        "r_rad_s",
-        "dynamic_pressure_pa",
-        "mach",
-        "alpha_deg",
-        "beta_deg",
-        "axial_load_factor",
-        "thrust_n",
-        "pitch_error_deg",
-        "yaw_error_deg",
-        "roll_error_deg",
-        "nav_dx_m",
-        "nav_dy_m",
-        "nav_dz_m",
-        "nav_dvx_m_s",
-        "nav_dvy_m_s",
-        "nav_dvz_m_s",
-        "cutoff_to_go_m",
-        "lateral_yaw_deg",
-        "ground_range_m",
-        "cross_range_m",
-        "v_north_m_s",
-        "v_east_m_s",
-        "v_down_m_s",
-        "vertical_speed_m_s",
-        "flight_path_angle_deg",
-        "heading_deg",
-    ];
+    pub const COLUMNS: [&'static str; 52] = crate::model::run::TRAJECTORY_COLUMNS;
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
     pub fn values(&self) -> [f64; 52] {
@@ -504,9 +422,9 @@ pub struct Flight {
     /// change (a separation moves a spent stage's own joints to its body) — multibody only.
     pub load_owners: Vec<(f64, Vec<Option<usize>>)>,
     /// Every bus transfer (empty without declared buses).
-    pub bus: Vec<crate::avionics::bus::network::BusRecord>,
+    pub bus: Vec<crate::model::network::BusRecord>,
     /// Per bus: transfers, errors, retries, load (empty without declared buses).
-    pub bus_stats: Vec<crate::avionics::bus::network::BusStats>,
+    pub bus_stats: Vec<crate::model::network::BusStats>,
 }
 
 /// The actuators at one sample time.

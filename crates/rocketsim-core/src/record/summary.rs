@@ -97,7 +97,7 @@ impl Flight {
             rail_exit_speed_m_s: self
                 .events
                 .iter()
-                .find(|e| e.name == crate::sim::RAIL_EXIT_EVENT)
+                .find(|e| e.name == crate::model::run::RAIL_EXIT_EVENT)
                 .and_then(|e| {
                     // The row after the event (the last at its time).
                     proper

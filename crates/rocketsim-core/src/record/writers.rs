@@ -214,8 +214,8 @@ impl Flight {
             return None;
         }
         let mut out = String::from("time_s,bus,message,field,value,unit\n");
-        let mut row = |r: &crate::avionics::bus::network::BusRecord,
-                       m: &crate::avionics::bus::icd::MessageDecl,
+        let mut row = |r: &crate::model::network::BusRecord,
+                       m: &crate::bus::icd::MessageDecl,
                        words: &[u16]| {
             if words.len() != m.words {
                 return;
@@ -243,7 +243,7 @@ impl Flight {
                 }
             } else if let Some(l) = net.link458.as_ref().filter(|l| l.name == r.bus) {
                 let bytes: Vec<u8> = r.data_words.iter().map(|&b| b as u8).collect();
-                if let Ok(frame) = crate::avionics::bus::Frame::decode(&bytes)
+                if let Ok(frame) = crate::bus::Frame::decode(&bytes)
                     && frame.id == l.message.subaddress
                 {
                     let words: Vec<u16> = frame

@@ -3,7 +3,7 @@
 
 use crate::dynamics::Dynamics;
 use crate::error::{Error, InputError};
-use crate::model::Config;
+use crate::forces::Config;
 use crate::model::{Condition, Event, Quantity, Trigger, Vehicle};
 
 pub(super) struct EventEngine {
@@ -55,7 +55,7 @@ impl EventEngine {
         // A vehicle on a launch rail flies free once it has travelled the rail's length.
         if let Some(rail) = &v.initial.rail {
             events.push(watched(
-                super::RAIL_EXIT_EVENT.into(),
+                crate::model::run::RAIL_EXIT_EVENT.into(),
                 Condition::RailExit,
                 format!(
                     "the vehicle has travelled the launch rail's {} m: it flies free",
@@ -68,7 +68,7 @@ impl EventEngine {
         events.push(Event {
             end: true,
             ..watched(
-                super::IMPACT_EVENT.into(),
+                crate::model::run::IMPACT_EVENT.into(),
                 Condition::Ground(ground),
                 format!("the vehicle proper reached the ground ({ground} m above the ellipsoid)"),
             )

@@ -5,26 +5,21 @@
 mod events;
 mod options;
 
-pub use options::{Fidelity, MAX_STEPS, RunOptions, step_count};
+pub use crate::model::run::{Fidelity, IMPACT_EVENT, MAX_STEPS, RAIL_EXIT_EVENT, step_count};
+pub use options::RunOptions;
 
-use crate::avionics::bus::network::{FaultDecl, Network, check_fault};
-use crate::avionics::computer::FlightComputer;
 use crate::dynamics::{Dynamics, Multibody, PointMass, RigidBody};
 use crate::error::{Error, InputError};
-use crate::model::{Condition, Config, Trigger, Vehicle};
+use crate::forces::Config;
+use crate::fsw::computer::FlightComputer;
+use crate::model::network::{FaultDecl, check_fault};
+use crate::model::{Condition, Trigger, Vehicle};
+use crate::network::Network;
 use crate::record::{EventRecord, Flight, GimbalSample, GncSample, Outcome, Sample};
 
 use events::EventEngine;
 
 const NS: f64 = 1e9;
-
-/// The event every run fires when the vehicle proper descends through the ground
-/// (`initial.ground_altitude_m`): its impact is recorded and the run ends, completed.
-pub const IMPACT_EVENT: &str = "impact";
-
-/// The event a run fires when the vehicle has travelled the length of its launch rail
-/// (`initial.rail`): from then on it flies free.
-pub const RAIL_EXIT_EVENT: &str = "rail_exit";
 
 fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
     let ns = (t * NS).round();
@@ -392,7 +387,7 @@ impl Simulation {
     }
 
     /// Every bus transfer so far.
-    pub fn bus_records(&self) -> &[crate::avionics::bus::network::BusRecord] {
+    pub fn bus_records(&self) -> &[crate::model::network::BusRecord] {
         self.network.records()
     }
 

@@ -1,46 +1,7 @@
 //! What a run is asked to do: the granularity it flies at and the options of one run.
 
-use crate::avionics::bus::network::FaultDecl;
-
-/// A dynamics granularity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum Fidelity {
-    /// One point; attitude is the guidance command.
-    PointMass,
-    /// One rigid body with closed-loop attitude control.
-    RigidBody,
-    /// Every segment a rapier body, joints removed at separation.
-    Multibody,
-}
-
-impl Fidelity {
-    /// All granularities, by name.
-    pub const NAMES: [&'static str; 3] = ["point-mass", "rigid-body", "multibody"];
-
-    /// Its name on the command line and in outputs.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Fidelity::PointMass => "point-mass",
-            Fidelity::RigidBody => "rigid-body",
-            Fidelity::Multibody => "multibody",
-        }
-    }
-
-    /// Parses a name of [`Fidelity::NAMES`].
-    pub fn parse(name: &str) -> Option<Fidelity> {
-        match name {
-            "point-mass" => Some(Fidelity::PointMass),
-            "rigid-body" => Some(Fidelity::RigidBody),
-            "multibody" => Some(Fidelity::Multibody),
-            _ => None,
-        }
-    }
-
-    /// Whether this build can fly it yet.
-    pub fn is_available(&self) -> bool {
-        true
-    }
-}
+use crate::model::network::FaultDecl;
+use crate::model::run::Fidelity;
 
 /// Options of one run (all optional but the fidelity).
 #[derive(Debug, Clone, PartialEq)]
@@ -68,21 +29,6 @@ pub struct RunOptions {
     /// Fly a run of more than [`MAX_STEPS`] physics steps (refused otherwise: a mistyped
     /// `dt` of 1e-9 s would run for hours without a word).
     pub allow_long_run: bool,
-}
-
-/// The most physics steps a run takes without [`RunOptions::allow_long_run`]: 20 million,
-/// minutes of a rigid-body flight (the paper's 901 s at 10 ms are 90 100 steps).
-pub const MAX_STEPS: u64 = 20_000_000;
-
-/// Physics steps of `dt_s` from `start_s` to `end_s` (rounded up; `u64::MAX` for a step that
-/// is not a positive finite number).
-pub fn step_count(start_s: f64, end_s: f64, dt_s: f64) -> u64 {
-    let n = ((end_s - start_s) / dt_s).ceil();
-    if n.is_finite() && n >= 0.0 {
-        n as u64
-    } else {
-        u64::MAX
-    }
 }
 
 impl Default for RunOptions {

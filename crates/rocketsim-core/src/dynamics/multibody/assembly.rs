@@ -4,8 +4,9 @@
 
 use super::Multibody;
 use super::world::{from_r, rot_from_r, to_r};
+use crate::forces::Config;
 use crate::forces::{self, AeroLoads, BodyState, propulsion};
-use crate::model::{Config, Vehicle};
+use crate::model::Vehicle;
 use crate::na::{Unit, UnitQuaternion, Vector3};
 
 impl Multibody {

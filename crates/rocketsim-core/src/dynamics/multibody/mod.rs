@@ -38,9 +38,10 @@ use rapier3d_f64::prelude::{
 };
 
 use super::{Dynamics, Kept, Observation, Sensed};
+use crate::forces::Config;
 use crate::forces::{self, AeroLoads, ForceSum};
+use crate::model::Vehicle;
 use crate::model::schema::InitialKind;
-use crate::model::{Config, Vehicle};
 use crate::na::{UnitQuaternion, Vector3};
 use crate::record::{Impact, Sample};
 
@@ -156,7 +157,7 @@ impl Multibody {
         let (r_ref, v_ref, q, w_l) = match v.initial.kind {
             InitialKind::LaunchSite => {
                 let (r, vel) = env.pad_state(t0);
-                let q = super::earth_turn(&env.earth_rate(), t0) * standing;
+                let q = crate::env::pad::earth_turn(&env.earth_rate(), t0) * standing;
                 (r, vel, q, env.earth_rate())
             }
             InitialKind::Free => {
@@ -599,7 +600,7 @@ impl Dynamics for Multibody {
         let (o, _) = self.pose(root);
         let cg_m = v.segments[root].origin_in_stack_m + q.inverse() * (cg_l - o);
         let specific = if cfg.held_down {
-            super::pad_specific_force(&v.environment, &r, &q)
+            crate::env::pad::pad_specific_force(&v.environment, &r, &q)
         } else if let Some(rail) = cfg.rail(v) {
             let applied = if m > 0.0 {
                 q.inverse() * self.sensed.force_l / m

@@ -6,7 +6,8 @@ use rapier3d_f64::math::{Pose, Rotation, Vector as RVec};
 use rapier3d_f64::prelude::{IntegrationParameters, MassProperties as RMass};
 
 use super::Multibody;
-use crate::model::{Config, Vehicle};
+use crate::forces::Config;
+use crate::model::Vehicle;
 use crate::na::{Matrix3, Quaternion, Unit, UnitQuaternion, Vector3};
 use crate::parts::MassProperties;
 use crate::record::Impact;
@@ -198,7 +199,7 @@ impl Multibody {
     pub(super) fn pin(&mut self, v: &Vehicle, t: f64) {
         let env = &v.environment;
         let (r_ref, v_ref) = env.pad_state(t);
-        let q = crate::dynamics::earth_turn(&env.earth_rate(), t) * self.pad_q;
+        let q = crate::env::pad::earth_turn(&env.earth_rate(), t) * self.pad_q;
         let all: Vec<usize> = (0..v.segments.len()).collect();
         self.hold_stack(v, &all, &r_ref, &v_ref, &q);
     }

@@ -2,8 +2,8 @@
 //! computer (control gains, allocations, reaction control, cut-off gains).
 
 use super::{Ctx, v3};
-use crate::avionics::control::{Allocation, gains_from_csv};
 use crate::model::CutoffGains;
+use crate::model::control::{check_allocation, gains_from_csv};
 use crate::model::schema::{NoiseKind, VehicleFile};
 use crate::model::vehicle::{AllocationDecl, ComputerDecl, ImuDecl, LateralDecl, RcsDecl};
 use crate::parts::Engine;
@@ -154,7 +154,7 @@ pub(super) fn computer(
         if idx.len() == a.engines.len()
             && let Some(limits) = limits
         {
-            if let Err(m) = Allocation::new(idx.clone(), a.matrix.clone(), limits) {
+            if let Err(m) = check_allocation(&idx, &a.matrix, &limits) {
                 cx.err(&format!("{key}.matrix"), m);
             }
             if a.matrix.iter().flatten().any(|x| !x.is_finite()) {

@@ -2,8 +2,8 @@
 //! state, the Earth and its environment, and the settings of the run.
 
 use super::{Ctx, v3};
+use crate::env::launch_rail::LaunchRail;
 use crate::env::{Atmosphere, Environment, Epoch, Geodetic, GravityModel, Wind};
-use crate::forces::launch_rail::LaunchRail;
 use crate::model::schema::{
     AtmosphereSpec, EarthShape, GravitySpec, InitialKind, InitialSpec, RailSpec, VehicleFile,
 };

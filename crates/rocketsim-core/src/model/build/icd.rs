@@ -2,12 +2,12 @@
 //! interface control document), or, where none are declared, the default layout.
 
 use super::Ctx;
-use crate::avionics::bus::icd::{Dimension, FieldDecl, MessageDecl, PayloadKind, default_layout};
-use crate::avionics::bus::network::{
+use crate::bus::icd::{Dimension, FieldDecl, MessageDecl, PayloadKind, default_layout};
+use crate::bus::{FixedPoint, link458::MAX_PAYLOAD};
+use crate::model::network::{
     ID_BOOSTER_COMMAND, Role, SA_IMU, SA_SEQUENCER, SA_SERVO_COMMAND, SA_SERVO_MEASURED, Scaling,
     TerminalDecl,
 };
-use crate::avionics::bus::{FixedPoint, link458::MAX_PAYLOAD};
 use crate::model::schema::MessageSpec;
 
 /// The `[scaling]` of a payload's values of each dimension in the default layout.

@@ -2,12 +2,12 @@
 //! schedule, the fixed-point scaling of the quantities on them, and the declared faults.
 
 use super::Ctx;
-use crate::avionics::bus::mil1553::Timing;
-use crate::avionics::bus::network::{
-    FaultDecl, FaultKind, Link458Decl, Mil1553Decl, Network, NetworkDecl, Role, Scaling,
-    TerminalDecl, check_fault_parts,
+use crate::bus::mil1553::Timing;
+use crate::bus::{FixedPoint, LinkFraming, Parity};
+use crate::model::network::{
+    FaultDecl, FaultKind, Link458Decl, Mil1553Decl, NetworkDecl, Role, Scaling, TerminalDecl,
+    check_fault_parts,
 };
-use crate::avionics::bus::{FixedPoint, LinkFraming, Parity};
 use crate::model::schema::{BusKind, VehicleFile};
 use crate::model::vehicle::ImuDecl;
 use crate::parts::Engine;
@@ -197,7 +197,7 @@ pub(super) fn network(
                     terminals,
                     messages,
                 };
-                if let Err((slot, used)) = Network::schedule_check(&m) {
+                if let Err((slot, used)) = m.schedule_check() {
                     cx.err(
                         &format!("{key}.terminals.{slot}"),
                         format!(
@@ -252,15 +252,14 @@ pub(super) fn network(
                 let message =
                     super::icd::link458_message(cx, &key, &b.messages, &carried_names, &scaling);
                 let payload = 2 * message.words;
-                if payload > crate::avionics::bus::link458::MAX_PAYLOAD {
+                if payload > crate::bus::link458::MAX_PAYLOAD {
                     cx.err(
                         &format!("{key}.engines"),
                         "too many engines for one 458 frame",
                     );
                 }
                 if b.baud.is_some() && framing.validate().is_ok() {
-                    let t = framing
-                        .transmit_time_s(payload + crate::avionics::bus::link458::FRAME_OVERHEAD);
+                    let t = framing.transmit_time_s(payload + crate::bus::link458::FRAME_OVERHEAD);
                     if t > minor_frame_s {
                         cx.err(
                             &format!("{key}.baud"),

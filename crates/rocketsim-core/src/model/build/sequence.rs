@@ -71,8 +71,8 @@ pub(super) fn sequence(
             );
         }
         let built_in = match ev.name.as_str() {
-            crate::sim::IMPACT_EVENT => Some("when the vehicle proper reaches the ground"),
-            crate::sim::RAIL_EXIT_EVENT => Some("when the vehicle leaves its launch rail"),
+            crate::model::run::IMPACT_EVENT => Some("when the vehicle proper reaches the ground"),
+            crate::model::run::RAIL_EXIT_EVENT => Some("when the vehicle leaves its launch rail"),
             _ => None,
         };
         if let Some(when) = built_in {
@@ -233,7 +233,7 @@ fn condition(
                 format!(
                     "unknown quantity `{q}` (one of: {}, or any trajectory.csv column: {})",
                     Quantity::NAMES.join(", "),
-                    crate::record::Sample::COLUMNS[1..].join(", ")
+                    crate::model::run::TRAJECTORY_COLUMNS[1..].join(", ")
                 ),
             );
             return Condition::GuidanceCutoff;

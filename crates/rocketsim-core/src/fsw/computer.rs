@@ -8,14 +8,14 @@
 //! what the sensors sample, and the navigation error is reported for the recorder and for the
 //! cut-off functional (which the event engine evaluates on the navigated state).
 
-use crate::avionics::bus::network::ServoDelivery;
-use crate::avionics::control::{Allocation, AttitudeController};
-use crate::avionics::navigation::Strapdown;
-use crate::dynamics::Sensed;
 use crate::env::attitude::{c_bl, rates_between};
-use crate::model::Config;
+use crate::forces::Config;
+use crate::fsw::control::{Allocation, AttitudeController};
+use crate::fsw::navigation::Strapdown;
 use crate::model::Vehicle;
 use crate::na::{UnitQuaternion, Vector3};
+use crate::network::ServoDelivery;
+use crate::parts::imu::Sensed;
 use crate::parts::imu::{Imu, ImuIncrements};
 use crate::parts::servo::Servo;
 

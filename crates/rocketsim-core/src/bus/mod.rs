@@ -17,7 +17,6 @@
 pub mod icd;
 pub mod link458;
 pub mod mil1553;
-pub mod network;
 pub mod scaling;
 
 pub use link458::{Frame, FrameError, FrameReader, LinkFraming, Parity, crc16_ccitt_false};
@@ -26,3 +25,20 @@ pub use mil1553::{
     TransferFormat, Word, WordError, WordKind,
 };
 pub use scaling::{Encoded, FixedPoint, ScalingError};
+
+use scaling::round_half_away;
+
+/// The time `us` microseconds after `t_s`, s, counted on a 0.1 µs integer clock (the
+/// resolution of every wire time of the standard's words, gaps and responses), so that the
+/// record's times are exact decimals and a sum of wire times carries no float noise.
+pub fn wire_time(t_s: f64, us: f64) -> f64 {
+    let ticks = wire_ticks(t_s) + round_half_away(us * 10.0) as i64;
+    // One division of two integers exact in f64: the nearest double to the decimal.
+    ticks as f64 / 1e7
+}
+
+/// A time on the 0.1 µs wire clock, ticks (10 MHz) from t = 0: exact for every time
+/// [`wire_time`] gives.
+pub fn wire_ticks(t_s: f64) -> i64 {
+    round_half_away(t_s * 1e7) as i64
+}

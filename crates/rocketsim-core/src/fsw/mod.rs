@@ -1,6 +1,5 @@
 //! The flight computer: navigation, guidance, attitude control and allocation, phase manager.
 
-pub mod bus;
 pub mod computer;
 pub mod control;
 pub mod guidance;

@@ -2,7 +2,7 @@
 //! which segments fly together, whether it is still held down, where its actuators are. The
 //! sequence and the flight computer write it; the force layer and the dynamics read it.
 
-use super::Vehicle;
+use crate::model::Vehicle;
 use crate::na::Vector3;
 
 /// State of one engine in the sequence.
@@ -66,7 +66,7 @@ impl Config {
 
     /// The launch rail that guides the vehicle now: declared, released from the hold-down and
     /// not yet left.
-    pub fn rail<'a>(&self, v: &'a Vehicle) -> Option<&'a crate::forces::launch_rail::LaunchRail> {
+    pub fn rail<'a>(&self, v: &'a Vehicle) -> Option<&'a crate::env::launch_rail::LaunchRail> {
         v.initial
             .rail
             .as_ref()

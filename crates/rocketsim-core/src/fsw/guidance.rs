@@ -1,10 +1,33 @@
-//! Stage-2 perturbation guidance's target: the ballistic impact of a burnout state, its range
-//! and cross-range. The cut-off functional J(r, v) = k · (r, v) the flight software evaluates is
-//! [`crate::model::CutoffGains`] (declared with the vehicle); the gains are designed on the
-//! nominal trajectory by [`crate::campaign::guidance_design`], which flies the vehicle.
+//! Stage-2 perturbation guidance: the cut-off functional J(r, v) = k · (r, v) and the predicted
+//! cross-range on the declared gains ([`crate::model::CutoffGains`]), and the target they are
+//! designed for, the ballistic impact of a burnout state with its range and cross-range. The
+//! gains are designed on the nominal trajectory by [`crate::campaign::guidance_design`], which
+//! flies the vehicle.
 
 use crate::env::Environment;
+use crate::model::CutoffGains;
 use crate::na::Vector3;
+
+/// The cut-off functional and the predicted cross-range, the laws perturbation guidance flies
+/// on the declared gains.
+impl CutoffGains {
+    /// J(r, v) = k · (r, v), m.
+    pub fn j(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        let k = &self.k;
+        k[0] * r.x + k[1] * r.y + k[2] * r.z + k[3] * v.x + k[4] * v.y + k[5] * v.z
+    }
+
+    /// Predicted cross-range of the impact, H = h · (r, v) (to first order about the nominal), m.
+    pub fn crossrange(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        let h = &self.h;
+        h[0] * r.x + h[1] * r.y + h[2] * r.z + h[3] * v.x + h[4] * v.y + h[5] * v.z
+    }
+
+    /// How far J still is from J*, m: positive before the cut-off, ≤ 0 once it is due.
+    pub fn to_go(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        self.j_nominal - self.j(r, v)
+    }
+}
 
 /// Mean Earth radius used for ground ranges (IUGG R1), m.
 pub const MEAN_EARTH_RADIUS_M: f64 = 6_371_008.8;
@@ -139,6 +162,25 @@ pub fn bearing(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn j_is_linear_and_to_go_changes_sign_at_the_nominal_state() {
+        let g = CutoffGains {
+            k: [1.0, 2.0, 3.0, 10.0, 20.0, 30.0],
+            j_nominal: 0.0,
+            t_nominal_s: 0.0,
+            h: [0.0; 6],
+            h_nominal: 0.0,
+        };
+        let (r, v) = (Vector3::new(1.0, 1.0, 1.0), Vector3::new(0.1, 0.1, 0.1));
+        assert!((g.j(&r, &v) - 12.0).abs() < 1e-12);
+        let g = CutoffGains {
+            j_nominal: 12.0,
+            ..g
+        };
+        assert!(g.to_go(&r, &v).abs() < 1e-12);
+        assert!(g.to_go(&(r * 0.9), &(v * 0.9)) > 0.0);
+    }
+
     use super::*;
     use crate::env::environment::flat_vacuum;
 

@@ -12,7 +12,7 @@
 //! A vehicle that declares no messages gets [`default_layout`]s: the layout rocketsim had
 //! before ICDs could be declared, from `[scaling]`.
 
-use crate::avionics::bus::scaling::FixedPoint;
+use crate::bus::scaling::FixedPoint;
 
 /// What a message carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
