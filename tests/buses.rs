@@ -640,9 +640,10 @@ fn the_decoded_view_has_every_field_of_every_transfer_whose_words_crossed() {
 #[test]
 fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
     use rocketsim::bus::wire_time;
+    use rocketsim::model::network::MessageRef;
     use rocketsim::na::Vector3;
     use rocketsim::network::Network;
-    use rocketsim::parts::imu::ImuIncrements;
+    use rocketsim::parts::imu::{Imu, ImuErrors};
     let v = Vehicle::paper().unwrap();
     let decl = v.network.as_ref().unwrap();
     let stage2: Vec<usize> = (0..v.engines.len())
@@ -650,6 +651,41 @@ fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
         .collect();
     let boosters: Vec<usize> = (0..v.engines.len())
         .filter(|&e| v.engines[e].name.starts_with("booster"))
+        .collect();
+    // The words of each swing-angle message, every angle (0.01, -0.02) rad, the height 1 km.
+    let words_of = |m: MessageRef| -> Vec<u16> {
+        let msg = decl.message(m).unwrap();
+        let values: Vec<f64> = msg
+            .fields
+            .iter()
+            .map(|f| match f.name.as_str() {
+                "height" => 1000.0,
+                n if n.ends_with("_dy") => 0.01,
+                _ => -0.02,
+            })
+            .collect();
+        let mut words = Vec::new();
+        msg.encode_field_values(&values, &mut words);
+        words
+    };
+    let mil = decl.mil1553.as_ref().unwrap();
+    let servo = mil
+        .messages
+        .iter()
+        .position(|m| m.name == "servo2_commands")
+        .unwrap();
+    let servo_words = words_of(MessageRef::Mil1553(servo));
+    let link_words = words_of(MessageRef::Link458);
+    let sent = |m: MessageRef| -> Option<&[u16]> {
+        match m {
+            MessageRef::Mil1553(i) if i == servo => Some(servo_words.as_slice()),
+            MessageRef::Link458 => Some(link_words.as_slice()),
+            _ => None,
+        }
+    };
+    let direct: Vec<(usize, [f64; 2])> = (0..v.engines.len())
+        .filter(|e| !stage2.contains(e) && !boosters.contains(e))
+        .map(|e| (e, [0.01, -0.02]))
         .collect();
     // By hand: two IMU polls of 172 µs, then the servo command's command word and 8 data
     // words, 9 × 20 µs: the servo controller has its data 524 µs into the frame. Retried
@@ -662,15 +698,12 @@ fn a_swing_angle_command_reaches_its_servo_when_its_last_word_has_crossed() {
         let t = 10.0;
         n.begin_frame(t);
         for k in 0..v.imus.len() {
-            let _ = n.imu(t, k, &mut || ImuIncrements {
-                dv_m_s: Vector3::new(0.2, 0.0, 0.0),
-                dtheta_rad: Vector3::zeros(),
-                dt_s: 0.02,
-            });
+            let mut imu = Imu::new(&v.imus[k].name, ImuErrors::default(), 0);
+            imu.sample(0.02, &Vector3::new(10.0, 0.0, 0.0), &Vector3::zeros());
+            let _ = n.imu(t, k, &mut imu);
         }
-        let commands = vec![[0.01, -0.02]; v.engines.len()];
         let measured = vec![[0.0; 2]; v.engines.len()];
-        n.servo_commands(t, &commands, &measured, 1000.0, &|_| true);
+        n.servo_commands(t, &sent, &direct, &measured, &|_| true);
         let got: Vec<_> = n.deliveries().collect();
         assert_eq!(got.len(), v.engines.len());
         for d in &got {

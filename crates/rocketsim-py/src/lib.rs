@@ -1310,16 +1310,16 @@ impl Simulation {
                 pitch_deg.to_radians(),
                 yaw_deg.to_radians(),
                 roll_deg.to_radians(),
-            ]));
-            Ok(())
+            ]))
+            .map_err(PyValueError::new_err)
         })
     }
 
     /// Gives the attitude command back to the guidance program.
     fn clear_attitude(&self) -> PyResult<()> {
         self.running_mut("clear_attitude", |sim| {
-            sim.set_attitude_override(None);
-            Ok(())
+            sim.set_attitude_override(None)
+                .map_err(PyValueError::new_err)
         })
     }
 

@@ -228,6 +228,32 @@ impl MessageDecl {
         }
     }
 
+    /// The words of the message from its fields' values in their declared units, in the
+    /// order of [`MessageDecl::fields`] (a value that cannot be encoded, NaN, is sent as 0;
+    /// one beyond the field's range saturates). This is the flight software's side of the
+    /// codec: it gives each field as the ICD states it.
+    pub fn encode_field_values(&self, values: &[f64], words: &mut Vec<u16>) {
+        words.clear();
+        words.resize(self.words, 0);
+        for (f, x) in self.fields.iter().zip(values) {
+            let raw = f.scale.encode(*x).map_or(0, |e| e.raw);
+            if let Some(w) = words.get_mut(f.word) {
+                *w |= raw << f.shift;
+            }
+        }
+    }
+
+    /// The fields' values in their declared units, in the order of [`MessageDecl::fields`],
+    /// from the message's words (a field whose word is missing reads NaN).
+    pub fn decode_field_values(&self, words: &[u16], values: &mut Vec<f64>) {
+        values.clear();
+        values.extend(self.fields.iter().map(|f| {
+            words
+                .get(f.word)
+                .map_or(f64::NAN, |&w| f.scale.decode(w >> f.shift))
+        }));
+    }
+
     /// Each field with its value in its declared unit, from the words, in word then bit
     /// order.
     pub fn decode_fields(&self, words: &[u16]) -> Vec<(&FieldDecl, f64)> {

@@ -291,7 +291,7 @@ impl CoSimulation {
                     now.attitude_deg
                 ));
             }
-            sim.set_attitude_override(now.use_attitude.then(|| rad(now.attitude_deg)));
+            sim.set_attitude_override(now.use_attitude.then(|| rad(now.attitude_deg)))?;
         }
         if sim.has_computer() {
             for (e, engine) in self.vehicle.engines.iter().enumerate() {

@@ -2,7 +2,7 @@
 //! which segments fly together, whether it is still held down, where its actuators are. The
 //! sequence and the flight computer write it; the force layer and the dynamics read it.
 
-use crate::model::Vehicle;
+use crate::model::{Condition, Event, Trigger, Vehicle};
 use crate::na::Vector3;
 
 /// State of one engine in the sequence.
@@ -39,9 +39,6 @@ pub struct Config {
     pub gimbal_rad: Vec<[f64; 2]>,
     /// Reaction-control torque on the vehicle proper, body axes, N·m (held over the step).
     pub rcs_torque_n_m: Vector3<f64>,
-    /// The flight computer's navigation error (navigated minus true position, m, and
-    /// velocity, m/s) at its last cycle; zero where navigation is perfect (point mass).
-    pub nav_error: [Vector3<f64>; 2],
 }
 
 impl Config {
@@ -58,7 +55,6 @@ impl Config {
             attitude_override: None,
             gimbal_rad: vec![[0.0; 2]; v.engines.len()],
             rcs_torque_n_m: Vector3::zeros(),
-            nav_error: [Vector3::zeros(); 2],
         };
         c.rebuild_bodies(v);
         c
@@ -80,6 +76,33 @@ impl Config {
             (Some(ti), None) if t >= ti => Some(t - ti),
             _ => None,
         }
+    }
+
+    /// What the actions of event `ev` change at `t`: the engines it lights and cuts (each
+    /// once), the hold-down it releases, the rail it leaves, the joints it lets go. Returns
+    /// whether joints went (the bodies are regrouped, and the dynamics must follow).
+    pub fn apply_event(&mut self, v: &Vehicle, ev: &Event, t: f64) -> bool {
+        for &e in &ev.ignite {
+            if self.engines[e].ignited_at.is_none() {
+                self.engines[e].ignited_at = Some(t);
+            }
+        }
+        for &e in &ev.cutoff {
+            if self.engines[e].cut_at.is_none() {
+                self.engines[e].cut_at = Some(t);
+            }
+        }
+        if ev.release {
+            self.held_down = false;
+        }
+        if ev.trigger == Trigger::When(Condition::RailExit) {
+            self.on_launch_rail = false;
+        }
+        if ev.separate.is_empty() {
+            return false;
+        }
+        self.release(v, &ev.separate, t);
+        true
     }
 
     /// Lets the joints `joints` go together at time `t` (their devices fire) and regroups the

@@ -29,6 +29,25 @@ pub struct NetworkDecl {
     pub link458: Option<Link458Decl>,
 }
 
+/// One declared message of the network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum MessageRef {
+    /// The 1553B bus's message of this index ([`Mil1553Decl::messages`]).
+    Mil1553(usize),
+    /// The 458 link's message.
+    Link458,
+}
+
+impl NetworkDecl {
+    /// The declaration of message `m`.
+    pub fn message(&self, m: MessageRef) -> Option<&MessageDecl> {
+        match m {
+            MessageRef::Mil1553(i) => self.mil1553.as_ref()?.messages.get(i),
+            MessageRef::Link458 => self.link458.as_ref().map(|l| &l.message),
+        }
+    }
+}
+
 /// The 1553B bus: its timing and its terminals; the schedule is one slot per terminal
 /// message in each minor frame the terminal is due (a minor frame is one computer cycle).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -55,6 +74,13 @@ impl Mil1553Decl {
         self.messages
             .iter()
             .find(|m| m.terminal == terminal && m.kind == kind)
+    }
+
+    /// The index of terminal `terminal`'s message of `kind`.
+    pub fn message_index(&self, terminal: usize, kind: PayloadKind) -> Option<usize> {
+        self.messages
+            .iter()
+            .position(|m| m.terminal == terminal && m.kind == kind)
     }
 
     /// The message a command word addresses: its RT, subaddress and direction.

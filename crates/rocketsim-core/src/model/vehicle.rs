@@ -274,6 +274,83 @@ pub struct Event {
     pub end: bool,
 }
 
+impl Vehicle {
+    /// The events a run watches for itself, after the declared sequence (their indices follow
+    /// it): each fed tank's depletion (its engines flame out), the end of the launch rail,
+    /// and the impact on the ground (which ends the run).
+    pub fn watched_events(&self) -> Vec<Event> {
+        let v = self;
+        let mut events = Vec::new();
+        // Every fed tank can run dry: its engines then flame out, located like any condition.
+        let fed: Vec<Vec<usize>> = (0..v.tanks.len())
+            .map(|ti| {
+                (0..v.engines.len())
+                    .filter(|&e| v.engines[e].tank == ti)
+                    .collect()
+            })
+            .collect();
+        for (ti, tank) in v.tanks.iter().enumerate() {
+            if !fed[ti].is_empty() {
+                events.push(Event {
+                    cutoff: fed[ti].clone(),
+                    ..watched(
+                        format!("{}_depleted", tank.name),
+                        Condition::Depleted(ti),
+                        format!("tank `{}` ran dry: its engines flame out", tank.name),
+                    )
+                });
+            }
+        }
+        // A vehicle on a launch rail flies free once it has travelled the rail's length.
+        if let Some(rail) = &v.initial.rail {
+            events.push(watched(
+                crate::model::run::RAIL_EXIT_EVENT.into(),
+                Condition::RailExit,
+                format!(
+                    "the vehicle has travelled the launch rail's {} m: it flies free",
+                    rail.length_m
+                ),
+            ));
+        }
+        // Every run watches the ground: reaching it is an impact, and the run's end.
+        let ground = v.initial.ground_alt_m;
+        events.push(Event {
+            end: true,
+            ..watched(
+                crate::model::run::IMPACT_EVENT.into(),
+                Condition::Ground(ground),
+                format!("the vehicle proper reached the ground ({ground} m above the ellipsoid)"),
+            )
+        });
+        events
+    }
+
+    /// Every event of a run, in the order the event engine numbers them: the declared sequence,
+    /// then [`Vehicle::watched_events`].
+    pub fn events_flown(&self) -> Vec<Event> {
+        let mut all = self.sequence.clone();
+        all.extend(self.watched_events());
+        all
+    }
+}
+
+/// An event the simulation watches for itself (not declared in the file): fired by
+/// `condition`, with no action of its own unless the caller adds one.
+fn watched(name: String, condition: Condition, cause: String) -> Event {
+    Event {
+        name,
+        trigger: Trigger::When(condition),
+        cause,
+        ignite: vec![],
+        cutoff: vec![],
+        separate: vec![],
+        release: false,
+        switch_imu: None,
+        rcs: None,
+        end: false,
+    }
+}
+
 /// An inertial measurement unit fixed to a segment.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImuDecl {
@@ -573,6 +650,12 @@ mod overrides_as_toml {
 }
 
 impl Vehicle {
+    /// IMU `k`'s mounting point in the stack frame, m.
+    pub fn imu_mount_m(&self, k: usize) -> Vector3<f64> {
+        let d = &self.imus[k];
+        self.segments[d.segment].origin_in_stack_m + d.at_m
+    }
+
     /// Index of a segment by name.
     pub fn segment_index(&self, name: &str) -> Option<usize> {
         self.segments.iter().position(|s| s.name == name)

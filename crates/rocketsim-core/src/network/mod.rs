@@ -17,11 +17,11 @@ use crate::bus::link458::{Frame, FrameReader};
 use crate::bus::mil1553::{CommandWord, ModeCode, StatusWord, Timing, TransferFormat, Word};
 use crate::bus::wire_time;
 use crate::model::network::{
-    BusRecord, BusStats, FaultDecl, FaultKind, LOST_AFTER_CYCLES, Link458Decl, Mil1553Decl,
-    NetworkDecl, Role, TerminalDecl,
+    BusRecord, BusStats, FaultDecl, FaultKind, LOST_AFTER_CYCLES, Link458Decl, MessageRef,
+    Mil1553Decl, NetworkDecl, Role, TerminalDecl,
 };
 use crate::na::Vector3;
-use crate::parts::imu::ImuIncrements;
+use crate::parts::imu::{Imu, ImuIncrements};
 
 /// A swing-angle command as a servo controller received it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +32,15 @@ pub struct ServoDelivery {
     pub engine: usize,
     /// The commanded swing angles (δy, δz), rad, as the words carried them.
     pub angles_rad: [f64; 2],
+}
+
+/// What the computer receives of an IMU's poll.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ImuDelivery<'a> {
+    /// The words of its declared message, as they crossed the bus.
+    Words(&'a [u16]),
+    /// The increments of an IMU on no bus, as they are.
+    Direct(ImuIncrements),
 }
 
 /// What happened on the network that the flight must hear of.
@@ -71,8 +80,10 @@ pub struct Network {
     lost: Vec<bool>,
     /// Per IMU: counts not yet sent (the residue below one LSB and what saturation held back).
     residue: Vec<(Vector3<f64>, Vector3<f64>)>,
-    /// Per IMU: the interval its unsent counts cover, s.
-    pending_dt: Vec<f64>,
+    /// Per 1553B message: the words of its last read-back of measured angles, and whether
+    /// they have not been taken yet.
+    read_back: Vec<Vec<u16>>,
+    read_back_fresh: Vec<bool>,
     /// Per engine: the swing angles its servo controller last received, rad.
     servo_input: Vec<[f64; 2]>,
     /// The commands received and not yet taken by the servos.
@@ -96,7 +107,6 @@ struct Scratch {
     values: Vec<f64>,
     words: Vec<u16>,
     decoded: Vec<f64>,
-    on_bus: Vec<bool>,
 }
 
 impl Network {
@@ -110,6 +120,9 @@ impl Network {
         let nt = decl
             .and_then(|d| d.mil1553.as_ref())
             .map_or(0, |m| m.terminals.len());
+        let n_messages = decl
+            .and_then(|d| d.mil1553.as_ref())
+            .map_or(0, |m| m.messages.len());
         let link = decl
             .and_then(|d| d.link458.as_ref())
             .map_or("458".to_string(), |l| l.name.clone());
@@ -141,7 +154,8 @@ impl Network {
             failures: vec![0; nt],
             lost: vec![false; nt],
             residue: vec![(Vector3::zeros(), Vector3::zeros()); n_imus],
-            pending_dt: vec![0.0; n_imus],
+            read_back: vec![Vec::new(); n_messages],
+            read_back_fresh: vec![false; n_messages],
             servo_input: vec![[0.0; 2]; n_engines],
             deliveries: Vec::with_capacity(2 * n_engines),
             sequence_458: 0,
@@ -489,157 +503,137 @@ impl Network {
         elapsed_us
     }
 
-    /// The bus controller polls IMU `k` (if it is due): `read` takes the increments from the
+    /// The bus controller polls IMU `k` (if it is due): its increments are taken from the
     /// IMU's accumulators only when a transfer carries them (a failed poll leaves them to the
-    /// next). Returns the increments the computer receives, decoded from their words.
-    pub fn imu(
-        &mut self,
-        t: f64,
-        k: usize,
-        read: &mut dyn FnMut() -> ImuIncrements,
-    ) -> Option<ImuIncrements> {
+    /// next). Returns what the computer receives: the message's words as they crossed, or,
+    /// for an IMU on no bus, its increments themselves.
+    pub fn imu(&mut self, t: f64, k: usize, imu: &mut Imu) -> Option<ImuDelivery<'_>> {
         let Some(decl) = self.decl.clone() else {
-            return Some(read());
+            return Some(ImuDelivery::Direct(imu.read()));
         };
         let Some(i) = decl
             .mil1553
             .as_ref()
             .and_then(|m| m.terminals.iter().position(|t| t.role == Role::Imu(k)))
         else {
-            return Some(read());
+            return Some(ImuDelivery::Direct(imu.read()));
         };
         let Some(msg) = decl
             .mil1553
             .as_ref()
             .and_then(|m| m.message(i, PayloadKind::ImuIncrements))
         else {
-            return Some(read());
+            return Some(ImuDelivery::Direct(imu.read()));
         };
         if !self.due(msg) {
             return None;
         }
         // The RT accumulates: what it could not send (below one count, held back by
         // saturation, or on a failed poll) goes out with the next poll.
-        let inc = read();
+        let inc = imu.read();
         let (mut dv, mut dth) = self.residue[k];
         dv += inc.dv_m_s;
         dth += inc.dtheta_rad;
-        self.pending_dt[k] += inc.dt_s;
         let values = [dv.x, dv.y, dv.z, dth.x, dth.y, dth.z];
         let mut sc = std::mem::take(&mut self.scratch);
         msg.encode_into(&values, &mut sc.words);
         // What the words carry is what the computer receives, when they cross.
         msg.decode_into(&sc.words, values.len(), &mut sc.decoded);
-        let delivered = match self.transfer(t, i, msg.subaddress, None, &sc.words) {
-            Some(_) => {
-                let got = &sc.decoded;
-                self.residue[k] = (dv - vec3(&got[0..3]), dth - vec3(&got[3..6]));
-                let dt_s = std::mem::take(&mut self.pending_dt[k]);
-                Some(ImuIncrements {
-                    dv_m_s: vec3(&got[0..3]),
-                    dtheta_rad: vec3(&got[3..6]),
-                    dt_s,
-                })
-            }
-            None => {
-                self.residue[k] = (dv, dth);
-                None
-            }
-        };
+        let delivered = self
+            .transfer(t, i, msg.subaddress, None, &sc.words)
+            .is_some();
+        if delivered {
+            let got = &sc.decoded;
+            self.residue[k] = (dv - vec3(&got[0..3]), dth - vec3(&got[3..6]));
+        } else {
+            self.residue[k] = (dv, dth);
+        }
         self.scratch = sc;
-        delivered
+        delivered.then_some(ImuDelivery::Words(&self.scratch.words))
     }
 
-    /// The bus controller sends the computer's swing-angle commands (rad, per engine) to the
-    /// servo controllers and the 458 link, and reads back the measured angles (`measured`,
-    /// per engine, for the record). An engine's servo input changes only when a message
-    /// carried its command; `height_m` goes to the boosters on the 458 link, while any of its
-    /// engines is still on the vehicle (`on_vehicle` of an engine's index).
-    pub fn servo_commands(
+    /// The words of the last frame's read-back of the servo controllers' measured angles
+    /// (the 1553B message of index `message`), if a transfer carried them since they were
+    /// last taken.
+    pub fn take_read_back(&mut self, message: usize) -> Option<&[u16]> {
+        let fresh = self.read_back_fresh.get_mut(message)?;
+        std::mem::take(fresh).then(|| self.read_back[message].as_slice())
+    }
+
+    /// The bus controller sends the flight software's swing-angle commands: `sent` gives the
+    /// words the flight software sent of each declared message (servo controllers' commands,
+    /// the 458 frame), `direct` the commands (engine, δy, δz in rad) of engines no bus
+    /// carries, which their nozzles take at once. It reads back the measured angles
+    /// (`measured`, per engine) for the flight software's next cycle. An engine's servo input
+    /// changes only when a message carried its command; nothing goes on the 458 link once
+    /// none of its engines is on the vehicle (`on_vehicle` of an engine's index).
+    pub fn servo_commands<'s>(
         &mut self,
         t: f64,
-        commands: &[[f64; 2]],
+        sent: &'s dyn Fn(MessageRef) -> Option<&'s [u16]>,
+        direct: &[(usize, [f64; 2])],
         measured: &[[f64; 2]],
-        height_m: f64,
         on_vehicle: &dyn Fn(usize) -> bool,
     ) {
+        for &(e, c) in direct {
+            self.deliver(t, e, c);
+        }
         let Some(decl) = self.decl.clone() else {
-            for (e, c) in commands.iter().enumerate() {
-                self.deliver(t, e, *c);
-            }
             return;
         };
         let mut sc = std::mem::take(&mut self.scratch);
-        sc.on_bus.clear();
-        sc.on_bus.resize(commands.len(), false);
         if let Some(m) = &decl.mil1553 {
             for (i, term) in m.terminals.iter().enumerate() {
                 let Role::Servo(engines) = &term.role else {
                     continue;
                 };
-                for &e in engines {
-                    sc.on_bus[e] = true;
-                }
-                let flat = |a: &[[f64; 2]], out: &mut Vec<f64>| {
-                    out.clear();
-                    out.extend(engines.iter().flat_map(|&e| a[e]));
-                };
-                if let Some(msg) = m.message(i, PayloadKind::ServoCommands)
-                    && self.due(msg)
+                if let Some(k) = m.message_index(i, PayloadKind::ServoCommands)
+                    && self.due(&m.messages[k])
+                    && let Some(words) = sent(MessageRef::Mil1553(k))
                 {
-                    flat(commands, &mut sc.values);
-                    msg.encode_into(&sc.values, &mut sc.words);
-                    if let Some(at_s) = self.transfer(t, i, msg.subaddress, Some(&sc.words), &[]) {
-                        msg.decode_into(&sc.words, 2 * engines.len(), &mut sc.decoded);
+                    let msg = &m.messages[k];
+                    if let Some(at_s) = self.transfer(t, i, msg.subaddress, Some(words), &[]) {
+                        msg.decode_into(words, 2 * engines.len(), &mut sc.decoded);
                         for (&e, w) in engines.iter().zip(sc.decoded.chunks(2)) {
                             self.deliver(at_s, e, [w[0], w[1]]);
                         }
                     }
                 }
-                if let Some(msg) = m.message(i, PayloadKind::ServoMeasured)
-                    && self.due(msg)
+                if let Some(k) = m.message_index(i, PayloadKind::ServoMeasured)
+                    && self.due(&m.messages[k])
                 {
-                    flat(measured, &mut sc.values);
+                    let msg = &m.messages[k];
+                    sc.values.clear();
+                    sc.values.extend(engines.iter().flat_map(|&e| measured[e]));
                     msg.encode_into(&sc.values, &mut sc.words);
-                    let _ = self.transfer(t, i, msg.subaddress, None, &sc.words);
+                    if self
+                        .transfer(t, i, msg.subaddress, None, &sc.words)
+                        .is_some()
+                    {
+                        self.read_back[k].clone_from(&sc.words);
+                        self.read_back_fresh[k] = true;
+                    }
                 }
             }
         }
-        if let Some(l) = &decl.link458 {
-            for &e in &l.engines {
-                sc.on_bus[e] = true;
-            }
+        if let Some(l) = &decl.link458
+            && let Some(words) = sent(MessageRef::Link458)
+        {
             // Separated, the boosters are no longer at the line's end: nothing is sent.
             if l.engines.iter().any(|&e| on_vehicle(e)) {
-                self.link458(t, l, commands, height_m, &mut sc);
-            }
-        }
-        // Engines no bus carries (no servo, or not wired): their nozzles take the command as
-        // it is (validation refuses a gimballed engine off the buses when buses are declared).
-        for (e, c) in commands.iter().enumerate() {
-            if !sc.on_bus[e] {
-                self.deliver(t, e, *c);
+                self.link458(t, l, words, &mut sc);
             }
         }
         self.scratch = sc;
     }
 
-    /// One 458 frame: the height (unsigned) and each carried engine's two swing angles.
-    fn link458(
-        &mut self,
-        t: f64,
-        l: &Link458Decl,
-        commands: &[[f64; 2]],
-        height_m: f64,
-        sc: &mut Scratch,
-    ) {
+    /// One 458 frame of the words `words` the flight software sent: the height (unsigned)
+    /// and each carried engine's two swing angles.
+    fn link458(&mut self, t: f64, l: &Link458Decl, words: &[u16], sc: &mut Scratch) {
         let msg = &l.message;
         let n_slots = 1 + 2 * l.engines.len();
-        sc.values.clear();
-        sc.values.push(height_m.max(0.0));
-        sc.values
-            .extend(l.engines.iter().flat_map(|&e| commands[e]));
-        msg.encode_into(&sc.values, &mut sc.words);
+        sc.words.clear();
+        sc.words.extend_from_slice(words);
         let payload: Vec<u8> = sc.words.iter().flat_map(|w| w.to_be_bytes()).collect();
         let frame = Frame {
             source: l.source,

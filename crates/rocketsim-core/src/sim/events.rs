@@ -5,6 +5,7 @@ use crate::dynamics::Dynamics;
 use crate::error::{Error, InputError};
 use crate::forces::Config;
 use crate::model::{Condition, Event, Quantity, Trigger, Vehicle};
+use crate::na::Vector3;
 
 pub(super) struct EventEngine {
     events: Vec<Event>,
@@ -13,6 +14,10 @@ pub(super) struct EventEngine {
     sensor_kg: Vec<f64>,
     /// Per tank, the engines it feeds (a depletion matters only while one of them burns).
     fed: Vec<Vec<usize>>,
+    /// The navigated minus the true state (position m, velocity m/s) the guidance cut-off is
+    /// evaluated on; `None` while the flight software reports no navigation (the cut-off then
+    /// never comes of itself).
+    nav_offset: Option<[Vector3<f64>; 2]>,
 }
 
 impl EventEngine {
@@ -32,7 +37,7 @@ impl EventEngine {
                 .into());
             }
         }
-        // Every fed tank can run dry: its engines then flame out, located like any condition.
+        events.extend(v.watched_events());
         let fed: Vec<Vec<usize>> = (0..v.tanks.len())
             .map(|ti| {
                 (0..v.engines.len())
@@ -40,39 +45,6 @@ impl EventEngine {
                     .collect()
             })
             .collect();
-        for (ti, tank) in v.tanks.iter().enumerate() {
-            if !fed[ti].is_empty() {
-                events.push(Event {
-                    cutoff: fed[ti].clone(),
-                    ..watched(
-                        format!("{}_depleted", tank.name),
-                        Condition::Depleted(ti),
-                        format!("tank `{}` ran dry: its engines flame out", tank.name),
-                    )
-                });
-            }
-        }
-        // A vehicle on a launch rail flies free once it has travelled the rail's length.
-        if let Some(rail) = &v.initial.rail {
-            events.push(watched(
-                crate::model::run::RAIL_EXIT_EVENT.into(),
-                Condition::RailExit,
-                format!(
-                    "the vehicle has travelled the launch rail's {} m: it flies free",
-                    rail.length_m
-                ),
-            ));
-        }
-        // Every run watches the ground: reaching it is an impact, and the run's end.
-        let ground = v.initial.ground_alt_m;
-        events.push(Event {
-            end: true,
-            ..watched(
-                crate::model::run::IMPACT_EVENT.into(),
-                Condition::Ground(ground),
-                format!("the vehicle proper reached the ground ({ground} m above the ellipsoid)"),
-            )
-        });
         let scheduled = events
             .iter()
             .map(|e| {
@@ -94,7 +66,20 @@ impl EventEngine {
             events,
             sensor_kg,
             fed,
+            nav_offset: Some([Vector3::zeros(); 2]),
         })
+    }
+
+    /// The navigated minus the true state from now on (see [`EventEngine::nav_offset`]).
+    pub(super) fn set_nav_offset(&mut self, offset: Option<[Vector3<f64>; 2]>) {
+        self.nav_offset = offset;
+    }
+
+    /// Event `i` is commanded to fire at `t` (unless it has fired, or is due earlier).
+    pub(super) fn command(&mut self, i: usize, t: f64) {
+        if i < self.events.len() && self.fired[i].is_none() {
+            self.scheduled[i] = Some(self.scheduled[i].map_or(t, |s| s.min(t)));
+        }
     }
 
     pub(super) fn event(&self, i: usize) -> &Event {
@@ -190,32 +175,19 @@ impl EventEngine {
                 }
                 None => f64::INFINITY,
             },
-            Condition::GuidanceCutoff => match v.computer.as_ref().and_then(|c| c.cutoff) {
-                // J of the navigated state: the truth plus the computer's navigation error.
-                Some(g) => {
-                    let (r, vel) = d.position_velocity();
-                    g.to_go(&(r + cfg.nav_error[0]), &(vel + cfg.nav_error[1]))
+            Condition::GuidanceCutoff => {
+                match (v.computer.as_ref().and_then(|c| c.cutoff), self.nav_offset) {
+                    // J of the navigated state: the truth plus the navigation error of the
+                    // flight software's last cycle, carried forward by the vehicle's motion
+                    // between its cycles, so that the instant is located inside the step.
+                    (Some(g), Some([dr, dv])) => {
+                        let (r, vel) = d.position_velocity();
+                        g.to_go(&(r + dr), &(vel + dv))
+                    }
+                    _ => f64::INFINITY,
                 }
-                None => f64::INFINITY,
-            },
+            }
         }
-    }
-}
-
-/// An event the simulation watches for itself (not declared in the file): fired by
-/// `condition`, with no action of its own unless the caller adds one.
-fn watched(name: String, condition: Condition, cause: String) -> Event {
-    Event {
-        name,
-        trigger: Trigger::When(condition),
-        cause,
-        ignite: vec![],
-        cutoff: vec![],
-        separate: vec![],
-        release: false,
-        switch_imu: None,
-        rcs: None,
-        end: false,
     }
 }
 

@@ -2,8 +2,12 @@
 //! the crossing times of state-dependent events (located inside the step), event actions
 //! applied where they happen, and the recorder fed at its interval and at every event.
 
+mod avionics;
 mod events;
+mod flight_software;
 mod options;
+
+use flight_software::FlightWare;
 
 pub use crate::model::run::{Fidelity, IMPACT_EVENT, MAX_STEPS, RAIL_EXIT_EVENT, step_count};
 pub use options::RunOptions;
@@ -11,9 +15,10 @@ pub use options::RunOptions;
 use crate::dynamics::{Dynamics, Multibody, PointMass, RigidBody};
 use crate::error::{Error, InputError};
 use crate::forces::Config;
-use crate::fsw::computer::FlightComputer;
+use crate::fsw::{BuiltinFlightSoftware, FlightSoftware, Interface};
+use crate::model::Vehicle;
 use crate::model::network::{FaultDecl, check_fault};
-use crate::model::{Condition, Trigger, Vehicle};
+use crate::na::Vector3;
 use crate::network::Network;
 use crate::record::{EventRecord, Flight, GimbalSample, GncSample, Outcome, Sample};
 
@@ -37,8 +42,9 @@ fn to_ns(name: &str, t: f64) -> Result<i64, InputError> {
 pub struct Simulation {
     vehicle: Vehicle,
     dynamics: Box<dyn Dynamics>,
-    /// The flight computer (rigid body with a declared computer and IMU).
-    computer: Option<FlightComputer>,
+    /// The flight software of the vehicle's flight computer (a granularity with attitude
+    /// dynamics and a declared `[computer]`), with the avionics it flies on the plant side.
+    fsw: Option<FlightWare>,
     /// Physics steps per computer cycle.
     cycle_ticks: i64,
     cfg: Config,
@@ -69,6 +75,9 @@ pub struct Simulation {
     guard_tripped: Option<(&'static str, String)>,
     /// Where the vehicle proper reached the ground (the granularity records the spent bodies').
     proper_impact: Option<crate::record::Impact>,
+    /// The flight software's navigated minus the true state at its last cycle (see
+    /// [`Simulation::nav_offset`]).
+    nav_offset: Option<[Vector3<f64>; 2]>,
     /// The event conditions at a step's start and end, kept so that a step allocates nothing.
     conditions: [Vec<(usize, f64)>; 2],
     /// Whether the recorded samples are placed on the ground track ([`RunOptions::ground_track`]).
@@ -76,8 +85,29 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Prepares a run of `vehicle` (fires the events due at the start time).
+    /// Prepares a run of `vehicle` (fires the events due at the start time), its flight
+    /// computer (at a granularity with attitude dynamics, where `[computer]` is declared)
+    /// flown by the built-in flight software.
     pub fn new(vehicle: &Vehicle, opts: &RunOptions) -> Result<Simulation, Error> {
+        Self::build(vehicle, opts, None)
+    }
+
+    /// Prepares a run of `vehicle` whose flight computer runs `software` instead of the
+    /// built-in flight software. An error at the point mass (no attitude dynamics to fly) or
+    /// for a vehicle without `[computer]`.
+    pub fn with_flight_software(
+        vehicle: &Vehicle,
+        opts: &RunOptions,
+        software: Box<dyn FlightSoftware>,
+    ) -> Result<Simulation, Error> {
+        Self::build(vehicle, opts, Some(software))
+    }
+
+    fn build(
+        vehicle: &Vehicle,
+        opts: &RunOptions,
+        software: Option<Box<dyn FlightSoftware>>,
+    ) -> Result<Simulation, Error> {
         if !opts.fidelity.is_available() {
             let ok: Vec<&str> = Fidelity::NAMES
                 .iter()
@@ -187,9 +217,49 @@ impl Simulation {
             Fidelity::Multibody => Box::new(Multibody::new(&v, &cfg, v.sim.start_s)),
             _ => Box::new(PointMass::new(&v, v.sim.start_s)),
         };
-        let computer = dynamics
-            .sensed(&v, &cfg, v.sim.start_s)
-            .and_then(|truth| FlightComputer::new(&v, opts.seed, &truth));
+        let truth = dynamics.sensed(&v, &cfg, v.sim.start_s);
+        let software = match (software, &truth) {
+            (Some(s), Some(_)) => {
+                if v.computer.is_none() {
+                    return Err(InputError::new(
+                        v.source.vehicle_name(),
+                        "a flight software needs the vehicle's flight computer: declare `[computer]` (its cycle_s) and its IMUs",
+                    )
+                    .with_key("computer")
+                    .into());
+                }
+                Some(s)
+            }
+            (Some(_), None) => {
+                return Err(InputError::new(
+                    "<option>",
+                    format!(
+                        "a flight software flies a granularity with attitude dynamics (rigid-body or multibody), not the {}",
+                        opts.fidelity.name()
+                    ),
+                )
+                .with_key("fidelity")
+                .into());
+            }
+            (None, Some(_)) => None,
+            (None, None) => None,
+        };
+        let computer = match truth {
+            Some(truth) if v.computer.is_some() => {
+                let interface = Interface::of(&v);
+                let software: Box<dyn FlightSoftware> = match software {
+                    Some(s) => s,
+                    None => Box::new(
+                        BuiltinFlightSoftware::new(&v, &interface)
+                            .expect("a vehicle with a computer has its built-in flight software"),
+                    ),
+                };
+                Some(FlightWare::start(
+                    &v, opts.seed, interface, software, &truth,
+                )?)
+            }
+            _ => None,
+        };
         let cycle_ns = to_ns(
             "computer.cycle_s",
             v.computer.as_ref().map_or(dt, |c| c.cycle_s),
@@ -248,7 +318,7 @@ impl Simulation {
             vehicle: v,
             dynamics,
             cfg,
-            computer,
+            fsw: computer,
             cycle_ticks,
             events,
             flight,
@@ -267,8 +337,21 @@ impl Simulation {
             guard_tripped: None,
             proper_impact: None,
             conditions: Default::default(),
+            nav_offset: None,
             ground_track: opts.ground_track,
         };
+        // Where the flight software starts, from the ground's alignment.
+        if let Some(fw) = &sim.fsw
+            && let Some(s) = sim
+                .dynamics
+                .sensed(&sim.vehicle, &sim.cfg, sim.vehicle.sim.start_s)
+        {
+            sim.nav_offset = fw.telemetry.navigation.map(|n| {
+                let (r_true, v_true) = s.point(&sim.vehicle.imu_mount_m(n.imu));
+                [n.r_m - r_true, n.v_m_s - v_true]
+            });
+        }
+        sim.events.set_nav_offset(sim.nav_offset());
         let t0 = sim.time();
         sim.fire_due(t0);
         sim.record(t0);
@@ -300,10 +383,16 @@ impl Simulation {
         &self.cfg
     }
 
-    /// Replaces the attitude command (pitch, yaw, roll in rad) until cleared with `None`.
-    pub fn set_attitude_override(&mut self, attitude: Option<[f64; 3]>) {
+    /// Replaces the attitude command (pitch, yaw, roll in rad) until cleared with `None`: the
+    /// point mass takes it as its attitude, a flight software steers to it from its next cycle
+    /// (an error if it takes no such command).
+    pub fn set_attitude_override(&mut self, attitude: Option<[f64; 3]>) -> Result<(), String> {
+        if let Some(fw) = self.fsw.as_mut() {
+            fw.software.command_attitude(attitude)?;
+        }
         self.cfg.attitude_override = attitude;
         self.dynamics.reconfigured();
+        Ok(())
     }
 
     /// Adds a horizontal wind (north, east, m/s: where the air goes) to the declared wind at
@@ -355,9 +444,9 @@ impl Simulation {
         if command.is_some_and(|c| !c.iter().all(|x| x.is_finite())) {
             return Err(format!("the swing angles of `{engine}` must be finite"));
         }
-        match self.computer.as_mut() {
-            Some(c) => {
-                c.set_gimbal_override(e, command);
+        match self.fsw.as_mut() {
+            Some(fw) => {
+                fw.gimbal_override[e] = command;
                 Ok(())
             }
             None => Err(
@@ -383,7 +472,7 @@ impl Simulation {
 
     /// Whether a flight computer flies this run (rigid body or multibody with `[computer]`).
     pub fn has_computer(&self) -> bool {
-        self.computer.is_some()
+        self.fsw.is_some()
     }
 
     /// Every bus transfer so far.
@@ -479,7 +568,7 @@ impl Simulation {
 
     /// The ticks of the next span that ends no later than tick `limit`.
     fn span_ticks(&self, limit: i64) -> i64 {
-        if self.computer.is_some() || !self.dynamics.controls_its_error() {
+        if self.fsw.is_some() || !self.dynamics.controls_its_error() {
             return 1;
         }
         let to_record = self.record_every - self.tick.rem_euclid(self.record_every);
@@ -724,13 +813,13 @@ impl Simulation {
                 .into_iter()
                 .flatten()
                 .fold(t1, f64::min);
-            if let Some(c) = self.computer.as_mut() {
+            if let Some(fw) = self.fsw.as_mut() {
                 // The actuators first: the sensing at the start must see the forces of the step.
-                if c.apply(&mut self.cfg) {
+                if fw.avionics.apply(&mut self.cfg) {
                     self.dynamics.actuators_moved();
                 }
                 if let Some(s0) = self.dynamics.sensed(&self.vehicle, &self.cfg, tc) {
-                    c.begin_step(s0);
+                    fw.avionics.begin_step(s0);
                 }
             }
             self.dynamics.checkpoint();
@@ -788,132 +877,111 @@ impl Simulation {
 
     /// The computer's view of the vehicle proper now, for the recorder.
     fn gnc_sample(&self) -> GncSample {
-        let [dr, dv] = self.cfg.nav_error;
         let (r, v) = self.dynamics.position_velocity();
         // The cut-off functional applies wherever a cut-off is declared (the point mass
-        // evaluates it on the true state); the rest only where a computer flies.
+        // evaluates it on the true state); the rest only where a flight software flies.
+        let offset = self.nav_offset();
         let to_go = self
             .vehicle
             .computer
             .as_ref()
             .and_then(|c| c.cutoff)
-            .map_or(f64::NAN, |g| g.to_go(&(r + dr), &(v + dv)));
-        if self.computer.is_none() {
+            .zip(offset)
+            .map_or(f64::NAN, |(g, [dr, dv])| g.to_go(&(r + dr), &(v + dv)));
+        let Some(fw) = &self.fsw else {
             return GncSample {
                 cutoff_to_go_m: to_go,
                 ..GncSample::NOT_APPLICABLE
             };
-        }
+        };
+        let [dr, dv] = offset.unwrap_or([Vector3::repeat(f64::NAN); 2]);
         GncSample {
-            attitude_error_rad: self
-                .computer
-                .as_ref()
-                .map_or([0.0; 3], |c| c.status().attitude_error_rad),
+            attitude_error_rad: fw.telemetry.attitude_error_rad,
             nav_error_m: [dr.x, dr.y, dr.z],
             nav_error_m_s: [dv.x, dv.y, dv.z],
             cutoff_to_go_m: to_go,
-            lateral_yaw_rad: self
-                .computer
-                .as_ref()
-                .map_or(0.0, |c| c.status().lateral_yaw_rad),
+            lateral_yaw_rad: fw.telemetry.lateral_yaw_rad,
+        }
+    }
+
+    /// The navigated minus the true state of the vehicle proper's reference point (position
+    /// m, velocity m/s): zero where no flight software flies (the point mass navigates on the
+    /// truth); where one does, its last navigated state less the truth at the mounting point
+    /// of the IMU it navigates on, at its last cycle, held between its cycles (None while it
+    /// reports no navigation).
+    fn nav_offset(&self) -> Option<[Vector3<f64>; 2]> {
+        match &self.fsw {
+            None => Some([Vector3::zeros(); 2]),
+            Some(_) => self.nav_offset,
         }
     }
 
     /// A committed sub-step of `h` seconds ended at `t`: the avionics sample it.
     fn end_substep(&mut self, h: f64, t: f64) {
-        if let Some(c) = self.computer.as_mut()
+        if let Some(fw) = self.fsw.as_mut()
             && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
         {
-            c.end_step(&self.vehicle, &self.cfg, t, h, &s);
+            fw.avionics.end_step(&self.vehicle, &self.cfg, t, h, &s);
         }
     }
 
-    /// One flight-computer cycle at `t`; its navigation error goes to the cut-off functional.
+    /// One flight-computer cycle at `t`.
     ///
     /// The cycle is one minor frame of the bus schedule: the IMUs on the vehicle proper are
-    /// polled, the computer works on what arrived, and its commands go out to the servo
-    /// controllers and the 458 link; the servos take what those received, from when its last
-    /// word arrived.
+    /// polled, the flight software works on what arrived, and its commands go out to the
+    /// servo controllers and the 458 link; the servos take what those received, from when
+    /// its last word arrived.
     fn computer_cycle(&mut self, t: f64) {
         self.network.begin_frame(t);
-        let Some(c) = self.computer.as_mut() else {
+        let Some(fw) = self.fsw.as_mut() else {
             return;
         };
         let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t) else {
             return;
         };
+        fw.receive(&self.vehicle, &self.cfg, t, &mut self.network);
+        if let Err(e) = fw.run(t) {
+            let msg = format!("the flight software failed at t = {t:.3} s: {e}");
+            self.stop(t, e.outcome, msg);
+            return;
+        }
         let v = &self.vehicle;
-        let mut delivered = vec![None; v.imus.len()];
-        for (k, d) in delivered.iter_mut().enumerate() {
-            if self.cfg.bodies[0].contains(&v.imus[k].segment) {
-                *d = self.network.imu(t, k, &mut || c.read_imu(k));
-            }
-        }
-        // An IMU the bus has lost: navigation falls back on another on the vehicle proper.
-        let mut lost_nav = None;
-        if let Some(k) = c.active_imu()
-            && let Some(term) = self.network.imu_terminal(k).map(|t| t.name.clone())
-            && self.network.terminal_lost(&term)
-        {
-            let other = (0..v.imus.len()).find(|&j| {
-                j != k
-                    && self.cfg.bodies[0].contains(&v.imus[j].segment)
-                    && self
-                        .network
-                        .imu_terminal(j)
-                        .is_some_and(|tj| !self.network.terminal_lost(&tj.name))
-            });
-            match other {
-                Some(j) => {
-                    c.switch_imu(v, j, &s, None);
-                    let cause = format!(
-                        "IMU `{}` lost on the bus: navigation continues on `{}`",
-                        v.imus[k].name, v.imus[j].name
-                    );
-                    self.flight.events.push(EventRecord {
-                        time_s: t,
-                        name: "imu_failover".into(),
-                        cause,
-                        cuts_off: false,
-                    });
-                    delivered[k] = delivered[j].take();
-                }
-                None => {
-                    lost_nav = Some(format!(
-                        "IMU `{}` lost on the bus and no other IMU on the vehicle proper answers: navigation is lost",
-                        v.imus[k].name
-                    ));
-                }
-            }
-        }
-        // A cycle in which the IMU in use did not answer navigates on another IMU's
-        // increments (the same rotation; its specific force differs by the rotational terms
-        // over the lever arm, millimetres per second squared here), so that a failing IMU
-        // costs the navigation nothing while the computer decides it is lost.
-        let active = c.active_imu();
-        let inc = active.and_then(|k| {
-            delivered[k]
-                .take()
-                .or_else(|| delivered.iter_mut().find_map(|d| d.take()))
+        self.nav_offset = fw.telemetry.navigation.map(|n| {
+            let (r_true, v_true) = s.point(&v.imu_mount_m(n.imu));
+            [n.r_m - r_true, n.v_m_s - v_true]
         });
-        c.cycle(v, &self.cfg, t, &s, inc);
-        let st = c.status();
-        self.cfg.nav_error = [st.nav_error_m, st.nav_error_m_s];
-        let height = c
-            .navigation()
-            .map_or(0.0, |n| v.environment.altitude(&n.r_m, t));
+        self.events.set_nav_offset(self.nav_offset);
+        let notices = std::mem::take(&mut fw.out.telemetry.notices);
+        let stop = fw.out.telemetry.stop.take();
+        for (name, cause) in notices {
+            self.flight.events.push(EventRecord {
+                time_s: t,
+                name,
+                cause,
+                cuts_off: false,
+            });
+        }
         let proper = &self.cfg.bodies[0];
         let on_vehicle = |e: usize| proper.contains(&v.engines[e].segment);
-        self.network
-            .servo_commands(t, c.commands(), &c.measured(), height, &on_vehicle);
-        c.receive_servo_commands(t, self.network.deliveries());
-        if c.apply(&mut self.cfg) {
+        fw.send(v, t, &mut self.network, &on_vehicle);
+        if fw.avionics.apply(&mut self.cfg) {
             self.dynamics.actuators_moved();
         }
         self.network_notices();
-        if let Some(msg) = lost_nav {
-            self.stop(t, "navigation_lost", msg);
+        if let Some((name, msg)) = stop {
+            self.stop(t, &name, msg);
+            return;
         }
+        // The events it commands: each at its time, at once if that is not later than now.
+        let commands: Vec<(usize, f64)> = self
+            .fsw
+            .as_ref()
+            .map(|fw| fw.commanded_events().collect())
+            .unwrap_or_default();
+        for (i, at) in commands {
+            self.events.command(i, at.max(t));
+        }
+        self.fire_due(t);
     }
 
     /// Finds where event `idx`'s condition crosses zero between ta (g > 0) and tb (g ≤ 0) by
@@ -990,25 +1058,9 @@ impl Simulation {
             self.stop(t, "sequencer_no_response", msg);
             return;
         }
-        for &e in &ev.ignite {
-            if self.cfg.engines[e].ignited_at.is_none() {
-                self.cfg.engines[e].ignited_at = Some(t);
-            }
-        }
-        for &e in &ev.cutoff {
-            if self.cfg.engines[e].cut_at.is_none() {
-                self.cfg.engines[e].cut_at = Some(t);
-            }
-        }
-        if ev.release {
-            self.cfg.held_down = false;
-        }
-        if ev.trigger == Trigger::When(Condition::RailExit) {
-            self.cfg.on_launch_rail = false;
-        }
+        let separated = self.cfg.apply_event(&self.vehicle, &ev, t);
         self.dynamics.reconfigured();
-        if !ev.separate.is_empty() {
-            self.cfg.release(&self.vehicle, &ev.separate, t);
+        if separated {
             self.dynamics.restructure(&self.vehicle, &self.cfg, t);
             for name in &self.cfg.body_names {
                 if !self.flight.bodies.contains(name) {
@@ -1016,21 +1068,9 @@ impl Simulation {
                 }
             }
         }
-        // After any separation, so that the lever arms are the new body's.
-        if let Some(c) = self.computer.as_mut() {
-            if let Some(on) = ev.rcs {
-                c.set_rcs(on);
-            }
-            if let Some(k) = ev.switch_imu
-                && let Some(s) = self.dynamics.sensed(&self.vehicle, &self.cfg, t)
-            {
-                // The old IMU's increments since the last cycle, over the bus, first.
-                let last = c
-                    .active_imu()
-                    .filter(|&old| old != k)
-                    .and_then(|old| self.network.imu(t, old, &mut || c.read_imu(old)));
-                c.switch_imu(&self.vehicle, k, &s, last);
-            }
+        // The flight software hears of it in its next cycle, as the sequence's discretes.
+        if let Some(fw) = self.fsw.as_mut() {
+            fw.heard.push((i, t));
         }
         self.flight.events.push(EventRecord {
             time_s: t,
@@ -1114,14 +1154,14 @@ impl Simulation {
                 self.flight.load_owners.push((t, owners));
             }
         }
-        if let Some(c) = &self.computer {
+        if let Some(fw) = &self.fsw {
             while self.flight.gimbals.last().is_some_and(|g| g.time_s == t) {
                 self.flight.gimbals.pop();
             }
-            let tq = c.status().rcs_torque_n_m;
+            let tq = fw.avionics.rcs_torque_n_m();
             self.flight.gimbals.push(GimbalSample {
                 time_s: t,
-                commanded_rad: c.commands().to_vec(),
+                commanded_rad: fw.commanded.clone(),
                 actual_rad: self.cfg.gimbal_rad.clone(),
                 rcs_torque_n_m: [tq.x, tq.y, tq.z],
             });
