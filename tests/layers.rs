@@ -205,3 +205,33 @@ fn the_reader_of_imports_finds_what_a_use_names() {
         .collect();
     assert_eq!(code, ["bus", "env"]);
 }
+
+#[test]
+fn the_flight_software_sees_no_truth() {
+    // The flight software's room imports neither the dynamics (the true state), the network
+    // (the bus controller's own records), the recorder nor the scheduler, and never names the
+    // sensors' true motion: all it has are the messages of its interface.
+    let mut files = Vec::new();
+    rust_files(&core_src().join("fsw"), &mut files);
+    assert!(files.len() >= 6, "{files:?}");
+    let mut seen = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        for (line, code) in code_lines(&text) {
+            let named = rooms_named(&code);
+            for room in ["dynamics", "network", "record", "sim"] {
+                if named.iter().any(|r| r == room) {
+                    seen.push(format!("{}:{line}: {room}: {}", f.display(), code.trim()));
+                }
+            }
+            if code.contains("Sensed") {
+                seen.push(format!("{}:{line}: Sensed: {}", f.display(), code.trim()));
+            }
+        }
+    }
+    assert!(
+        seen.is_empty(),
+        "the flight software reaches for the truth:\n{}",
+        seen.join("\n")
+    );
+}

@@ -18,6 +18,8 @@ use rocketsim_core::model::network::{FaultDecl, parse_fault};
 use rocketsim_core::record::{Outcome, Sample};
 use rocketsim_core::{Error, Fidelity, InputErrors, Override, RunOptions, Source};
 
+mod flight_software;
+
 create_exception!(
     rocketsim,
     InputError,
@@ -969,6 +971,12 @@ fn sim_time(sim: &rocketsim_core::Simulation) -> f64 {
 
 impl Simulation {
     fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, SimState>> {
+        if flight_software::in_callback() {
+            // The Simulation being stepped holds its lock while it runs its flight software.
+            return Err(SimulationError::new_err(
+                "a Simulation cannot be used from inside its flight software's start or cycle (it sees only its messages)",
+            ));
+        }
         self.inner.lock().map_err(|_| {
             SimulationError::new_err("this Simulation failed in an earlier step and cannot go on")
         })
@@ -1138,9 +1146,9 @@ fn degrees_finite(name: &str, values: &[f64]) -> PyResult<()> {
 impl Simulation {
     #[new]
     #[pyo3(
-        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None, faults=None, allow_long_run=False)"
+        text_signature = "(vehicle=None, fidelity='rigid-body', dt=None, until=None, seed=0, at=None, faults=None, allow_long_run=False, flight_software=None)"
     )]
-    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None, faults = None, allow_long_run = false))]
+    #[pyo3(signature = (vehicle = None, fidelity = "rigid-body", dt = None, until = None, seed = None, at = None, faults = None, allow_long_run = false, flight_software = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -1152,6 +1160,7 @@ impl Simulation {
         at: Option<Vec<f64>>,
         faults: Option<&Bound<'_, PyAny>>,
         allow_long_run: bool,
+        flight_software: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let faults = parse_faults(faults)?;
         let vehicle = match vehicle {
@@ -1180,8 +1189,9 @@ impl Simulation {
             allow_long_run,
             ..RunOptions::default()
         };
+        let software = own_software(flight_software, &vehicle)?;
         let sim = py
-            .detach(|| rocketsim_core::Simulation::new(&vehicle, &opts))
+            .detach(|| new_simulation(&vehicle, &opts, software))
             .map_err(core_err)?;
         warn_all(py, sim.warnings())?;
         Ok(Self {
@@ -1399,9 +1409,37 @@ impl Simulation {
     }
 }
 
+/// A Python object's flight software for `vehicle` (None: the built-in).
+fn own_software(
+    obj: Option<&Bound<'_, PyAny>>,
+    vehicle: &rocketsim_core::Vehicle,
+) -> PyResult<Option<Box<dyn rocketsim_core::fsw::FlightSoftware>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let sw = flight_software::PyFlightSoftware::new(
+        obj,
+        rocketsim_core::fsw::Interface::of(vehicle),
+        vehicle.imus.iter().map(|i| i.name.clone()).collect(),
+    )?;
+    Ok(Some(Box::new(sw)))
+}
+
+/// A run of `vehicle` flown by `software` (None: the built-in flight software).
+fn new_simulation(
+    vehicle: &rocketsim_core::Vehicle,
+    opts: &RunOptions,
+    software: Option<Box<dyn rocketsim_core::fsw::FlightSoftware>>,
+) -> Result<rocketsim_core::Simulation, Error> {
+    match software {
+        Some(s) => rocketsim_core::Simulation::with_flight_software(vehicle, opts, s),
+        None => rocketsim_core::Simulation::new(vehicle, opts),
+    }
+}
+
 /// Flies a vehicle; see `rocketsim.simulate` for the documented signature.
 #[pyfunction]
-#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None, allow_long_run = false, progress = false))]
+#[pyo3(signature = (vehicle, fidelity, dt, until, seed, at, faults = None, allow_long_run = false, progress = false, flight_software = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -1414,6 +1452,7 @@ fn simulate(
     faults: Option<&Bound<'_, PyAny>>,
     allow_long_run: bool,
     progress: bool,
+    flight_software: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Flight> {
     let fidelity = parse_fidelity(fidelity)?;
     let faults = parse_faults(faults)?;
@@ -1429,8 +1468,9 @@ fn simulate(
         ..RunOptions::default()
     };
     let v = vehicle.inner.clone();
+    let software = own_software(flight_software, &v)?;
     let mut sim = py
-        .detach(move || rocketsim_core::Simulation::new(&v, &opts))
+        .detach(move || new_simulation(&v, &opts, software))
         .map_err(core_err)?;
     warn_all(py, sim.warnings())?;
     let mut progress = progress.then(|| Progress::new(&sim));
@@ -1606,6 +1646,7 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Flight>()?;
     m.add_class::<Simulation>()?;
     m.add_class::<Campaign>()?;
+    m.add_class::<flight_software::BuiltinFlightSoftwarePy>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(atmosphere_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(gravity_array, m)?)?;

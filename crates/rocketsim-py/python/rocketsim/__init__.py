@@ -29,7 +29,7 @@ azimuth, y up along the site's ellipsoid normal, z completing the right-handed s
 
 from __future__ import annotations
 
-from typing import List, Optional, Sequence, TypedDict, Union
+from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence, TypedDict, Union
 
 import sys
 
@@ -38,6 +38,7 @@ import numpy.typing as npt
 
 from . import _rocketsim
 from ._rocketsim import (
+    BuiltinFlightSoftware,
     Flight,
     FlightStopped,
     InputError,
@@ -53,6 +54,20 @@ from .campaign import montecarlo
 class InputFileNotFoundError(InputError, FileNotFoundError):
     """A vehicle file, or a table it names, is not there: both an :class:`InputError` (the
     message names the file and the key that named it) and a ``FileNotFoundError``."""
+
+
+Messages = Dict[str, Dict[str, float]]
+"""Messages by name, each a dict of its fields' values in their declared units."""
+
+
+class FlightSoftware(Protocol):
+    """What ``flight_software=`` takes (``simulate``, ``Simulation``): an object whose
+    ``cycle(t_s, received)`` gets the messages that arrived at each computer cycle and returns
+    the messages to send, with ``"telemetry"`` if it reports any; ``start(t_s, alignment)``,
+    before the first cycle, and ``command_attitude(attitude_rad)`` are optional. See the
+    README, "Your own flight software"."""
+
+    def cycle(self, t_s: float, received: Messages) -> Mapping[str, Any]: ...
 
 
 class Extreme(TypedDict):
@@ -106,8 +121,10 @@ MAX_STEPS: int = _rocketsim.MAX_STEPS
 """The most physics steps a run takes without ``allow_long_run=True``."""
 
 __all__ = [
+    "BuiltinFlightSoftware",
     "Extreme",
     "Flight",
+    "FlightSoftware",
     "FlightStopped",
     "Impact",
     "InputFileNotFoundError",
@@ -148,6 +165,7 @@ def simulate(
     faults: Optional[Sequence[str]] = None,
     allow_long_run: bool = False,
     progress: Optional[bool] = None,
+    flight_software: Optional[object] = None,
 ) -> Flight:
     """Fly a vehicle and return its record.
 
@@ -189,6 +207,14 @@ def simulate(
         (simulated time against the end time, and an estimate of what is left), cleared at the
         end. By default only when ``sys.stderr`` is a terminal; ``True`` also shows it in
         Jupyter, ``False`` never.
+    flight_software:
+        Your own flight software instead of the built-in one (rigid body and multibody, a
+        vehicle with ``[computer]``): an object whose ``cycle(t_s, received)`` is called at
+        every computer cycle with the messages that arrived, ``{message: {field: value}}`` in
+        the ICD's units, and returns the messages to send; an optional ``start(t_s,
+        alignment)`` is called before the first cycle. See the README, "Your own flight
+        software", and :class:`BuiltinFlightSoftware`. An exception it raises stops the run
+        with ``stopped_by`` ``"flight_software_error"`` and its traceback in the outcome.
 
     The GIL is released while the flight runs. A run that a guard stops still returns its
     record: ``flight.outcome`` says why it stopped. To step a run and command it from Python
@@ -211,6 +237,7 @@ def simulate(
         faults,
         bool(allow_long_run),
         _stderr_is_terminal() if progress is None else bool(progress),
+        flight_software,
     )
 
 

@@ -7,7 +7,7 @@ y up along the site's ellipsoid normal, z completing the right-handed set).
 
 import concurrent.futures
 import os
-from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union, overload
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -350,6 +350,28 @@ class Flight:
         column. Raises ImportError without pandas (``pip install pandas``)."""
     def __len__(self) -> int: ...
 
+Messages = Dict[str, Dict[str, float]]
+"""Messages by name, each a dict of its fields' values in their declared units."""
+
+class FlightSoftware(Protocol):
+    """What ``flight_software=`` takes: an object with ``cycle(t_s, received)``, which returns
+    the messages to send (and optionally ``"telemetry"``); ``start(t_s, alignment)`` is
+    optional."""
+
+    def cycle(self, t_s: float, received: Messages) -> Mapping[str, Any]: ...
+
+class BuiltinFlightSoftware:
+    """The built-in flight software, callable from Python: an object that forwards
+    ``start`` and ``cycle`` to it flies the built-in's flight, byte for byte."""
+
+    def __init__(self, vehicle: Vehicle) -> None: ...
+    def start(self, t_s: float, alignment: Dict[str, Dict[str, List[float]]]) -> Dict[str, Any]:
+        """Aligns it on the ground's alignment; returns ``{"telemetry": ...}``."""
+    def cycle(self, t_s: float, received: Messages) -> Dict[str, Any]:
+        """One cycle: the messages it sends, with ``"telemetry"``."""
+    def command_attitude(self, attitude_rad: Optional[Sequence[float]]) -> None:
+        """Replaces the guidance programme by this attitude (rad) until given None."""
+
 class Simulation:
     """A run in progress, stepped from Python; with the same arguments as :func:`simulate`
     and no overrides it flies exactly the flight ``simulate`` returns (at point mass, which
@@ -367,6 +389,7 @@ class Simulation:
         at: Optional[Sequence[float]] = None,
         faults: Optional[Sequence[str]] = None,
         allow_long_run: bool = False,
+        flight_software: Optional[FlightSoftware] = None,
     ) -> None:
         """Prepares the run (fires the events due at the start, records its first sample)."""
     def step(self, n: int = 1) -> bool:
@@ -422,6 +445,7 @@ def simulate(
     faults: Optional[Sequence[str]] = None,
     allow_long_run: bool = False,
     progress: Optional[bool] = None,
+    flight_software: Optional[FlightSoftware] = None,
 ) -> Flight:
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
     "multibody") and return its record. ``faults`` are avionics faults
