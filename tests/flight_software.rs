@@ -24,11 +24,14 @@ fn rigid_body() -> RunOptions {
 /// What a flight software was handed each cycle: the time and the messages.
 type Heard = Arc<Mutex<Vec<(f64, Messages)>>>;
 
+/// What a shell may change of what the built-in sends, at a cycle's time.
+type Edit = Box<dyn FnMut(f64, &Interface, &mut Outbox) + Send>;
+
 /// The built-in behind a shell that keeps what it received and may change what it sends.
 struct Shell {
     inner: BuiltinFlightSoftware,
     heard: Heard,
-    edit: Box<dyn FnMut(f64, &Interface, &mut Outbox) + Send>,
+    edit: Edit,
     interface: Interface,
 }
 
