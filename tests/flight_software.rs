@@ -36,10 +36,7 @@ struct Shell {
 }
 
 impl Shell {
-    fn new(
-        v: &Vehicle,
-        edit: Box<dyn FnMut(f64, &Interface, &mut Outbox) + Send>,
-    ) -> (Shell, Heard) {
+    fn new(v: &Vehicle, edit: Edit) -> (Shell, Heard) {
         let interface = Interface::of(v);
         let heard: Heard = Arc::default();
         let shell = Shell {
