@@ -67,6 +67,15 @@ enum Command {
         /// Fly a run of more than 20 million physics steps (refused otherwise).
         #[arg(long)]
         allow_long_run: bool,
+        /// Fly with the flight software listening at tcp://HOST:PORT (e.g. `rocketsim fsw
+        /// --listen PORT`) instead of the built-in, lock-step over the socket, one exchange per
+        /// computer cycle.
+        #[arg(long = "flight-software", value_name = "tcp://HOST:PORT")]
+        flight_software: Option<String>,
+        /// How long to wait for the flight software over a socket to connect and to answer
+        /// each cycle, s (wall clock).
+        #[arg(long, default_value_t = 10.0, value_name = "S")]
+        flight_software_timeout: f64,
         /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
         /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -100,12 +109,48 @@ enum Command {
         /// Continue the campaign whose runs.csv is in --out.
         #[arg(long)]
         resume: bool,
+        /// Fly with the flight software listening at tcp://HOST:PORT (e.g. `rocketsim fsw
+        /// --listen PORT`) instead of the built-in, lock-step over the socket, one exchange per
+        /// computer cycle.
+        #[arg(long = "flight-software", value_name = "tcp://HOST:PORT")]
+        flight_software: Option<String>,
+        /// How long to wait for the flight software over a socket to connect and to answer
+        /// each cycle, s (wall clock).
+        #[arg(long, default_value_t = 10.0, value_name = "S")]
+        flight_software_timeout: f64,
         /// Fly run K alone and print its row (the same row the campaign writes); with --out
         /// DIR, also write its whole record (the files `run --out` writes) into DIR/run-K/.
         #[arg(long = "run", value_name = "K")]
         only: Option<u64>,
         /// Change a declared value, KEY=VALUE (repeatable; the keys of campaign files,
         /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run the vehicle's built-in flight software as a separate process that simulations
+    /// connect to (`run --flight-software tcp://HOST:PORT`): software in the loop over a
+    /// socket, the ICD's words on the wire. It prints `listening on HOST:PORT`, then serves
+    /// every simulation that connects (each on a thread), until stopped.
+    Fsw {
+        /// Vehicle file (TOML); without it, the paper's two-stage rocket with four boosters.
+        vehicle: Option<PathBuf>,
+        /// The TCP port to listen on (0: any free port, printed).
+        #[arg(long, value_name = "PORT")]
+        listen: Option<u16>,
+        /// The address to listen on.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// Serve one simulation, then exit.
+        #[arg(long)]
+        once: bool,
+        /// Print the interface (every message and field, as numbered on the wire) and its
+        /// hash, instead of listening.
+        #[arg(long)]
+        describe: bool,
+        /// Give up on a simulation that sends nothing for this long, s (default: wait).
+        #[arg(long, value_name = "S")]
+        timeout: Option<f64>,
+        /// Change a declared value, KEY=VALUE (repeatable), as the simulation does.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -205,10 +250,15 @@ fn main() -> ExitCode {
             json,
             faults,
             allow_long_run,
+            flight_software,
+            flight_software_timeout,
             set,
         } => parse_sets(&set).and_then(|set| {
+            let v = load(vehicle, &set)?;
+            let software = remote_software(flight_software.as_deref(), flight_software_timeout)?;
             run(
-                load(vehicle, &set)?,
+                v,
+                software,
                 &fidelity,
                 dt,
                 until,
@@ -231,10 +281,16 @@ fn main() -> ExitCode {
             out,
             resume,
             only,
+            flight_software,
+            flight_software_timeout,
             set,
         } => parse_sets(&set).and_then(|set| {
             mc::mc(
                 mc::McArgs {
+                    flight_software: remote_software(
+                        flight_software.as_deref(),
+                        flight_software_timeout,
+                    )?,
                     vehicle,
                     campaign,
                     runs,
@@ -248,6 +304,18 @@ fn main() -> ExitCode {
                 },
                 interrupted.clone(),
             )
+        }),
+        Command::Fsw {
+            vehicle,
+            listen,
+            host,
+            once,
+            describe,
+            timeout,
+            set,
+        } => parse_sets(&set).and_then(|set| {
+            let v = load(vehicle, &set)?;
+            fsw(&v, listen, &host, once, describe, timeout)
         }),
         Command::Validate { path, set } => parse_sets(&set).and_then(|set| validate(&path, &set)),
         Command::Keys { vehicle, set } => parse_sets(&set).and_then(|set| {
@@ -387,9 +455,94 @@ fn parse_fidelity(fidelity: &str) -> Result<Fidelity, Error> {
     })?)
 }
 
+/// A connection to a flight software over a socket, made for each run of a vehicle.
+pub(crate) type Remote = Option<rocketsim_core::campaign::SoftwareSource>;
+
+/// `--flight-software tcp://HOST:PORT` as a maker of connections (checked now, connected per
+/// run), with `timeout_s` for the connection and every answer.
+fn remote_software(url: Option<&str>, timeout_s: f64) -> Result<Remote, Error> {
+    let Some(url) = url else { return Ok(None) };
+    let address = rocketsim_core::fsw::socket::parse_address(url).map_err(|e| {
+        rocketsim_core::InputError::new("<option>", e).with_key("--flight-software")
+    })?;
+    if !(timeout_s.is_finite() && timeout_s > 0.0) {
+        return Err(rocketsim_core::InputError::new(
+            "<option>",
+            format!("must be a positive number of seconds (got {timeout_s})"),
+        )
+        .with_key("--flight-software-timeout")
+        .into());
+    }
+    let timeout = std::time::Duration::from_secs_f64(timeout_s);
+    Ok(Some(rocketsim_core::campaign::SoftwareSource(Arc::new(
+        move |v: &Vehicle| -> Result<Box<dyn rocketsim_core::fsw::FlightSoftware>, String> {
+            rocketsim_core::fsw::socket::RemoteFlightSoftware::connect(v, &address, timeout)
+                .map(|r| Box::new(r) as Box<dyn rocketsim_core::fsw::FlightSoftware>)
+                .map_err(|e| e.message)
+        },
+    ))))
+}
+
+/// `rocketsim fsw`: the built-in flight software of `v` served on a socket, or its interface.
+fn fsw(
+    v: &Vehicle,
+    listen: Option<u16>,
+    host: &str,
+    once: bool,
+    describe: bool,
+    timeout_s: Option<f64>,
+) -> Result<ExitCode, Error> {
+    let iface = rocketsim_core::fsw::Interface::of(v);
+    if v.computer.is_none() {
+        return Err(rocketsim_core::InputError::new(
+            v.source.vehicle_name(),
+            "the vehicle declares no [computer]: it has no flight software to serve",
+        )
+        .with_key("computer")
+        .into());
+    }
+    if describe {
+        print!("{}", iface.describe(v));
+        println!("hash {:016x}", iface.fingerprint(v));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let Some(port) = listen else {
+        return Err(rocketsim_core::InputError::new(
+            "<option>",
+            "give the port to listen on (--listen PORT, 0 for any free one) or ask for --describe",
+        )
+        .with_key("--listen")
+        .into());
+    };
+    let timeout = match timeout_s {
+        Some(t) if !(t.is_finite() && t > 0.0) => {
+            return Err(rocketsim_core::InputError::new(
+                "<option>",
+                format!("must be a positive number of seconds (got {t})"),
+            )
+            .with_key("--timeout")
+            .into());
+        }
+        t => t.map(std::time::Duration::from_secs_f64),
+    };
+    let io = |e: std::io::Error| Error::Io {
+        path: format!("{host}:{port}"),
+        source: e,
+    };
+    let listener = std::net::TcpListener::bind((host, port)).map_err(io)?;
+    let at = listener.local_addr().map_err(io)?;
+    println!("listening on {at}");
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    rocketsim_core::fsw::socket::listen(v, listener, timeout, once, &|m| eprintln!("{m}"))
+        .map_err(io)?;
+    Ok(ExitCode::SUCCESS)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run(
     v: Vehicle,
+    software: Remote,
     fidelity: &str,
     dt: Option<f64>,
     until: Option<f64>,
@@ -441,7 +594,13 @@ fn run(
             source: e,
         })?;
     }
-    let mut sim = rocketsim_core::Simulation::new(&v, &opts)?;
+    let mut sim = match software {
+        None => rocketsim_core::Simulation::new(&v, &opts)?,
+        Some(source) => {
+            let sw = (source.0)(&v).map_err(Error::Run)?;
+            rocketsim_core::Simulation::with_flight_software(&v, &opts, sw)?
+        }
+    };
     for w in sim.warnings() {
         eprintln!("warning: {w}");
     }

@@ -26,6 +26,8 @@ pub struct McArgs {
     pub only: Option<u64>,
     /// `--set` overrides, applied before the dispersions.
     pub set: Vec<rocketsim_core::Override>,
+    /// `--flight-software`: each run's flight software over a socket.
+    pub flight_software: crate::Remote,
 }
 
 fn option_err(key: &str, msg: impl Into<String>) -> Error {
@@ -69,7 +71,9 @@ fn campaign(a: &McArgs) -> Result<Campaign, Error> {
         }
     };
     let d = parse_dispersions(&name, &text, &v)?;
-    Ok(Campaign::new(v, d, fidelity, a.seed))
+    let mut c = Campaign::new(v, d, fidelity, a.seed);
+    c.flight_software = a.flight_software.clone();
+    Ok(c)
 }
 
 /// The rows already in `runs.csv` (complete lines only; a line cut by an interruption is

@@ -943,3 +943,156 @@ fn mc_run_k_with_out_writes_that_runs_whole_record() {
     let x: f64 = at_cut.split(',').nth(2).unwrap().parse().unwrap();
     assert!((x - x_cut).abs() < 1e-3, "{x} vs {x_cut}");
 }
+
+/// `rocketsim fsw --listen 0` started in the background: the process and the address it
+/// printed.
+fn fsw_server(extra: &[&str]) -> (std::process::Child, String) {
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rocketsim"))
+        .args(["fsw", "--listen", "0"])
+        .args(extra)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start rocketsim fsw");
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("{line:?}"))
+        .to_string();
+    (child, addr)
+}
+
+#[test]
+fn the_built_in_over_a_socket_writes_the_in_process_flights_files() {
+    let (mut server, addr) = fsw_server(&["--once"]);
+    let (here, there) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let url = format!("tcp://{addr}");
+    let remote = rocketsim(&[
+        "run",
+        "--fidelity",
+        "rigid-body",
+        "--seed",
+        "5",
+        "--fault",
+        "imu1:parity@30",
+        "--flight-software",
+        &url,
+        "--out",
+        there.path().to_str().unwrap(),
+    ]);
+    assert!(remote.status.success(), "{}", stderr(&remote));
+    assert!(
+        server.wait().unwrap().success(),
+        "the server serves one run and exits"
+    );
+    let local = rocketsim(&[
+        "run",
+        "--fidelity",
+        "rigid-body",
+        "--seed",
+        "5",
+        "--fault",
+        "imu1:parity@30",
+        "--out",
+        here.path().to_str().unwrap(),
+    ]);
+    assert!(local.status.success(), "{}", stderr(&local));
+    for f in [
+        "trajectory.csv",
+        "events.csv",
+        "bus.csv",
+        "gimbals.csv",
+        "bus.ch10",
+        "bus_decoded.csv",
+    ] {
+        let (a, b) = (
+            std::fs::read(here.path().join(f)).unwrap(),
+            std::fs::read(there.path().join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs through the socket");
+    }
+}
+
+#[test]
+fn fsw_describes_its_interface_and_bad_addresses_or_timeouts_are_refused() {
+    let o = rocketsim(&["fsw", "--describe"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.starts_with(
+            "rocketsim flight software interface 1\nport 0 imu1_increments to words 6 fields 6\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("  field 0 dv_x m/s word 0 shift 0 bits 16 lsb 1e-4 signed true\n"),
+        "{text}"
+    );
+    // The hash line is the FNV-1a of the text before it.
+    let (body, hash) = text.rsplit_once("hash ").unwrap();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in body.bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    assert_eq!(format!("{h:016x}"), hash.trim());
+    for (args, says) in [
+        (
+            vec![
+                "run",
+                "--fidelity",
+                "rigid-body",
+                "--flight-software",
+                "udp://x:1",
+            ],
+            "tcp://HOST:PORT",
+        ),
+        (
+            vec![
+                "run",
+                "--fidelity",
+                "rigid-body",
+                "--flight-software",
+                "tcp://x:99999",
+            ],
+            "PORT a number",
+        ),
+        (
+            vec![
+                "run",
+                "--fidelity",
+                "rigid-body",
+                "--flight-software",
+                "tcp://127.0.0.1:9",
+                "--flight-software-timeout",
+                "0",
+            ],
+            "positive number of seconds",
+        ),
+        (vec!["fsw"], "--listen PORT"),
+    ] {
+        let o = rocketsim(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+    // A server of another vehicle refuses the run before it flies.
+    let (mut server, addr) = fsw_server(&[
+        "--once",
+        "--set",
+        "buses.main.messages.servo2_commands.fields.stage2_1_dy.lsb=2.0e-4",
+    ]);
+    let o = rocketsim(&[
+        "run",
+        "--fidelity",
+        "rigid-body",
+        "--flight-software",
+        &format!("tcp://{addr}"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("different ICDs"), "{}", stderr(&o));
+    let _ = server.wait();
+}

@@ -313,6 +313,13 @@ impl Vehicle {
         self.inner.summary()
     }
 
+    /// Its flight software's interface as text (`rocketsim fsw --describe`): every message by
+    /// its number on the wire, with its fields, units and ICD scaling. A socket peer numbers
+    /// the messages by it; its FNV-1a hash is the handshake's.
+    fn flight_software_interface(&self) -> String {
+        rocketsim_core::fsw::Interface::of(&self.inner).describe(&self.inner)
+    }
+
     /// Every declared value by the dotted key overrides take (`with_overrides`, campaign files,
     /// `rocketsim --set`, the FMU's `overrides`): a dict key → (value, unit or None), in the
     /// order `rocketsim keys` lists them.
@@ -1417,6 +1424,25 @@ fn own_software(
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(None);
     };
+    // "tcp://HOST:PORT": a flight software in another process, over a socket.
+    if let Ok(url) = obj.extract::<String>() {
+        let address = rocketsim_core::fsw::socket::parse_address(&url)
+            .map_err(|e| InputError::new_err(format!("flight_software: {e}")))?;
+        let remote = obj.py().detach(|| {
+            rocketsim_core::fsw::socket::RemoteFlightSoftware::connect(
+                vehicle,
+                &address,
+                std::time::Duration::from_secs(10),
+            )
+        });
+        return match remote {
+            Ok(r) => Ok(Some(Box::new(r))),
+            Err(e) => Err(SimulationError::new_err(format!(
+                "flight_software: {} ({})",
+                e.message, e.outcome
+            ))),
+        };
+    }
     let sw = flight_software::PyFlightSoftware::new(
         obj,
         rocketsim_core::fsw::Interface::of(vehicle),

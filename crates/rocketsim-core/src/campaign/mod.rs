@@ -15,13 +15,28 @@ pub use dispersion::{Dispersion, Distribution, draw, parse_dispersions, run_seed
 pub use summary::{Ellipse, Stats, Summary, impact_ellipse, stats};
 
 use crate::forces::Config;
+use crate::fsw::FlightSoftware;
 use crate::fsw::guidance::ballistic_impact;
 use crate::model::{Override, Vehicle};
 use crate::record::{Flight, Outcome};
-use crate::sim::{Fidelity, RunOptions, simulate};
+use crate::sim::{Fidelity, RunOptions, Simulation, simulate};
 
 /// The paper vehicle's campaign file (`data/paper/campaign.toml`), compiled in.
 pub const PAPER_CAMPAIGN: &str = include_str!("../../../../data/paper/campaign.toml");
+
+/// Makes the flight software of one run of a vehicle (e.g. a connection to a flight software
+/// that listens on a socket); its error is the run's failure.
+#[derive(Clone)]
+pub struct SoftwareSource(pub std::sync::Arc<MakeSoftware>);
+
+/// What makes a run's flight software (see [`SoftwareSource`]).
+pub type MakeSoftware = dyn Fn(&Vehicle) -> Result<Box<dyn FlightSoftware>, String> + Send + Sync;
+
+impl std::fmt::Debug for SoftwareSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SoftwareSource(..)")
+    }
+}
 
 /// A campaign: the vehicle, what is dispersed, how it flies.
 #[derive(Debug, Clone)]
@@ -36,6 +51,8 @@ pub struct Campaign {
     pub seed: u64,
     /// The spent bodies whose impacts are columns (multibody), in order.
     pub spent_bodies: Vec<String>,
+    /// Where each run's flight software comes from (None: the built-in, in process).
+    pub flight_software: Option<SoftwareSource>,
 }
 
 /// One run's results.
@@ -81,6 +98,7 @@ impl Campaign {
             fidelity,
             seed,
             spent_bodies,
+            flight_software: None,
         }
     }
 
@@ -188,7 +206,14 @@ impl Campaign {
             ground_track: record_bus,
             ..RunOptions::default()
         };
-        match simulate(&v, &opts) {
+        let flown = match &self.flight_software {
+            None => simulate(&v, &opts),
+            Some(source) => match (source.0)(&v) {
+                Ok(sw) => Simulation::with_flight_software(&v, &opts, sw).map(Simulation::run),
+                Err(e) => return (fail(format!("no flight software for the run: {e}")), None),
+            },
+        };
+        match flown {
             Ok(f) => {
                 let results = self.results(&v, &f);
                 let failure = match &f.outcome {

@@ -274,31 +274,32 @@ impl Interface {
             .filter(move |(_, p)| p.direction == direction)
     }
 
-    /// The interface as text, one line per port and field, with each ICD field's place and
-    /// scaling: what both ends of a socket must agree on (its hash is the handshake's).
+    /// The interface as text: a line per port (its number on the wire, name, direction, and
+    /// how it crosses: the ICD message's word count, or numbers), then a line per field (its
+    /// unit and, for an ICD message, its word, shift, width, LSB and signedness). It is what
+    /// both ends of a socket must agree on, and its FNV-1a hash is the handshake's
+    /// ([`Interface::fingerprint`]); the README's "Your own flight software" gives its form.
     pub fn describe(&self, v: &Vehicle) -> String {
-        let mut out = String::new();
-        for p in &self.ports {
+        let mut out = String::from("rocketsim flight software interface 1\n");
+        for (i, p) in self.ports.iter().enumerate() {
             let dir = match p.direction {
                 Direction::ToSoftware => "to",
                 Direction::FromSoftware => "from",
             };
-            let coding = match p.message {
-                Some(m) => format!(
-                    "words {}",
-                    v.network
-                        .as_ref()
-                        .and_then(|n| n.message(m))
-                        .map_or(0, |d| d.words)
-                ),
-                None => "numbers".to_string(),
-            };
-            out.push_str(&format!("port {} {dir} {coding}\n", p.name));
             let decl = p
                 .message
                 .and_then(|m| v.network.as_ref().and_then(|n| n.message(m)));
+            let coding = match decl {
+                Some(d) => format!("words {}", d.words),
+                None => "numbers".to_string(),
+            };
+            out.push_str(&format!(
+                "port {i} {} {dir} {coding} fields {}\n",
+                p.name,
+                p.fields.len()
+            ));
             for (k, f) in p.fields.iter().enumerate() {
-                out.push_str(&format!("  field {} {} slot {}", f.name, f.unit, f.slot));
+                out.push_str(&format!("  field {k} {} {}", f.name, f.unit));
                 if let Some(fd) = decl.and_then(|d| d.fields.get(k)) {
                     out.push_str(&format!(
                         " word {} shift {} bits {} lsb {:e} signed {}",

@@ -10,7 +10,7 @@
 //! [`FlightSoftware`] is the shape every flight software meets: the built-in
 //! ([`builtin::BuiltinFlightSoftware`]: navigation, guidance, control, allocation and its part
 //! of the phase manager), one written in Python (the `rocketsim` module), or one in another
-//! process over a socket. The simulation runs one of them per computer cycle.
+//! process over a socket ([`socket`]). The simulation runs one of them per computer cycle.
 //!
 //! - [`interface`]: the messages of a vehicle's flight software, by name and field, in their
 //!   declared units.
@@ -22,6 +22,7 @@ pub mod control;
 pub mod guidance;
 pub mod interface;
 pub mod navigation;
+pub mod socket;
 
 pub use builtin::BuiltinFlightSoftware;
 pub use interface::{Direction, Field, Interface, Messages, Port, PortKind};

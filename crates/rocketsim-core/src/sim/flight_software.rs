@@ -192,6 +192,16 @@ impl FlightWare {
             }
         }
         let tel = &mut self.out.telemetry;
+        if let Some(n) = &tel.navigation
+            && !(n.r_m.iter().chain(n.v_m_s.iter()).all(|x| x.is_finite())
+                && n.q.coords.iter().all(|x| x.is_finite()))
+        {
+            return Err(FswError::software(format!(
+                "its navigated state is not finite: position {:?} m, velocity {:?} m/s",
+                n.r_m.as_slice(),
+                n.v_m_s.as_slice()
+            )));
+        }
         self.telemetry.navigation = tel.navigation;
         self.telemetry.attitude_error_rad = tel.attitude_error_rad;
         self.telemetry.lateral_yaw_rad = tel.lateral_yaw_rad;

@@ -223,6 +223,9 @@ class Vehicle:
         x_m, y_m, z_m, vx_m_s, vy_m_s, vz_m_s in the launch frame (m, m/s)."""
     def summary(self) -> str:
         """The summary ``rocketsim validate`` prints."""
+    def flight_software_interface(self) -> str:
+        """Its flight software's interface as text (``rocketsim fsw --describe``): every
+        message by its number on the wire, its fields, units and ICD scaling."""
     def keys(self) -> Dict[str, Tuple[Any, Optional[str]]]:
         """Every declared value by the dotted key overrides take: key → (value, unit or None)."""
     def get(self, key: str) -> Tuple[Any, Optional[str]]:
