@@ -185,3 +185,17 @@ def test_the_example_flies_its_own_law_to_a_stage2_cutoff_where_its_acceleromete
     c = f.cutoff()
     assert abs(c["time_s"] - builtin["time_s"]) < 1.0
     assert abs(c["alt_m"] - builtin["alt_m"]) < 2000.0
+
+
+def test_the_readmes_example_runs(repo):
+    text = (repo / "README.md").read_text()
+    start = text.index("```python\nimport rocketsim\nclass Hold")
+    block = text[start + len("```python\n"): text.index("```", start + 10)]
+    scope = {}
+    exec(compile(block, "README.md", "exec"), scope)
+    flight = scope["flight"]
+    # Held at zero, the stage-2 commands cross the bus as zero words.
+    assert flight.outcome == "completed" and flight.time[-1] == pytest.approx(5.0)
+    words = [w for w, c in zip(flight.bus_log["data_words"], flight.bus_log["command_word"]) if c == 0x1848]
+    assert words and all(w == [0] * 8 for w in words)
+    assert isinstance(scope["builtin"], rocketsim.BuiltinFlightSoftware)
