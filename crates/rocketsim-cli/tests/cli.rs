@@ -1096,3 +1096,57 @@ fn fsw_describes_its_interface_and_bad_addresses_or_timeouts_are_refused() {
     assert!(stderr(&o).contains("different ICDs"), "{}", stderr(&o));
     let _ = server.wait();
 }
+
+#[test]
+fn a_campaign_flies_each_run_against_the_flight_software_over_a_socket() {
+    // One server for the campaign: each run connects on its own (two at a time).
+    let (mut server, addr) = fsw_server(&[]);
+    let (here, there) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    // Dispersed thrust and Isp: the plant's, not the flight software's mission data (which the
+    // server takes from the nominal vehicle, the built-in in process from each run's).
+    let campaign = here.path().join("campaign.toml");
+    std::fs::write(
+        &campaign,
+        "[dispersions.\"engines.booster_1.thrust_scale\"]\ndist = \"normal\"\nsigma = 0.01\n\
+         [dispersions.\"engines.stage2_1.isp_scale\"]\ndist = \"normal\"\nsigma = 0.003\n",
+    )
+    .unwrap();
+    let campaign = campaign.to_str().unwrap();
+    let remote = rocketsim(&[
+        "mc",
+        PAPER,
+        "--campaign",
+        campaign,
+        "--runs",
+        "3",
+        "--jobs",
+        "2",
+        "--seed",
+        "4",
+        "--flight-software",
+        &format!("tcp://{addr}"),
+        "--out",
+        there.path().to_str().unwrap(),
+    ]);
+    let _ = server.kill();
+    let _ = server.wait();
+    assert!(remote.status.success(), "{}", stderr(&remote));
+    let local = rocketsim(&[
+        "mc",
+        PAPER,
+        "--campaign",
+        campaign,
+        "--runs",
+        "3",
+        "--jobs",
+        "2",
+        "--seed",
+        "4",
+        "--out",
+        here.path().join("out").to_str().unwrap(),
+    ]);
+    assert!(local.status.success(), "{}", stderr(&local));
+    let rows = |d: &std::path::Path| std::fs::read_to_string(d.join("runs.csv")).unwrap();
+    assert_eq!(rows(&here.path().join("out")), rows(there.path()));
+    assert_eq!(rows(there.path()).lines().count(), 4);
+}

@@ -147,6 +147,7 @@ impl FlightSoftware for PyFlightSoftware {
     }
 
     fn command_attitude(&mut self, attitude_rad: Option<[f64; 3]>) -> Result<(), String> {
+        let _in = Entered::new();
         Python::attach(|py| {
             let obj = self.obj.bind(py);
             if !obj.hasattr("command_attitude").unwrap_or(false) {
