@@ -136,16 +136,18 @@ impl Avionics {
     }
 
     /// The swing angles the servos hold now (rad, per engine; the received command for an
-    /// engine without a servo).
-    pub(super) fn measured(&self) -> Vec<[f64; 2]> {
-        self.servos
-            .iter()
-            .zip(&self.servo_input)
-            .map(|(s, c)| match s {
-                Some([sy, sz]) => [sy.position_rad(), sz.position_rad()],
-                None => *c,
-            })
-            .collect()
+    /// engine without a servo), into `out`.
+    pub(super) fn measured_into(&self, out: &mut Vec<[f64; 2]>) {
+        out.clear();
+        out.extend(
+            self.servos
+                .iter()
+                .zip(&self.servo_input)
+                .map(|(s, c)| match s {
+                    Some([sy, sz]) => [sy.position_rad(), sz.position_rad()],
+                    None => *c,
+                }),
+        );
     }
 }
 

@@ -29,13 +29,21 @@ pub(super) struct FlightWare {
     pub(super) heard: Vec<(usize, f64)>,
     /// Its last telemetry (notices and stop requests taken out).
     pub(super) telemetry: Telemetry,
-    /// Per engine, the swing angles (δy, δz, rad) its last messages commanded, as they
-    /// carried them.
-    pub(super) commanded: Vec<[f64; 2]>,
+    /// Per port, the words of its last message sent (the ICD's messages); per engine, the
+    /// last command of an engine no bus carries (δy, δz, rad): what [`FlightWare::commanded`]
+    /// reads.
+    sent_words: Vec<Vec<u16>>,
+    sent_direct: Vec<[f64; 2]>,
     /// Per engine, a command set from outside that replaces its own (δy, δz, rad).
     pub(super) gimbal_override: Vec<Option<[f64; 2]>>,
-    /// The engines no bus carries and their commands of the cycle (a buffer kept).
+    /// Buffers a cycle reuses: the engines no bus carries and their commands, the servos'
+    /// angles.
     direct: Vec<(usize, [f64; 2])>,
+    measured: Vec<[f64; 2]>,
+    /// The ports by role: each IMU's, the sequence's, the commands to fire events.
+    imu_ports: Vec<usize>,
+    sequence_port: usize,
+    command_port: usize,
 }
 
 impl FlightWare {
@@ -75,14 +83,29 @@ impl FlightWare {
         Ok(FlightWare {
             received: Messages::new(&interface),
             out: Outbox::new(&interface),
-            interface,
             avionics: Avionics::new(v, seed),
             software,
             heard: Vec::new(),
             telemetry,
-            commanded: vec![[0.0; 2]; v.engines.len()],
+            sent_words: vec![Vec::new(); interface.ports.len()],
+            sent_direct: vec![[0.0; 2]; v.engines.len()],
             gimbal_override: vec![None; v.engines.len()],
             direct: Vec::new(),
+            measured: Vec::with_capacity(v.engines.len()),
+            imu_ports: (0..v.imus.len())
+                .map(|k| {
+                    interface
+                        .port_of(&PortKind::ImuIncrements(k))
+                        .expect("every IMU has its port")
+                })
+                .collect(),
+            sequence_port: interface
+                .port_of(&PortKind::Sequence)
+                .expect("every interface has its sequence"),
+            command_port: interface
+                .port_of(&PortKind::SequenceCommand)
+                .expect("every interface has its sequence commands"),
+            interface,
         })
     }
 
@@ -96,9 +119,7 @@ impl FlightWare {
             if !cfg.bodies[0].contains(&v.imus[k].segment) {
                 continue;
             }
-            let Some(port) = self.interface.port_of(&PortKind::ImuIncrements(k)) else {
-                continue;
-            };
+            let port = self.imu_ports[k];
             match network.imu(t, k, &mut self.avionics.imus[k]) {
                 Some(ImuDelivery::Words(words)) => {
                     rx.words[port].clear();
@@ -117,7 +138,6 @@ impl FlightWare {
                 None => {}
             }
         }
-        let measured = self.avionics.measured();
         for port in 0..self.interface.ports.len() {
             let p = &self.interface.ports[port];
             let PortKind::ServoMeasured(engines) = &p.kind else {
@@ -134,18 +154,15 @@ impl FlightWare {
                 Some(MessageRef::Link458) => {}
                 // Read back without a bus: the angles as the servos hold them now.
                 None => {
+                    self.avionics.measured_into(&mut self.measured);
                     let values = rx.set(port);
                     values.clear();
-                    values.extend(engines.iter().flat_map(|&e| measured[e]));
+                    values.extend(engines.iter().flat_map(|&e| self.measured[e]));
                 }
             }
         }
         if !self.heard.is_empty() {
-            let port = self
-                .interface
-                .port_of(&PortKind::Sequence)
-                .expect("every interface has its sequence");
-            let values = rx.set(port);
+            let values = rx.set(self.sequence_port);
             for &(i, at) in &self.heard {
                 if let Some(x) = values.get_mut(i) {
                     *x = at;
@@ -210,8 +227,9 @@ impl FlightWare {
 
     /// The events the flight software commanded this cycle: (event index, time to fire, s).
     pub(super) fn commanded_events(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let port = self.interface.port_of(&PortKind::SequenceCommand);
-        port.and_then(|p| self.out.messages.get(p))
+        self.out
+            .messages
+            .get(self.command_port)
             .into_iter()
             .flat_map(|values| {
                 values
@@ -257,21 +275,14 @@ impl FlightWare {
                         .expect("an ICD port has its message");
                     let words = &mut self.out.messages.words[port];
                     decl.encode_field_values(values, words);
-                    // What the words carry is what was commanded.
-                    let mut carried = Vec::with_capacity(values.len());
-                    decl.decode_field_values(words, &mut carried);
-                    for (f, x) in p.fields.iter().zip(&carried) {
-                        if let Some((e, axis)) = angle_of(f.slot, first, engines) {
-                            self.commanded[e][axis] = x * f.unit_si;
-                        }
-                    }
+                    self.sent_words[port].clone_from(words);
                 }
                 PortKind::GimbalCommands(engines) => {
                     let values = &self.out.messages.values[port];
                     for (k, &e) in engines.iter().enumerate() {
                         let c =
                             self.gimbal_override[e].unwrap_or([values[2 * k], values[2 * k + 1]]);
-                        self.commanded[e] = c;
+                        self.sent_direct[e] = c;
                         self.direct.push((e, c));
                     }
                 }
@@ -289,10 +300,40 @@ impl FlightWare {
             let port = interface.ports.iter().position(|p| p.message == Some(m))?;
             out.present[port].then(|| out.words[port].as_slice())
         };
-        let measured = self.avionics.measured();
-        network.servo_commands(t, &sent, &self.direct, &measured, on_vehicle);
+        self.avionics.measured_into(&mut self.measured);
+        network.servo_commands(t, &sent, &self.direct, &self.measured, on_vehicle);
         self.avionics
             .receive_servo_commands(t, network.deliveries());
+    }
+}
+
+impl FlightWare {
+    /// Per engine, the swing angles (δy, δz, rad) its last messages commanded, as the words
+    /// carried them (decoded only when asked: the recorder asks at its samples, not every
+    /// cycle).
+    pub(super) fn commanded(&self, v: &Vehicle) -> Vec<[f64; 2]> {
+        let mut out = self.sent_direct.clone();
+        let mut values = Vec::new();
+        for (port, p) in self.interface.ports.iter().enumerate() {
+            let (PortKind::ServoCommands(engines) | PortKind::BoosterCommands(engines)) = &p.kind
+            else {
+                continue;
+            };
+            let Some(decl) = p.message.and_then(|m| v.network.as_ref()?.message(m)) else {
+                continue;
+            };
+            if self.sent_words[port].is_empty() {
+                continue;
+            }
+            let first = usize::from(matches!(p.kind, PortKind::BoosterCommands(_)));
+            decl.decode_field_values(&self.sent_words[port], &mut values);
+            for (f, x) in p.fields.iter().zip(&values) {
+                if let Some((e, axis)) = angle_of(f.slot, first, engines) {
+                    out[e][axis] = x * f.unit_si;
+                }
+            }
+        }
+        out
     }
 }
 

@@ -1161,7 +1161,7 @@ impl Simulation {
             let tq = fw.avionics.rcs_torque_n_m();
             self.flight.gimbals.push(GimbalSample {
                 time_s: t,
-                commanded_rad: fw.commanded.clone(),
+                commanded_rad: fw.commanded(&self.vehicle),
                 actual_rad: self.cfg.gimbal_rad.clone(),
                 rcs_torque_n_m: [tq.x, tq.y, tq.z],
             });
