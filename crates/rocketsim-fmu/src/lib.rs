@@ -3,6 +3,13 @@
 //! Every entry point checks its pointers, runs inside `catch_unwind` (a panic must not cross
 //! the C boundary: it is reported as `fmi2Fatal` with its message) and reports errors through
 //! the importer's logger with the text the CLI prints. Nothing here knows any physics.
+//!
+//! FMI 2.0's statuses as the standard gives them: fmi2Discard when the flight ends inside a
+//! communication step (then `fmi2GetBooleanStatus(fmi2Terminated)` reads true and
+//! `fmi2GetRealStatus(fmi2LastSuccessfulTime)` says when), and for a status the instance
+//! does not keep; fmi2Error for a refused call, after which the instance takes nothing but
+//! `fmi2Reset`, `fmi2FreeInstance` and the getters (for diagnosis) — the simulation cannot go
+//! on with it.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
@@ -12,7 +19,7 @@ use std::path::PathBuf;
 
 use rocketsim_core::Vehicle;
 use rocketsim_core::cosim::{
-    CoSimulation, SETTINGS_FILE, StepEnd, VEHICLE_FILE, guid, parse_settings,
+    CoSimulation, Phase, SETTINGS_FILE, StepEnd, VEHICLE_FILE, guid, parse_settings,
 };
 
 type Fmi2Component = *mut c_void;
@@ -51,9 +58,27 @@ struct Instance {
     cosim: CoSimulation,
     /// Strings handed out by `fmi2GetString`, valid until its next call.
     strings: Vec<CString>,
-    /// The run has ended (`fmi2GetBooleanStatus(fmi2Terminated)`).
-    finished: bool,
+    /// The call that returned fmi2Error (or fmi2Fatal), if one did: the instance is dead
+    /// until `fmi2Reset`.
+    failed: Option<String>,
 }
+
+/// The calls an instance takes after fmi2Error: FMI 2.0 leaves it only `fmi2Reset` and
+/// `fmi2FreeInstance`; the getters and the log switch stay open to find out what went wrong
+/// (the Reference FMUs' error state allows the same).
+const AFTER_ERROR: &[&str] = &[
+    "fmi2Reset",
+    "fmi2SetDebugLogging",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
 
 fn c_text(s: &str) -> CString {
     // An interior NUL would truncate the message; '%' would be read as a conversion by a
@@ -93,13 +118,16 @@ impl Instance {
         }
     }
 
-    /// Reports a failed call and returns its status.
-    fn fail(&self, status: Fmi2Status, call: &str, message: &str) -> Fmi2Status {
+    /// Reports a failed call and returns its status; an error leaves the instance dead.
+    fn fail(&mut self, status: Fmi2Status, call: &str, message: &str) -> Fmi2Status {
         self.log(status, &format!("{call}: {message}"));
+        if status >= ERROR && self.failed.is_none() {
+            self.failed = Some(call.to_string());
+        }
         status
     }
 
-    fn result(&self, call: &str, r: Result<(), String>) -> Fmi2Status {
+    fn result(&mut self, call: &str, r: Result<(), String>) -> Fmi2Status {
         match r {
             Ok(()) => OK,
             Err(e) => self.fail(ERROR, call, &e),
@@ -127,11 +155,22 @@ unsafe fn with_instance(
     // SAFETY: a non-null component is one fmi2Instantiate returned and fmi2FreeInstance has
     // not freed (the standard's contract with the importer).
     let inst = unsafe { &mut *(c as *mut Instance) };
+    if let Some(at) = &inst.failed
+        && !AFTER_ERROR.contains(&call)
+    {
+        let msg = format!(
+            "{call}: refused, `{at}` returned fmi2Error and FMI 2.0 lets this instance go no further: call fmi2Reset or fmi2FreeInstance"
+        );
+        log_with(&inst.callbacks, &inst.name, ERROR, &msg);
+        return ERROR;
+    }
     let callbacks = inst.callbacks;
     let name = inst.name.clone();
     match catch_unwind(AssertUnwindSafe(|| f(inst))) {
         Ok(s) => s,
         Err(p) => {
+            // A panic leaves the instance in no known state.
+            inst.failed.get_or_insert_with(|| call.to_string());
             log_with(
                 &callbacks,
                 &name,
@@ -186,19 +225,25 @@ fn resource_dir(uri: &str) -> Result<PathBuf, String> {
         .or_else(|| uri.strip_prefix("file://"))
         .or_else(|| uri.strip_prefix("file:"))
         .ok_or_else(|| format!("the resource location `{uri}` is not a file: URI"))?;
+    // Bytes, not characters: `%` may be followed by anything, a multi-byte character too,
+    // and only two hexadecimal digits make an escape (RFC 3986's pct-encoded).
+    let hex = |b: u8| char::from(b).to_digit(16).map(|d| d as u8);
     let bytes = rest.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
-        if bytes[i] == b'%'
-            && i + 2 < bytes.len()
-            && let Ok(b) = u8::from_str_radix(&rest[i + 1..i + 3], 16)
-        {
-            out.push(b);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
+        let escape = (bytes[i] == b'%')
+            .then(|| Some((hex(*bytes.get(i + 1)?)?, hex(*bytes.get(i + 2)?)?)))
+            .flatten();
+        match escape {
+            Some((hi, lo)) => {
+                out.push(hi << 4 | lo);
+                i += 3;
+            }
+            None => {
+                out.push(bytes[i]);
+                i += 1;
+            }
         }
     }
     let path = String::from_utf8(out)
@@ -292,7 +337,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         debug_logging: logging_on != 0,
         cosim,
         strings: Vec::new(),
-        finished: false,
+        failed: None,
     });
     inst.log(OK, "instantiated");
     Box::into_raw(inst) as Fmi2Component
@@ -375,7 +420,7 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     unsafe {
         with_instance(c, "fmi2Reset", |i| {
             i.cosim.reset();
-            i.finished = false;
+            i.failed = None;
             OK
         })
     }
@@ -567,17 +612,14 @@ pub unsafe extern "C" fn fmi2DoStep(
                 .cosim
                 .do_step(current_communication_point, communication_step_size)
             {
-                Ok(end) => {
-                    i.finished = i.cosim.finished();
-                    match end {
-                        StepEnd::Done => OK,
-                        StepEnd::Stopped(why) => i.fail(
-                            WARNING,
-                            "fmi2DoStep",
-                            &format!("the flight stopped: {why}; outputs are held from here"),
-                        ),
-                    }
-                }
+                Ok(StepEnd::Done) => OK,
+                Ok(StepEnd::Ended { at_s, why }) => i.fail(
+                    DISCARD,
+                    "fmi2DoStep",
+                    &format!(
+                        "the flight ended at {at_s} s ({why}): fmi2Terminated is true and fmi2LastSuccessfulTime is {at_s} s; the outputs are its last state"
+                    ),
+                ),
                 Err(e) => i.fail(ERROR, "fmi2DoStep", &e),
             }
         })
@@ -598,17 +640,69 @@ pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     )
 }
 
+/// `fmi2StatusKind`: the standard's numbering.
+const DO_STEP_STATUS: c_int = 0;
+const PENDING_STATUS: c_int = 1;
+const LAST_SUCCESSFUL_TIME: c_int = 2;
+const TERMINATED: c_int = 3;
+
+/// Answers a status inquiry: `get` gives the value of a kind the instance keeps, `None` for
+/// one it does not (fmi2Discard, as FMI 2.0 asks of a slave that cannot give a status).
+/// FMI 2.0 allows the inquiries while stepping, after a step that ended early and after
+/// fmi2Terminate.
+unsafe fn status<T>(
+    c: Fmi2Component,
+    call: &str,
+    kind: c_int,
+    value: *mut T,
+    get: impl FnOnce(&CoSimulation, c_int) -> Option<T>,
+) -> Fmi2Status {
+    unsafe {
+        with_instance(c, call, |i| {
+            let phase = i.cosim.phase();
+            if !matches!(phase, Phase::Stepping | Phase::Ended | Phase::Terminated) {
+                return i.fail(
+                    ERROR,
+                    call,
+                    &format!(
+                        "not allowed in the {phase:?} state: the status is kept from fmi2ExitInitializationMode on"
+                    ),
+                );
+            }
+            if value.is_null() {
+                return i.fail(ERROR, call, "null pointer for the value");
+            }
+            match get(&i.cosim, kind) {
+                Some(v) => {
+                    // SAFETY: non-null, the importer's variable of this type.
+                    *value = v;
+                    OK
+                }
+                None => {
+                    let why = match kind {
+                        DO_STEP_STATUS | PENDING_STATUS => {
+                            "no step is pending: fmi2DoStep runs synchronously and never returns fmi2Pending"
+                        }
+                        LAST_SUCCESSFUL_TIME => {
+                            "fmi2LastSuccessfulTime is a Real status (fmi2GetRealStatus)"
+                        }
+                        TERMINATED => "fmi2Terminated is a Boolean status (fmi2GetBooleanStatus)",
+                        _ => "no such fmi2StatusKind",
+                    };
+                    i.fail(DISCARD, call, why)
+                }
+            }
+        })
+    }
+}
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: Fmi2Component,
-    _kind: c_int,
-    _value: *mut Fmi2Status,
+    kind: c_int,
+    value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    unsupported(
-        c,
-        "fmi2GetStatus",
-        "steps run synchronously: no step is pending",
-    )
+    unsafe { status(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
 #[unsafe(no_mangle)]
@@ -617,18 +711,9 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     kind: c_int,
     value: *mut f64,
 ) -> Fmi2Status {
-    const LAST_SUCCESSFUL_TIME: c_int = 2;
     unsafe {
-        with_instance(c, "fmi2GetRealStatus", |i| {
-            if kind != LAST_SUCCESSFUL_TIME || value.is_null() {
-                return i.fail(
-                    DISCARD,
-                    "fmi2GetRealStatus",
-                    "only fmi2LastSuccessfulTime is kept",
-                );
-            }
-            *value = i.cosim.time();
-            OK
+        status(c, "fmi2GetRealStatus", kind, value, |co, k| {
+            (k == LAST_SUCCESSFUL_TIME).then(|| co.time())
         })
     }
 }
@@ -636,10 +721,10 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Fmi2Component,
-    _kind: c_int,
-    _value: *mut c_int,
+    kind: c_int,
+    value: *mut c_int,
 ) -> Fmi2Status {
-    unsupported(c, "fmi2GetIntegerStatus", "no integer status is kept")
+    unsafe { status(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
 #[unsafe(no_mangle)]
@@ -648,18 +733,9 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     kind: c_int,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    const TERMINATED: c_int = 3;
     unsafe {
-        with_instance(c, "fmi2GetBooleanStatus", |i| {
-            if kind != TERMINATED || value.is_null() {
-                return i.fail(
-                    DISCARD,
-                    "fmi2GetBooleanStatus",
-                    "only fmi2Terminated is kept",
-                );
-            }
-            *value = c_int::from(i.finished);
-            OK
+        status(c, "fmi2GetBooleanStatus", kind, value, |co, k| {
+            (k == TERMINATED).then(|| c_int::from(co.finished()))
         })
     }
 }
@@ -667,10 +743,10 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Fmi2Component,
-    _kind: c_int,
-    _value: *mut *const c_char,
+    kind: c_int,
+    value: *mut *const c_char,
 ) -> Fmi2Status {
-    unsupported(c, "fmi2GetStringStatus", "no string status is kept")
+    unsafe { status(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }
 
 #[unsafe(no_mangle)]
@@ -805,6 +881,28 @@ mod tests {
             );
         }
         assert!(resource_dir("http://x/resources").is_err());
+    }
+
+    #[test]
+    fn a_percent_before_a_character_of_several_bytes_is_no_escape_and_no_panic() {
+        // "é" is two bytes in UTF-8: escaped it decodes; unescaped after a `%` (an importer
+        // that pastes a path into `file://`) it is kept as it is, with the `%`. Slicing the
+        // URI at byte offsets cut that character and panicked.
+        let dir = |uri: &str| resource_dir(uri).unwrap();
+        assert_eq!(
+            dir("file:///tmp/%C3%A9t%C3%A9/r"),
+            PathBuf::from("/tmp/été/r")
+        );
+        assert_eq!(dir("file:///tmp/100%é/r"), PathBuf::from("/tmp/100%é/r"));
+        assert_eq!(dir("file:///tmp/a%é"), PathBuf::from("/tmp/a%é"));
+        assert_eq!(dir("file:///tmp/%41%"), PathBuf::from("/tmp/A%"));
+        // Two hexadecimal digits make an escape, nothing else does.
+        assert_eq!(dir("file:///t/%4"), PathBuf::from("/t/%4"));
+        assert_eq!(dir("file:///t/%zz%41"), PathBuf::from("/t/%zzA"));
+        assert_eq!(dir("file:///t/%2541"), PathBuf::from("/t/%41"));
+        // An escape that leaves the path no UTF-8 is refused with a message.
+        let e = resource_dir("file:///t/%FF").unwrap_err();
+        assert!(e.contains("not UTF-8"), "{e}");
     }
 
     #[test]

@@ -135,8 +135,9 @@ pub fn model_description(
             .map(|t| format!(" generationDateAndTime=\"{t}\""))
             .unwrap_or_default(),
     ));
-    // The communication step is free (any whole number of physics steps); the state cannot
-    // be saved or restored (rapier's world and the random streams would need serialising).
+    // The communication step is free (any length, varying: the run keeps its own grid and
+    // the outputs between its instants are interpolated); the state cannot be saved or
+    // restored (rapier's world and the random streams would need serialising).
     x.push_str(&format!(
         "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>\n"
     ));

@@ -1,8 +1,18 @@
 //! One FMU instance: the values of its variables, the run they drive, and the FMI 2.0
-//! co-simulation states (instantiated → initialisation → stepping → terminated).
+//! co-simulation states (instantiated → initialisation → stepping → ended or terminated).
+//!
+//! Communication points may lie anywhere in time; the run itself steps on its fixed grid,
+//! untouched. A step that ends between two instants of the grid flies on to the next one
+//! (one physics step of look-ahead) and the outputs at the communication point are
+//! interpolated between the states that bracket it: the grid instants and, between them,
+//! the recorded states just before and after every event (so a staging or a cut-off inside
+//! the interval is not smeared across it). Inputs are sampled at the grid: each physics step
+//! flies the inputs the importer held at its start. So the flight on the grid is the CLI's,
+//! whatever the master's step, and an importer on the grid sees exactly the CLI's numbers.
 
 use super::variables::{Causality, Role, VarType, Variable, has_computer, variables};
 use crate::model::{Override, Vehicle};
+use crate::record::{Outcome, Sample};
 use crate::sim::{Fidelity, RunOptions, Simulation};
 
 /// Where an instance is in the FMI state machine.
@@ -14,9 +24,17 @@ pub enum Phase {
     Initialization,
     /// Stepping.
     Stepping,
+    /// The run ended inside a communication step (`fmi2DoStep` returned fmi2Discard and
+    /// `fmi2Terminated` reads true): FMI 2.0's stepFailed state, in which the outputs and the
+    /// status may be read and the instance terminated, reset or freed, but not stepped.
+    Ended,
     /// After `fmi2Terminate`.
     Terminated,
 }
+
+/// Two communication times within this are the same instant, s: an importer's sums of steps
+/// carry round-off, and the grid is whole nanoseconds.
+const TIME_EPS_S: f64 = 1e-9;
 
 /// What the importer commands, as set through the inputs.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,10 +49,17 @@ struct Inputs {
 /// How a communication step ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepEnd {
-    /// The run reached the communication point (or had already ended: outputs held).
+    /// The run reached the communication point.
     Done,
-    /// A guard stopped the run inside this step; the message says where and why.
-    Stopped(String),
+    /// The run ended at `at_s`, before the communication point (or at the step's start: a
+    /// step after the end), so only part of the step was computed (fmi2Discard): `why` says
+    /// what ended it (a guard's message, the `end` event, the end time).
+    Ended {
+        /// When the run ended, s (`fmi2LastSuccessfulTime`).
+        at_s: f64,
+        /// What ended it.
+        why: String,
+    },
 }
 
 /// A co-simulation instance of a vehicle at one granularity.
@@ -58,8 +83,13 @@ pub struct CoSimulation {
     time_s: f64,
     /// The run's step grid in ns: origin, step.
     grid_ns: (i64, i64),
-    /// The guard's message has been reported.
-    reported_stop: bool,
+    /// The vehicle proper's states the outputs are read from, in time order: the run's
+    /// present state alone when the communication time is on the grid; else the state at the
+    /// last instant of the grid before it, the recorded states around the events up to the
+    /// next one, and the state there (or at the run's end).
+    knots: Vec<Sample>,
+    /// When the run ended, s, once it has.
+    end_s: Option<f64>,
 }
 
 impl CoSimulation {
@@ -89,7 +119,8 @@ impl CoSimulation {
             reals: vec![f64::NAN; n],
             booleans: vec![false; n],
             grid_ns: (0, 1),
-            reported_stop: false,
+            knots: Vec::new(),
+            end_s: None,
         }
     }
 
@@ -108,9 +139,10 @@ impl CoSimulation {
         self.time_s
     }
 
-    /// Whether the run has ended (outputs are held from then on).
+    /// Whether the run has ended at or before the communication time (`fmi2Terminated`: the
+    /// instance asks to be terminated; no step can go further).
     pub fn finished(&self) -> bool {
-        self.sim.as_ref().is_some_and(|s| s.is_finished())
+        self.end_s.is_some_and(|e| e <= self.time_s + TIME_EPS_S)
     }
 
     /// Back to the state after instantiation: no run, every variable at its start value.
@@ -151,14 +183,21 @@ impl CoSimulation {
         }
         let start = self.start_s.unwrap_or(self.vehicle.sim.start_s);
         if start > self.time_s {
-            let target = self.snap(start, "the start time")?;
+            let target = self.communication_time(start);
             self.apply_inputs()?;
-            if let Some(sim) = self.sim.as_mut() {
-                sim.run_until(target);
+            self.advance_to(target);
+            if let Some(end) = self.end_s
+                && end < target - TIME_EPS_S
+            {
+                return Err(format!(
+                    "the start time {start} s is after the run's end at {end} s: {}",
+                    self.why_ended()
+                ));
             }
             self.time_s = target;
         }
         self.apply_inputs()?;
+        self.resample();
         self.refresh();
         self.phase = Phase::Stepping;
         Ok(())
@@ -166,7 +205,10 @@ impl CoSimulation {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), String> {
-        self.expect(&[Phase::Stepping, Phase::Initialization], "fmi2Terminate")?;
+        self.expect(
+            &[Phase::Stepping, Phase::Ended, Phase::Initialization],
+            "fmi2Terminate",
+        )?;
         self.phase = Phase::Terminated;
         Ok(())
     }
@@ -219,27 +261,31 @@ impl CoSimulation {
         self.grid_ns = sim.step_grid_ns();
         self.time_s = sim.time();
         self.applied = None;
+        self.knots = sim.current_samples().into_iter().take(1).collect();
+        self.end_s = None;
+        let ended = sim.is_finished();
         self.sim = Some(sim);
+        if ended {
+            self.note_end();
+        }
         Ok(())
     }
 
-    /// `t` on the run's step grid (within 1 ns), or an error naming the grid.
-    fn snap(&self, t: f64, what: &str) -> Result<f64, String> {
+    /// `t` as a communication time: the instant of the step grid when it is within 1 ns of
+    /// one (an importer's sum of steps carries round-off), else `t` itself.
+    fn communication_time(&self, t: f64) -> f64 {
         let (origin, step) = self.grid_ns;
         let ns = t * 1e9;
         let k = ((ns - origin as f64) / step as f64).round();
         let on_grid = origin as f64 + k * step as f64;
-        if !(ns.is_finite() && (ns - on_grid).abs() <= 1.0) {
-            return Err(format!(
-                "{what} {t} s is not on the physics step grid ({} s + k·{} s): communication points must be whole numbers of physics steps",
-                origin as f64 / 1e9,
-                step as f64 / 1e9
-            ));
+        if ns.is_finite() && (ns - on_grid).abs() <= 1.0 && k.abs() < 9e15 {
+            (origin + k as i64 * step) as f64 / 1e9
+        } else {
+            t
         }
-        Ok((origin + k as i64 * step) as f64 / 1e9)
     }
 
-    /// `fmi2DoStep` from `current_s` over `h_s` seconds.
+    /// `fmi2DoStep` from `current_s` over `h_s` seconds: any step, on the grid or off it.
     pub fn do_step(&mut self, current_s: f64, h_s: f64) -> Result<StepEnd, String> {
         self.expect(&[Phase::Stepping], "fmi2DoStep")?;
         if !(h_s.is_finite() && h_s > 0.0) {
@@ -247,27 +293,127 @@ impl CoSimulation {
                 "the communication step must be a positive time (got {h_s} s)"
             ));
         }
-        if (current_s - self.time_s).abs() > 1e-9 {
+        if (current_s - self.time_s).abs() > TIME_EPS_S {
             return Err(format!(
                 "the communication point {current_s} s is not where the last step ended, {} s",
                 self.time_s
             ));
         }
-        let target = self.snap(current_s + h_s, "fmi2DoStep's end")?;
+        if self.sim.is_none() {
+            return Err("no run: initialise first".into());
+        }
+        // The run ended at the last communication point: nothing of this step can be flown.
+        if let Some(end) = self.end_s
+            && end <= self.time_s + TIME_EPS_S
+        {
+            self.phase = Phase::Ended;
+            return Ok(StepEnd::Ended {
+                at_s: end,
+                why: self.why_ended(),
+            });
+        }
+        let target = self.communication_time(current_s + h_s);
         self.apply_inputs()?;
-        let sim = self.sim.as_mut().ok_or("no run: initialise first")?;
-        sim.run_until(target);
+        self.advance_to(target);
+        if let Some(end) = self.end_s
+            && end < target - TIME_EPS_S
+        {
+            self.time_s = end;
+            self.refresh();
+            self.phase = Phase::Ended;
+            return Ok(StepEnd::Ended {
+                at_s: end,
+                why: self.why_ended(),
+            });
+        }
         self.time_s = target;
         self.refresh();
-        let sim = self.sim.as_ref().ok_or("no run")?;
-        if sim.is_finished()
-            && !self.reported_stop
-            && let crate::record::Outcome::Stopped(why) = &sim.flight().outcome
-        {
-            self.reported_stop = true;
-            return Ok(StepEnd::Stopped(why.clone()));
-        }
         Ok(StepEnd::Done)
+    }
+
+    /// Flies the run to `target` (or to its end): to the last instant of the grid at or before
+    /// it, and when `target` lies beyond that, one step further, keeping the states that
+    /// bracket `target` in `knots`. A run already past `target` (the last step's look-ahead)
+    /// is not touched.
+    fn advance_to(&mut self, target: f64) {
+        let Some(sim) = self.sim.as_mut() else {
+            return;
+        };
+        if sim.is_finished() || sim.time() >= target - 1e-12 {
+            // At `target` or past it (the last step's look-ahead): the knots bracket it.
+            return;
+        }
+        sim.run_until(target);
+        let proper = |sim: &Simulation| sim.current_samples().into_iter().next();
+        self.knots.clear();
+        self.knots.extend(proper(sim));
+        if sim.is_finished() {
+            self.note_end();
+            return;
+        }
+        if sim.time() >= target - 1e-12 {
+            return;
+        }
+        // Off the grid: one step of look-ahead, and the recorded states inside it.
+        let from = sim.time();
+        sim.step();
+        let after = proper(sim);
+        let inside: Vec<Sample> = {
+            let samples = &sim.flight().samples;
+            let mut rows: Vec<Sample> = samples
+                .iter()
+                .rev()
+                .take_while(|s| s.time_s > from)
+                .filter(|s| s.body == 0)
+                .copied()
+                .collect();
+            rows.reverse();
+            rows
+        };
+        self.knots.extend(inside);
+        self.knots.extend(after);
+        if sim.is_finished() {
+            self.note_end();
+        }
+    }
+
+    /// The run has just ended: when, and its last state stamped with that time (a run that an
+    /// `end` event stops inside a step holds the state of that instant, not of the step's end).
+    fn note_end(&mut self) {
+        let Some(sim) = self.sim.as_ref() else {
+            return;
+        };
+        let f = sim.flight();
+        let failed_at = (f.stopped_by.as_deref() == Some("error"))
+            .then(|| f.events.iter().rev().find(|e| e.name == "error"))
+            .flatten()
+            .map(|e| e.time_s);
+        let last_row = f
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.body == 0)
+            .map(|s| s.time_s);
+        let end = failed_at.or(last_row).unwrap_or_else(|| sim.time());
+        if let Some(k) = self.knots.last_mut() {
+            k.time_s = end;
+        }
+        self.end_s = Some(end);
+    }
+
+    /// What ended the run, in words.
+    fn why_ended(&self) -> String {
+        let Some(sim) = self.sim.as_ref() else {
+            return "no run".into();
+        };
+        let f = sim.flight();
+        match (&f.outcome, &f.stopped_by) {
+            (Outcome::Stopped(why), _) => why.clone(),
+            (Outcome::Completed, Some(event)) => format!("its `{event}` event ended the run"),
+            (Outcome::Completed, None) => {
+                format!("the run reached its end time, {} s", sim.end_time())
+            }
+        }
     }
 
     /// Gives the run the inputs that changed since it last saw them.
@@ -315,13 +461,42 @@ impl CoSimulation {
         Ok(())
     }
 
-    /// The outputs of the run's present state.
+    /// Takes the run's present state again when the communication time is its time: inputs
+    /// given at initialisation show in it (the attitude command in the programme's columns).
+    fn resample(&mut self) {
+        if let Some(sim) = self.sim.as_ref()
+            && !sim.is_finished()
+            && sim.time() == self.time_s
+        {
+            self.knots = sim.current_samples().into_iter().take(1).collect();
+        }
+    }
+
+    /// The vehicle proper's state at `t`: a knot's where `t` is one (at an event's time, the
+    /// state after it), else interpolated between the two that bracket it.
+    fn state_at(&self, t: f64) -> Option<Sample> {
+        let mut before: Option<&Sample> = None;
+        for k in &self.knots {
+            if k.time_s <= t {
+                before = Some(k);
+                continue;
+            }
+            return Some(match before {
+                Some(b) if b.time_s == t => *b,
+                Some(b) => b.lerp(k, (t - b.time_s) / (k.time_s - b.time_s)),
+                None => *k,
+            });
+        }
+        before.copied()
+    }
+
+    /// The outputs at the communication time.
     fn refresh(&mut self) {
-        let Some(sim) = self.sim.as_ref() else {
+        let t = self.time_s;
+        let Some(s) = self.state_at(t) else {
             return;
         };
-        let samples = sim.current_samples();
-        let Some(s) = samples.first() else {
+        let Some(sim) = self.sim.as_ref() else {
             return;
         };
         let values = s.values();
@@ -336,17 +511,20 @@ impl CoSimulation {
             s.velocity_m_s.y + err(ev[1]),
             s.velocity_m_s.z + err(ev[2]),
         ];
+        // The look-ahead may have flown past `t`: what fired after it has not yet.
         let fired: Vec<&str> = sim
             .flight()
             .events
             .iter()
+            .filter(|e| e.time_s <= t + TIME_EPS_S)
             .map(|e| e.name.as_str())
             .collect();
+        let finished = self.end_s.is_some_and(|e| e <= t + TIME_EPS_S);
         for (i, v) in self.vars.iter().enumerate() {
             match v.role {
                 Role::Column(c) => self.reals[i] = values[c],
                 Role::Navigated(k) => self.reals[i] = nav[k],
-                Role::Finished => self.booleans[i] = sim.is_finished(),
+                Role::Finished => self.booleans[i] = finished,
                 Role::Event(e) => {
                     self.booleans[i] = fired.contains(&self.vehicle.sequence[e].name.as_str())
                 }
@@ -383,6 +561,7 @@ impl CoSimulation {
             }
             self.prepare()?;
             self.apply_inputs()?;
+            self.resample();
             self.refresh();
         }
         Ok(())
@@ -438,6 +617,10 @@ impl CoSimulation {
             Causality::Input if self.phase == Phase::Terminated => {
                 Err(format!("`{}`: the instance is terminated", v.name))
             }
+            Causality::Input if self.phase == Phase::Ended => Err(format!(
+                "`{}`: the run has ended (fmi2Terminated): nothing more flies",
+                v.name
+            )),
             Causality::Input => Ok(()),
         }
     }

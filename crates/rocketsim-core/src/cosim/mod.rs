@@ -4,9 +4,11 @@
 //! ([`CoSimulation`]). The C functions of the standard, and nothing else, are in the
 //! `rocketsim-fmu` crate; `rocketsim fmu` packs the FMU.
 //!
-//! Time is the vehicle's own (`start_s` at the start, −1 s for the paper's vehicle), and
-//! communication points lie on the physics step's grid, so an FMU flight is the CLI's
-//! flight, step for step, whenever its inputs are left alone.
+//! Time is the vehicle's own (`start_s` at the start, −1 s for the paper's vehicle).
+//! Communication points may lie anywhere: the run steps on its own fixed grid whatever the
+//! master's step, and outputs between the grid's instants are interpolated (see
+//! [`CoSimulation`]), so an FMU flight is the CLI's flight, step for step, whenever its
+//! inputs are left alone.
 
 pub mod description;
 mod instance;
