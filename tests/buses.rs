@@ -161,30 +161,108 @@ fn with_bus_a_lost_everything_goes_on_bus_b_and_the_flight_differs_by_the_latenc
 }
 
 #[test]
-fn a_parity_error_or_a_message_error_is_retried_on_the_other_bus() {
+fn a_parity_error_is_retried_on_the_other_bus_and_the_word_as_it_arrived_is_recorded() {
     let nominal = fly(&[], Some(60.0));
-    for (fault, outcome) in [
-        ("imu1:parity@30", "parity-error"),
-        ("imu1:message-error@30", "message-error"),
-    ] {
-        let f = fly(&[fault], Some(60.0));
-        // One bad transfer, retried on B with the same command word, and nothing lost.
-        let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
-        assert_eq!(bad.len(), 1, "{fault}: {bad:?}");
-        assert_eq!(bad[0].outcome, outcome);
-        let retry = f.bus.iter().find(|r| r.bus == "B").unwrap();
-        assert_eq!(retry.command_word, bad[0].command_word);
-        assert_eq!(retry.outcome, "ok");
-        if outcome == "message-error" {
-            let s = StatusWord::decode(Word::command_status(bad[0].status_word.unwrap())).unwrap();
-            assert!(s.message_error);
-        }
-        // The retry delays that frame's servo commands by the failed try (38 or 52 µs): the
-        // stage-2 servos, at rest on a zero command before stage-2 ignition, do not feel it.
-        let (a, b) = (nominal.samples.last().unwrap(), f.samples.last().unwrap());
-        assert!((a.position_m - b.position_m).norm() < 1e-6, "{fault}");
-        assert!((a.velocity_m_s - b.velocity_m_s).norm() < 1e-6, "{fault}");
+    let f = fly(&["imu1:parity@30"], Some(60.0));
+    // One bad transfer, retried on B with the same command word, and nothing lost.
+    let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert_eq!(bad[0].outcome, "parity-error");
+    let retry = f.bus.iter().find(|r| r.bus == "B").unwrap();
+    assert_eq!(retry.command_word, bad[0].command_word);
+    assert_eq!(retry.outcome, "ok");
+    // The RT sent the same six words both times; the ones recorded on A are the ones that
+    // arrived: exactly one bit differs (what odd parity catches), in one word.
+    assert_eq!(bad[0].data_words.len(), 6);
+    let flipped: Vec<(usize, u16)> = bad[0]
+        .data_words
+        .iter()
+        .zip(&retry.data_words)
+        .map(|(a, b)| a ^ b)
+        .enumerate()
+        .filter(|(_, x)| *x != 0)
+        .collect();
+    assert_eq!(flipped.len(), 1, "{flipped:?}");
+    assert_eq!(flipped[0].1.count_ones(), 1);
+    // The retry delays that frame's servo commands by the failed try (38 µs): the stage-2
+    // servos, at rest on a zero command before stage-2 ignition, do not feel it.
+    let (a, b) = (nominal.samples.last().unwrap(), f.samples.last().unwrap());
+    assert!((a.position_m - b.position_m).norm() < 1e-6);
+    assert!((a.velocity_m_s - b.velocity_m_s).norm() < 1e-6);
+}
+
+/// The six Δv/Δθ counts of an IMU message as signed numbers.
+fn counts(r: &BusRecord) -> Vec<f64> {
+    r.data_words.iter().map(|&w| f64::from(w as i16)).collect()
+}
+
+#[test]
+fn a_message_error_is_an_illegal_command_refused_on_both_buses() {
+    // A status word with message error in answer to a command is the answer to an illegal
+    // command: a compliant RT gives it on whichever bus the command comes. The IMU's poll at
+    // 30 s is refused on A and on its retry on B (the status word alone, no data), the
+    // computer navigates that cycle on the other IMU, and the counts the RT could not send
+    // go out with its next poll: twice a cycle's increments.
+    let f = fly(&["imu1:message-error@30"], None);
+    let bad: Vec<&BusRecord> = f.bus.iter().filter(|r| r.outcome != "ok").collect();
+    assert_eq!(bad.len(), 2, "{bad:?}");
+    assert_eq!((bad[0].bus.as_str(), bad[1].bus.as_str()), ("A", "B"));
+    assert_eq!(bad[0].command_word, bad[1].command_word);
+    for r in &bad {
+        assert_eq!(r.outcome, "message-error");
+        let s = StatusWord::decode(Word::command_status(r.status_word.unwrap())).unwrap();
+        assert!(s.message_error && s.is_standard());
+        assert!(r.data_words.is_empty());
     }
+    let polls: Vec<&BusRecord> = f
+        .bus
+        .iter()
+        .filter(|r| r.bus == "A" && r.command_word == bad[0].command_word)
+        .collect();
+    let i = polls
+        .iter()
+        .position(|r| r.outcome != "ok")
+        .expect("the refused poll");
+    let (before, after) = (counts(polls[i - 1]), counts(polls[i + 1]));
+    // The velocity increments over 40 ms against 20 ms, as the thrust and the attitude
+    // change in 60 ms (under 1 % in a quiet phase of the climb): twice, within 2 %.
+    let norm = |c: &[f64]| c[..3].iter().map(|x| x * x).sum::<f64>().sqrt();
+    let ratio = norm(&after) / norm(&before);
+    assert!((ratio - 2.0).abs() < 0.04, "{ratio}: {before:?} {after:?}");
+    // One refused cycle is not three: the IMU is not flagged, the flight goes on to its
+    // cut-off.
+    assert!(f.event("imu1_lost").is_none());
+    assert!(f.event("stage2_cutoff").is_some());
+    assert_eq!(f.outcome, Outcome::Completed);
+}
+
+#[test]
+fn an_illegal_command_fault_is_refused_on_both_buses_until_the_terminal_is_flagged() {
+    // From 40 s the IMU holds its command illegal for good: every poll refused with message
+    // error on A and B, flagged lost after the third cycle (40.04 s) as a silent one would
+    // be, and navigation carries on with the other IMU.
+    let f = fly(&["imu1:illegal-command@40"], Some(41.0));
+    let imu1 = 0x0C26;
+    let refused: Vec<&BusRecord> = f
+        .bus
+        .iter()
+        .filter(|r| r.command_word == imu1 && r.time_s >= 40.0)
+        .collect();
+    assert!(refused.len() >= 2 * 50, "{}", refused.len());
+    assert!(refused.iter().all(|r| r.outcome == "message-error"));
+    assert_eq!(
+        refused.iter().filter(|r| r.bus == "B").count(),
+        refused.len() / 2
+    );
+    let lost = f.event("imu1_lost").expect("flagged");
+    assert!((lost.time_s - 40.04).abs() < 1e-9, "{}", lost.time_s);
+    assert!(f.event("imu_failover").is_some());
+    assert!(
+        f.bus
+            .iter()
+            .filter(|r| r.command_word == imu1 && r.time_s < 40.0)
+            .all(|r| r.outcome == "ok")
+    );
 }
 
 #[test]
@@ -288,7 +366,8 @@ fn bad_faults_are_refused_with_what_would_be_valid() {
 fn a_retry_on_bus_b_follows_its_failed_try_on_the_one_controllers_timeline() {
     // MIL-STD-1553B: one bus controller runs the traffic of both buses, one message at a
     // time; it retries a message on the other bus only once the first try has failed, i.e.
-    // after the words it sent and its no-response timeout (4.3.3.10). A lost bus
+    // after the words it sent and its no-response time-out (the standard's minimum
+    // no-response time-out, 14 µs mid-parity to mid-sync). A lost bus
     // costs the same: the controller sends and hears nothing back.
     let v = Vehicle::paper().unwrap();
     let timing = v.network.as_ref().unwrap().mil1553.as_ref().unwrap().timing;

@@ -60,8 +60,9 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Inject an avionics fault, TERMINAL:KIND@TIME_S (repeatable), KIND one of
-        /// no-response, parity, message-error (terminals), lost (bus-a, bus-b), corrupt, drop,
-        /// insert, framing, dead (the 458 link); e.g. imu1:no-response@40, bus-a:lost@0.
+        /// no-response, parity, message-error, illegal-command (terminals), lost (bus-a, bus-b),
+        /// corrupt, drop, insert, framing, dead (the 458 link); e.g. imu1:no-response@40,
+        /// bus-a:lost@0.
         #[arg(long = "fault", value_name = "TERMINAL:KIND@TIME_S")]
         faults: Vec<String>,
         /// Fly a run of more than 20 million physics steps (refused otherwise).

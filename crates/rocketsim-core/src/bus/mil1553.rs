@@ -460,7 +460,9 @@ pub struct StatusWord {
     pub rt: u8,
     /// Bit 10: the RT found an error in the message it received.
     pub message_error: bool,
-    /// Bit 9: instrumentation (set to tell status from command words, where a system uses it).
+    /// Bit 9: instrumentation. Always 0 in a status word an RT sends: MIL-STD-1553B keeps the
+    /// bit so that a system may set the same bit in its command words to tell the two apart
+    /// (they share the sync); a monitor reads what arrives.
     pub instrumentation: bool,
     /// Bit 8: the RT asks the BC for service.
     pub service_request: bool,
@@ -488,9 +490,10 @@ impl StatusWord {
         }
     }
 
-    /// Whether it is a status word an RT may send (its reserved bits clear).
+    /// Whether it is a status word an RT may send (its instrumentation and reserved bits
+    /// clear).
     pub fn is_standard(&self) -> bool {
-        self.reserved == 0
+        self.reserved == 0 && !self.instrumentation
     }
 
     /// The command/status word; refuses an RT address above 31 and reserved bits above 7.
@@ -767,10 +770,10 @@ impl TransferFormat {
 
 /// The bus's timing, µs. The intervals are dead times: the idle line from the end of one
 /// word to the start of the next, what the wire time adds up. MIL-STD-1553B measures the same
-/// intervals from the middle of the last word's parity bit to the middle of the next word's
-/// sync (4.3.3.8 to 4.3.3.10), which is the dead time plus 2 µs (half a bit time before the end,
-/// one and a half into the 3 µs sync); [`Timing::validate`] holds them to the standard that
-/// way.
+/// intervals (its intermessage gap, response time and minimum no-response time-out) from the
+/// middle of the last word's parity bit to the middle of the next word's sync, which is the
+/// dead time plus 2 µs (half a bit time before the end, one and a half into the 3 µs sync);
+/// [`Timing::validate`] holds them to the standard that way.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timing {
     /// RT response dead time, µs: the standard's 4..=12 µs response time is 2..=10 of dead
@@ -1181,6 +1184,9 @@ mod tests {
                 .unwrap()
                 .is_standard()
         );
+        // The instrumentation bit too: 0 in every status word an RT sends.
+        let s = StatusWord::decode(Word::command_status(0x2800 | 1 << 9)).unwrap();
+        assert!(s.instrumentation && !s.is_standard());
         assert!(matches!(
             Word::from_manchester(1 << 40 | Word::data(0).manchester()),
             Err(WordError::BeyondWord { .. })
@@ -1422,9 +1428,9 @@ mod tests {
 
     #[test]
     fn timing_validation() {
-        // MIL-STD-1553B, measured mid-parity to mid-sync (dead time + 2 µs): intermessage gap
-        // at least 4 µs (4.3.3.8), response time 4..=12 µs (4.3.3.9), no-response timeout at
-        // least 14 µs (4.3.3.10).
+        // MIL-STD-1553B, measured mid-parity to mid-sync (dead time + 2 µs): the intermessage
+        // gap at least 4 µs, the response time 4..=12 µs, the minimum no-response time-out
+        // 14 µs.
         let ok = Timing::default();
         assert!(ok.validate().is_ok());
         for legal in [

@@ -153,7 +153,9 @@ pub enum FaultKind {
     NoResponse,
     /// One word of the terminal's next transfer arrives with a parity error.
     Parity,
-    /// The terminal's next status word has its message-error bit set.
+    /// The terminal's next message is one it holds illegal: it answers with its status word,
+    /// message-error bit set, on whichever bus the command comes (the retry on the other bus
+    /// too), and takes no data / sends none.
     MessageError,
     /// The whole bus is lost (for good).
     Lost,
@@ -170,12 +172,16 @@ pub enum FaultKind {
     /// One character of the next 458 frame arrives with a framing error (no stop bit where
     /// one is due): it crossed the line, and the boosters' receiver discards it.
     Framing,
+    /// The terminal holds every command illegal from then on (for good, as an RT whose
+    /// illegal-command table went wrong): each message is answered with message error on
+    /// both buses, and after three cycles the computer flags the terminal lost.
+    IllegalCommand,
 }
 
 impl FaultKind {
     /// The names `--fault` and the vehicle file use, in the order of the variants (`kind as
     /// usize` indexes it).
-    pub const NAMES: [&'static str; 9] = [
+    pub const NAMES: [&'static str; 10] = [
         "no-response",
         "parity",
         "message-error",
@@ -185,6 +191,7 @@ impl FaultKind {
         "insert",
         "dead",
         "framing",
+        "illegal-command",
     ];
 
     /// From its name.
@@ -199,6 +206,7 @@ impl FaultKind {
             "dead" => FaultKind::Dead,
             "insert" => FaultKind::Insert,
             "framing" => FaultKind::Framing,
+            "illegal-command" => FaultKind::IllegalCommand,
             _ => return None,
         })
     }

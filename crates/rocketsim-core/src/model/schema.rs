@@ -889,7 +889,9 @@ pub struct ScalingSpec {
 pub struct FaultSpec {
     /// A terminal's name, `bus-a` / `bus-b`, or the 458 link's name.
     pub target: String,
-    /// `no-response`, `parity`, `message-error`, `lost` or `corrupt`.
+    /// One of [`crate::model::network::FaultKind::NAMES`]: `no-response`, `parity`,
+    /// `message-error`, `illegal-command` (terminals), `lost` (buses), `corrupt`, `drop`,
+    /// `insert`, `framing`, `dead` (the 458 link).
     pub kind: String,
     /// From when, s.
     pub at_s: f64,

@@ -288,7 +288,7 @@ impl Network {
     fn fault(&mut self, target: &str, kind: FaultKind, t: f64) -> bool {
         let one_shot = !matches!(
             kind,
-            FaultKind::NoResponse | FaultKind::Lost | FaultKind::Dead
+            FaultKind::NoResponse | FaultKind::Lost | FaultKind::Dead | FaultKind::IllegalCommand
         );
         for (f, used) in self.faults.iter_mut() {
             if f.target == target && f.kind == kind && t >= f.at_s && !*used {
@@ -337,6 +337,11 @@ impl Network {
         // for. Either way its retry follows its first try on the same timeline.
         let in_frame = self.frame_start.is_finite() && t == self.frame_start;
         let mut elapsed_us = if in_frame { self.controller_us } else { 0.0 };
+        // A status word with message error in answer to a command is the answer to an illegal
+        // command, and the same command is as illegal on the other bus: decided once for the
+        // message, so its retry on B is refused too.
+        let illegal = self.fault(name, FaultKind::IllegalCommand, t)
+            || self.fault(name, FaultKind::MessageError, t);
         for b in 0..2 {
             let bus_name = if b == 0 { "bus-a" } else { "bus-b" };
             let start = wire_time(t, elapsed_us);
@@ -345,7 +350,7 @@ impl Network {
                 "bus-lost"
             } else if self.fault(name, FaultKind::NoResponse, t) {
                 "no-response"
-            } else if self.fault(name, FaultKind::MessageError, t) {
+            } else if illegal {
                 status.message_error = true;
                 "message-error"
             } else if self.fault(name, FaultKind::Parity, t) {
@@ -390,12 +395,20 @@ impl Network {
             };
             if self.recording {
                 // The data words that crossed: the controller's always (it sent them); the
-                // RT's only when it answered with them.
-                let crossed = if receive || !(silent || status_only) {
+                // RT's only when it answered with them. As they arrived: a parity error is a
+                // bit flipped on the wire (one flipped bit is what odd parity catches), here
+                // the lowest of the middle word.
+                let mut crossed = if receive || !(silent || status_only) {
                     words.to_vec()
                 } else {
                     Vec::new()
                 };
+                if outcome == "parity-error" {
+                    let k = crossed.len() / 2;
+                    if let Some(w) = crossed.get_mut(k) {
+                        *w ^= 1;
+                    }
+                }
                 self.record(BusRecord {
                     time_s: start,
                     bus: if b == 0 { "A".into() } else { "B".into() },

@@ -174,8 +174,10 @@ def simulate(
         Avionics faults injected on top of the vehicle's own ``[[faults]]``, each
         ``"TERMINAL:KIND@TIME_S"``: TERMINAL a 1553B terminal (``imu1``, ``sequencer`` …),
         ``bus-a``/``bus-b`` or the 458 link's name; KIND ``no-response``, ``parity``,
-        ``message-error`` (terminals), ``lost`` (buses) or ``corrupt``, ``drop`` (a byte lost),
-        ``insert`` (a spurious byte), ``dead`` (the 458 link); from
+        ``message-error`` (the next message refused as illegal, on both buses),
+        ``illegal-command`` (every message from then on) (terminals), ``lost`` (buses) or
+        ``corrupt``, ``drop`` (a byte lost), ``insert`` (a spurious byte), ``framing``,
+        ``dead`` (the 458 link); from
         TIME_S s on, e.g. ``["imu1:no-response@40"]``. A string that does not parse, or names
         nothing the vehicle declares, raises :class:`InputError` (a ``ValueError``) saying what
         is valid. The transfers are in ``flight.bus_log``, the load summary in

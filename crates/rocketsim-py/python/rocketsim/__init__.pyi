@@ -426,7 +426,8 @@ def simulate(
     """Fly a vehicle (by default the paper's) at a granularity ("rigid-body", "point-mass" or
     "multibody") and return its record. ``faults`` are avionics faults
     ``"TERMINAL:KIND@TIME_S"`` (e.g. ``"imu1:no-response@40"``, ``"bus-a:lost@0"``; KIND
-    one of no-response, parity, message-error, lost, corrupt, drop, insert, framing, dead); a bad one raises
+    one of no-response, parity, message-error, lost, corrupt, drop, insert, framing, dead,
+    illegal-command); a bad one raises
     :class:`InputError`. ``progress`` shows a progress line on ``sys.stderr`` once the run
     has taken a second (default: when ``sys.stderr`` is a terminal). The GIL is released while it runs; to step a run and command it
     between steps, use :class:`Simulation`."""
