@@ -14,8 +14,11 @@
 //!   before the CRC (length, source, destination, id, sequence, payload), sent big-endian.
 //!
 //! [`Frame::decode`] takes exactly one frame; [`FrameReader`] finds frames in a byte stream
-//! and resynchronises after garbage or a corrupted frame. [`LinkFraming`] is the declared
-//! asynchronous framing (start, data, parity, stop bits) that turns bytes into seconds.
+//! and resynchronises after garbage or a corrupted frame; configured as a node's receiver
+//! ([`FrameReader::for_node`]) it takes only the frames addressed to it, of its interface
+//! control document's length, and drops what it holds when the line has been idle between
+//! frames ([`FrameReader::idle`]). [`LinkFraming`] is the declared asynchronous framing
+//! (start, data, parity, stop bits) that turns bytes into seconds.
 
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +73,15 @@ pub enum FrameError {
     TrailingBytes {
         /// Bytes beyond the frame.
         extra: usize,
+    },
+    /// The length field is not the one the receiving node's interface control document
+    /// gives its frames (a corrupted length byte, or a false sync inside a payload).
+    #[error("payload length {length} bytes is not the {expected} bytes this node's frames have")]
+    WrongLength {
+        /// The length found, bytes.
+        length: usize,
+        /// The length of this node's frames, bytes.
+        expected: usize,
     },
     /// The length field (or a payload to encode) is above [`MAX_PAYLOAD`].
     #[error("payload length {length} bytes is above the maximum {max}")]
@@ -195,25 +207,57 @@ fn check_crc_and_build(bytes: &[u8]) -> Result<Frame, FrameError> {
     })
 }
 
+/// What a receiving node takes: the frames addressed to it, of the length its interface
+/// control document gives them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NodeFilter {
+    /// The node's address: frames to any other destination are passed over.
+    pub destination: u8,
+    /// The payload length of its frames, bytes: a header with any other is refused at once.
+    pub payload_len: usize,
+}
+
 /// Finds frames in a byte stream that may hold garbage, lost bytes and corrupted frames.
 ///
 /// Bytes before a sync pair are dropped (and counted in [`FrameReader::discarded`]). A
 /// candidate frame whose length is too large or whose CRC is wrong is reported once as an
 /// error, and the search resumes just after its sync — not after its claimed end — so a
 /// corrupted frame, even one whose length field was hit, costs only itself: the frames that
-/// follow are still found. The price is that a frame with a corrupted length that claims
-/// more bytes than have arrived is held until they do (at most [`MAX_PAYLOAD`] +
-/// [`FRAME_OVERHEAD`] bytes).
+/// follow are still found.
+///
+/// Left at that ([`FrameReader::new`]), a frame whose corrupted length claims more bytes
+/// than have arrived is held until they do: up to [`MAX_PAYLOAD`] + [`FRAME_OVERHEAD`]
+/// bytes, the frames in them delivered late. A node's receiver ([`FrameReader::for_node`])
+/// does not wait: it passes over a header addressed elsewhere, refuses at once one whose
+/// length is not its frames' (a corrupted length byte, a false sync inside a payload), and
+/// told that the line has been idle between frames ([`FrameReader::idle`]) drops whatever
+/// candidate it still holds. One corrupted byte then costs the frame it is in, and nothing
+/// waits past the next idle line.
 #[derive(Debug, Clone, Default)]
 pub struct FrameReader {
     buffer: Vec<u8>,
     discarded: usize,
+    filter: Option<NodeFilter>,
+    /// An idle line this long ends the frame held, s.
+    resync_idle_s: Option<f64>,
+    passed_over: usize,
 }
 
 impl FrameReader {
-    /// An empty reader.
+    /// An empty reader that takes every well-formed frame.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty reader for the node `filter` describes, that drops what it holds when the
+    /// line has been idle for `resync_idle_s` seconds or more (see
+    /// [`LinkFraming::resync_idle_s`]).
+    pub fn for_node(filter: NodeFilter, resync_idle_s: f64) -> Self {
+        Self {
+            filter: Some(filter),
+            resync_idle_s: Some(resync_idle_s),
+            ..Self::default()
+        }
     }
 
     /// Appends received bytes.
@@ -221,14 +265,38 @@ impl FrameReader {
         self.buffer.extend_from_slice(bytes);
     }
 
+    /// The line has been idle for `gap_s` seconds since the last byte pushed. If that is the
+    /// resynchronising idle time or more, whatever is held is dropped: a candidate frame's
+    /// start (its bytes will not come now) is returned as the error it was, garbage silently.
+    /// The next byte is looked at as the start of a frame.
+    pub fn idle(&mut self, gap_s: f64) -> Option<FrameError> {
+        let limit = self.resync_idle_s?;
+        if !(gap_s >= limit) || self.buffer.is_empty() {
+            return None;
+        }
+        let held = self.buffer.len();
+        let cut = (held >= SYNC.len() && self.buffer[..2] == SYNC).then(|| {
+            let needed = check_header(&self.buffer).unwrap_or(FRAME_OVERHEAD);
+            FrameError::Truncated { needed, got: held }
+        });
+        self.drop_front(held);
+        cut
+    }
+
     /// Bytes held, waiting for the rest of a frame (or for the byte after a lone `EB`).
     pub fn buffered(&self) -> usize {
         self.buffer.len()
     }
 
-    /// Bytes dropped so far: garbage before a sync, and the sync of every refused candidate.
+    /// Bytes dropped so far: garbage before a sync, the sync of every refused or passed-over
+    /// candidate, and what an idle line ended.
     pub fn discarded(&self) -> usize {
         self.discarded
+    }
+
+    /// Headers addressed to another node, passed over.
+    pub fn passed_over(&self) -> usize {
+        self.passed_over
     }
 
     fn drop_front(&mut self, n: usize) {
@@ -239,39 +307,63 @@ impl FrameReader {
     /// The next frame, or the error of the next refused candidate; `None` when more bytes
     /// are needed. Call it until it returns `None` after each [`FrameReader::push`].
     pub fn next_frame(&mut self) -> Option<Result<Frame, FrameError>> {
-        // Skip to the first sync pair; keep a trailing EB, whose 90 may be on its way.
-        let start = self.buffer.windows(2).position(|w| w == SYNC);
-        match start {
-            Some(at) => self.drop_front(at),
-            None => {
-                let keep = usize::from(self.buffer.last() == Some(&SYNC[0]));
-                self.drop_front(self.buffer.len() - keep);
+        loop {
+            // Skip to the first sync pair; keep a trailing EB, whose 90 may be on its way.
+            let start = self.buffer.windows(2).position(|w| w == SYNC);
+            match start {
+                Some(at) => self.drop_front(at),
+                None => {
+                    let keep = usize::from(self.buffer.last() == Some(&SYNC[0]));
+                    self.drop_front(self.buffer.len() - keep);
+                    return None;
+                }
+            }
+            let total = match check_header(&self.buffer) {
+                Ok(total) => total,
+                Err(FrameError::Truncated { .. }) => return None,
+                Err(e) => {
+                    self.drop_front(SYNC.len());
+                    return Some(Err(e));
+                }
+            };
+            if let Some(f) = self.filter {
+                // The header is whole: its address and length are known before the payload.
+                if self.buffer[5] != f.destination {
+                    self.drop_front(SYNC.len());
+                    self.passed_over += 1;
+                    continue;
+                }
+                let length = total - FRAME_OVERHEAD;
+                if length != f.payload_len {
+                    self.drop_front(SYNC.len());
+                    return Some(Err(FrameError::WrongLength {
+                        length,
+                        expected: f.payload_len,
+                    }));
+                }
+            }
+            if self.buffer.len() < total {
                 return None;
             }
-        }
-        let total = match check_header(&self.buffer) {
-            Ok(total) => total,
-            Err(FrameError::Truncated { .. }) => return None,
-            Err(e) => {
-                self.drop_front(SYNC.len());
-                return Some(Err(e));
-            }
-        };
-        if self.buffer.len() < total {
-            return None;
-        }
-        match check_crc_and_build(&self.buffer[..total]) {
-            Ok(frame) => {
-                self.buffer.drain(..total);
-                Some(Ok(frame))
-            }
-            Err(e) => {
-                self.drop_front(SYNC.len());
-                Some(Err(e))
-            }
+            return match check_crc_and_build(&self.buffer[..total]) {
+                Ok(frame) => {
+                    self.buffer.drain(..total);
+                    Some(Ok(frame))
+                }
+                Err(e) => {
+                    self.drop_front(SYNC.len());
+                    Some(Err(e))
+                }
+            };
         }
     }
 }
+
+/// Character times of idle line after which a receiver takes the frame it holds as ended. A
+/// sender puts a frame's characters back to back ([`LinkFraming::transmit_time_s`]), so inside
+/// a frame the line is never idle for even one; between frames it is idle for most of a
+/// computer cycle. 3.5 is the silence the Modbus serial line puts between its frames.
+pub const RESYNC_IDLE_CHARACTERS: f64 = 3.5;
 
 /// Parity bit of the asynchronous framing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -332,6 +424,12 @@ impl LinkFraming {
     /// between bytes). Meaningful only for a framing that passes [`LinkFraming::validate`].
     pub fn transmit_time_s(&self, n_bytes: usize) -> f64 {
         n_bytes as f64 * f64::from(self.bits_per_byte()) / self.baud
+    }
+
+    /// The idle line after which a receiver drops the frame it holds, s:
+    /// [`RESYNC_IDLE_CHARACTERS`] character times.
+    pub fn resync_idle_s(&self) -> f64 {
+        RESYNC_IDLE_CHARACTERS * f64::from(self.bits_per_byte()) / self.baud
     }
 }
 
@@ -520,6 +618,184 @@ mod tests {
         assert_eq!(got.len(), 2);
     }
 
+    /// Frames as the computer sends them to the boosters: from node 1 to node 2, message 1,
+    /// numbered, 18 payload bytes (the height and four engines' two angles, one word each).
+    fn to_boosters(n: usize) -> Vec<Vec<u8>> {
+        (0..n)
+            .map(|k| {
+                Frame {
+                    source: 1,
+                    destination: 2,
+                    id: 1,
+                    sequence: k as u8,
+                    payload: (0..18).map(|i| ((i * 13 + k * 5) % 128) as u8).collect(),
+                }
+                .encode()
+                .unwrap()
+            })
+            .collect()
+    }
+
+    /// The boosters' receiver on a 115 200 bit/s 8E1 line.
+    fn boosters() -> FrameReader {
+        let line = LinkFraming {
+            baud: 115_200.0,
+            data_bits: 8,
+            parity: Parity::Even,
+            stop_bits: 1,
+        };
+        FrameReader::for_node(
+            NodeFilter {
+                destination: 2,
+                payload_len: 18,
+            },
+            line.resync_idle_s(),
+        )
+    }
+
+    /// Each frame's bytes pushed as the burst they are on the line, a computer cycle (20 ms)
+    /// of idle line between bursts: the sequence number of every frame taken, with the burst
+    /// after which it came out.
+    fn deliveries(reader: &mut FrameReader, bursts: &[Vec<u8>]) -> Vec<(u8, usize)> {
+        let mut out = Vec::new();
+        for (k, burst) in bursts.iter().enumerate() {
+            if k > 0 {
+                reader.idle(0.02);
+            }
+            reader.push(burst);
+            out.extend(
+                drain(reader)
+                    .into_iter()
+                    .filter_map(Result::ok)
+                    .map(|f| (f.sequence, k)),
+            );
+        }
+        out
+    }
+
+    /// Every frame but `lost`, each out of the reader with its own burst.
+    fn on_time(n: usize, lost: usize) -> Vec<(u8, usize)> {
+        (0..n)
+            .filter(|&k| k != lost)
+            .map(|k| (k as u8, k))
+            .collect()
+    }
+
+    #[test]
+    fn one_corrupted_length_byte_costs_the_frame_it_is_in_and_no_other() {
+        // Every value either length byte of frame 4 can take but its own (510 corruptions):
+        // the boosters' receiver refuses the header at once (the length is not the ICD's),
+        // and every other frame comes out with its own burst.
+        let frames = to_boosters(16);
+        for byte in [2, 3] {
+            for value in 0..=255u8 {
+                let mut bursts = frames.clone();
+                if bursts[4][byte] == value {
+                    continue;
+                }
+                bursts[4][byte] = value;
+                assert_eq!(
+                    deliveries(&mut boosters(), &bursts),
+                    on_time(16, 4),
+                    "byte {byte} = {value:#04X}"
+                );
+            }
+        }
+        // A reader without the ICD's length and the idle line waits for the 265 bytes a
+        // length of 255 claims: frame 4's 28 and eight and a half frames after it, so frames
+        // 5 to 12 come out together with burst 13, up to 8 cycles (160 ms) late.
+        let mut bursts = frames.clone();
+        bursts[4][3] = 0xFF;
+        let got = deliveries(&mut FrameReader::new(), &bursts);
+        let late: Vec<(u8, usize)> = got
+            .iter()
+            .copied()
+            .filter(|&(s, k)| k != usize::from(s))
+            .collect();
+        assert_eq!(
+            late,
+            (5..=12).map(|s| (s, 13)).collect::<Vec<_>>(),
+            "{got:?}"
+        );
+    }
+
+    #[test]
+    fn a_false_sync_inside_a_payload_does_not_hold_the_next_frame() {
+        // Frame 3's payload holds `EB 90`, then what reads as a header to node 2: claiming the
+        // most bytes (255), or exactly a frame's (18). Its own CRC is hit, so the reader
+        // resumes after its sync and finds the false one: refused at once for its length, or
+        // held only until the line goes idle. The frames after it come out on time.
+        for claim in [255u8, 18] {
+            let mut frames = to_boosters(8);
+            let payload = 8;
+            frames[3][payload..payload + 8].copy_from_slice(&[0xEB, 0x90, 0, claim, 1, 2, 1, 9]);
+            let crc = frames[3].len() - 1;
+            frames[3][crc] ^= 0x01;
+            assert_eq!(
+                deliveries(&mut boosters(), &frames),
+                on_time(8, 3),
+                "{claim}"
+            );
+            if claim == 255 {
+                // Without those checks the false header holds 265 bytes: all four frames
+                // after it are still waiting when the eighth burst is in.
+                let got = deliveries(&mut FrameReader::new(), &frames);
+                assert_eq!(got, on_time(3, 3), "{got:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn frames_to_another_node_are_passed_over_and_a_frame_cut_short_ends_with_the_idle_line() {
+        // Node 3's frames (another length) between the boosters': passed over, no error.
+        let ours = to_boosters(6);
+        let mut bursts = Vec::new();
+        for (k, f) in ours.iter().enumerate() {
+            bursts.push(f.clone());
+            let mut other = sample(k as u8, 40);
+            other.destination = 3;
+            bursts.push(other.encode().unwrap());
+        }
+        let mut r = boosters();
+        let mut errors = 0;
+        let mut taken = Vec::new();
+        for (k, b) in bursts.iter().enumerate() {
+            if k > 0 {
+                r.idle(0.02);
+            }
+            r.push(b);
+            for got in drain(&mut r) {
+                match got {
+                    Ok(f) => taken.push(f.sequence),
+                    Err(_) => errors += 1,
+                }
+            }
+        }
+        assert_eq!((taken, errors, r.passed_over()), ((0..6).collect(), 0, 6));
+        // A frame one byte short: held until the line goes idle, then dropped as the truncated
+        // frame it is (27 of 28 bytes); the next frame's sync starts afresh.
+        let mut frames = to_boosters(3);
+        frames[1].remove(12);
+        let mut r = boosters();
+        r.push(&frames[0]);
+        assert_eq!(drain(&mut r).len(), 1);
+        r.push(&frames[1]);
+        assert!(drain(&mut r).is_empty());
+        assert_eq!(r.buffered(), 27);
+        // An idle line shorter than 3.5 character times is not a frame's end.
+        assert_eq!(r.idle(3.0 * 11.0 / 115_200.0), None);
+        assert_eq!(
+            r.idle(0.02),
+            Some(FrameError::Truncated {
+                needed: 28,
+                got: 27
+            })
+        );
+        assert_eq!(r.buffered(), 0);
+        r.push(&frames[2]);
+        assert_eq!(drain(&mut r), vec![Frame::decode(&frames[2])]);
+    }
+
     #[test]
     fn framing_115200_8e1() {
         let link = LinkFraming {
@@ -657,6 +933,25 @@ mod tests {
                 .map(|(_, f)| f.clone())
                 .collect();
             prop_assert_eq!(good, expected);
+        }
+
+        #[test]
+        fn one_corrupted_byte_costs_the_boosters_the_frame_it_is_in_alone(
+            which in 0usize..10,
+            at in 0usize..28,
+            value in any::<u8>(),
+        ) {
+            // Any byte of any frame, any value: that frame is lost (unless the value is the
+            // byte's own), every other comes out with its own burst.
+            let mut bursts = to_boosters(10);
+            let unchanged = bursts[which][at] == value;
+            bursts[which][at] = value;
+            let got = deliveries(&mut boosters(), &bursts);
+            if unchanged {
+                prop_assert_eq!(got, (0..10).map(|k| (k as u8, k)).collect::<Vec<_>>());
+            } else {
+                prop_assert_eq!(got, on_time(10, which));
+            }
         }
 
         #[test]

@@ -19,7 +19,9 @@ pub mod link458;
 pub mod mil1553;
 pub mod scaling;
 
-pub use link458::{Frame, FrameError, FrameReader, LinkFraming, Parity, crc16_ccitt_false};
+pub use link458::{
+    Frame, FrameError, FrameReader, LinkFraming, NodeFilter, Parity, crc16_ccitt_false,
+};
 pub use mil1553::{
     CommandWord, DataDirection, ModeCode, StatusWord, Timing, Transfer, TransferError,
     TransferFormat, Word, WordError, WordKind,

@@ -122,6 +122,21 @@ pub struct Link458Decl {
     pub message: MessageDecl,
 }
 
+impl Link458Decl {
+    /// The payload length of its frames, bytes: the message's words, big-endian.
+    pub fn payload_len(&self) -> usize {
+        2 * self.message.words
+    }
+
+    /// What the boosters' receiver takes: frames to its address, of the message's length.
+    pub fn receiver(&self) -> crate::bus::link458::NodeFilter {
+        crate::bus::link458::NodeFilter {
+            destination: self.destination,
+            payload_len: self.payload_len(),
+        }
+    }
+}
+
 /// The fixed-point scaling of every quantity on the wire.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scaling {

@@ -78,10 +78,12 @@ pub struct Network {
     /// The commands received and not yet taken by the servos.
     deliveries: Vec<ServoDelivery>,
     sequence_458: u8,
-    /// The boosters' end of the 458 line: the byte stream resynchronised into frames, and the
-    /// sequence number of the last frame it took.
+    /// The boosters' end of the 458 line: the byte stream resynchronised into frames (theirs
+    /// alone, of the ICD's length), the sequence number of the last frame it took, and when
+    /// the last character arrived.
     reader_458: FrameReader,
     last_sequence_458: Option<u8>,
+    line_end_458: Option<f64>,
     notices: Vec<NetworkNotice>,
     recording: bool,
     /// Buffers every cycle reuses (a message allocates nothing): the values a message
@@ -145,8 +147,13 @@ impl Network {
             servo_input: vec![[0.0; 2]; n_engines],
             deliveries: Vec::with_capacity(2 * n_engines),
             sequence_458: 0,
-            reader_458: FrameReader::new(),
+            reader_458: decl
+                .and_then(|d| d.link458.as_ref())
+                .map_or_else(FrameReader::new, |l| {
+                    FrameReader::for_node(l.receiver(), l.framing.resync_idle_s())
+                }),
             last_sequence_458: None,
+            line_end_458: None,
             notices: Vec::new(),
             recording: true,
             scratch: Scratch::default(),
@@ -694,14 +701,19 @@ impl Network {
         self.stats[2].transfers += 1;
         // The link's latency: every character with its start, parity and stop bits.
         self.used_us[2] += l.framing.transmit_time_s(bytes.len()) * 1e6;
-        // The boosters' end reads the line as a byte stream and resynchronises on it: a frame
-        // cut short is held until the bytes after it show it is not whole, then the search
-        // resumes at the next sync, so a lost byte costs its frame alone.
+        // The boosters' end reads the line as a byte stream and resynchronises on it: it takes
+        // only frames to its address, of the ICD's length, and a frame cut short is dropped
+        // when the line goes idle after it, so a lost or corrupted byte costs its frame alone.
         // The boosters have a frame when its last character has arrived.
         let arrived_s = wire_time(t, l.framing.transmit_time_s(bytes.len()) * 1e6);
         let mut outcome = if dead { "line-dead" } else { "incomplete" };
         let mut refused = false;
         if !dead {
+            // The line idle since the last frame's last character: the receiver drops what it
+            // still holds (not whole) and takes this frame's first bytes as a fresh start.
+            if let Some(end) = self.line_end_458.replace(arrived_s) {
+                let _ = self.reader_458.idle(wire_time(t, 0.0) - end);
+            }
             self.reader_458.push(received.as_deref().unwrap_or(&bytes));
             while let Some(read) = self.reader_458.next_frame() {
                 match read {
