@@ -112,6 +112,34 @@ def test_the_setup_record_names_each_channel(recording):
     assert tmats["G\\106"] == {b"G\\106": b"07"}
 
 
+def test_the_setup_record_describes_the_1553_link_and_every_command_word_on_it(recording):
+    # The 1553 channel's packets are data format 1 (R-1\BTF); its data link (R-1\CDLN) has
+    # its B group: one 1553 bus, and a message — RT, subaddress or mode, direction, count
+    # or code, in binary — for every command word bus.csv holds, the status inquiries too.
+    rows, _, packets = recording
+    tmats = packets[0]
+
+    def by_index(key):
+        return {k.split(b"-", 2)[-1].decode(): v.decode() for k, v in tmats[key].items()}
+
+    assert by_index("R-1\\BTF") == {"2": "1"}
+    assert by_index("R-1\\CDLN")["2"] == "main"
+    assert tmats["B-1\\DLN"] == {b"B-1\\DLN": b"main"}
+    assert by_index("B-1\\BT") == {"1": "1553"}
+    fields = {a: by_index(f"B-1\\{a}") for a in ("TRA", "TRM", "STA", "DWC", "TRN")}
+    n = int(tmats["B-1\\NMS\\N"][b"B-1\\NMS\\N-1"])
+    assert len(fields["TRA"]) == n
+    described = {}
+    for j in fields["TRA"]:
+        command = (int(fields["TRA"][j], 2) << 11 | int(fields["TRM"][j], 2) << 10
+                   | int(fields["STA"][j], 2) << 5 | int(fields["DWC"][j], 2))
+        described[command] = fields["TRN"][j]
+    sent = {int(r["command_word"], 16) for r in rows if r["bus"] in ("A", "B")}
+    assert sent <= set(described), sorted(hex(c) for c in sent - set(described))
+    # The terminals by name: the servo controller's status inquiry (RT 3, mode code 2).
+    assert described[0x1C02] == "servo2"
+
+
 def test_time_packets_carry_the_epoch_plus_the_flight_time_every_second(recording):
     rows, _, packets = recording
     times = [p for p in packets if p.data_type == 0x11]
@@ -119,6 +147,9 @@ def test_time_packets_carry_the_epoch_plus_the_flight_time_every_second(recordin
     # The month-and-year form: pychapter10 reads the year from it (the day-of-year form
     # would be dated this year).
     assert all(p.date_format == 1 and p.leap == 1 and p.channel_id == 1 for p in times)
+    # From the recorder's real-time clock (time format 3), its internal source (0): no IRIG
+    # time code feeds a simulated recorder.
+    assert all(p.time_format == 3 and p.time_source == 0 for p in times)
     for p in times:
         want = EPOCH + datetime.timedelta(microseconds=int(START_S * 10**6) + p.rtc // 10)
         assert p.time == want
@@ -183,6 +214,16 @@ def test_every_1553_transfer_of_bus_csv_reads_back_with_its_words_and_time(recor
             inquiries += inquiry
             assert bits == (ME | WORD_COUNT_ERROR if transmit and not inquiry else 0)
             assert not (transmit and data)
+    # A parity error is a bit flipped on the wire, recorded as it arrived: the words of the
+    # failed try and of its retry on B (the same words sent again) differ in one bit.
+    recorded = [(r, list(struct.unpack(f"<{len(m.data) // 2}H", m.data))) for r, m in zip(mil, msgs)]
+    parity = [k for k, (r, _) in enumerate(recorded) if r["outcome"] == "parity-error"]
+    assert parity
+    for k in parity:
+        command = recorded[k][1][0]
+        retry = next(w for r, w in recorded[k + 1:] if r["bus"] == "B" and w[0] == command)
+        flipped = [a ^ b for a, b in zip(recorded[k][1], retry) if a != b]
+        assert len(flipped) == 1 and bin(flipped[0]).count("1") == 1, (recorded[k], retry)
     # The faulted flight's read-back (the closing note quotes it).
     print("\n1553 messages", len(msgs), dict(outcomes), "status inquiries answered", inquiries)
     print("time packets", sum(p.data_type == 0x11 for p in packets))
@@ -217,6 +258,30 @@ def test_every_458_frame_reads_back_as_uart_data(recording):
     assert sum(h >> 31 for h in headers) == 1
     # The dropped byte's frame is one byte short.
     assert {len(m.data) for m in frames} == {28, 27}
+
+
+def test_a_time_packet_comes_before_any_data_when_the_epoch_is_off_the_10_ms(tmp_path):
+    # An epoch 5 ms past a 10 ms instant of UTC, which time data format 1 cannot state: the
+    # counter's zero is the 10 ms instant before the run's start, the first packet after the
+    # setup record a time packet stating it, and pychapter10 dates every 1553 message from
+    # the time packets to the epoch plus its bus.csv time.
+    out = tmp_path / "off"
+    subprocess.run([str(CLI), "run", "--fidelity", "rigid-body", "--until", "3", "--out", str(out),
+                    "--set", 'initial.epoch="2008-06-01 12:00:00.005"'],
+                   capture_output=True, text=True, check=True)
+    raw = (out / "bus.ch10").read_bytes()
+    walked = walk(raw)
+    assert [(c, t, r) for _, c, t, _, r in walked[:2]] == [(0, 0x01, 0), (1, 0x11, 0)]
+    packets = list(chapter10.C10(str(out / "bus.ch10")))
+    assert len(packets) == len(walked)
+    assert packets[1].time == datetime.datetime(2008, 6, 1, 11, 59, 59)
+    epoch = EPOCH + datetime.timedelta(milliseconds=5)
+    rows = [r for r in csv.DictReader(open(out / "bus.csv")) if r["bus"] in ("A", "B")]
+    msgs = mil1553_messages(raw, packets)
+    assert len(msgs) == len(rows) > 100
+    for r, m in zip(rows, msgs):
+        utc = epoch + datetime.timedelta(seconds=float(decimal.Decimal(r["time_s"])))
+        assert abs((m.get_time() - utc).total_seconds()) <= 1e-6, (r["time_s"], m.get_time())
 
 
 def test_a_flight_from_python_writes_the_same_files_as_the_cli(tmp_path):

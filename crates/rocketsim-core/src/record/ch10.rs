@@ -5,16 +5,20 @@
 //! and data lengths, data type version, a sequence number per channel, flags, data type, the
 //! 48-bit relative time counter, a header checksum), its body and filler to 32 bits. Every
 //! field is little-endian. In order:
-//! - channel 0, the setup record (TMATS, data type 0x01): the recorder's channels by name;
-//! - channel 1, time (data format 1, 0x11): UTC (`initial.epoch` plus the flight time) at
-//!   the start and every second after, at the instants the 10 ms resolution of the format
-//!   states exactly;
+//! - channel 0, the setup record (TMATS, data type 0x01): the recorder's channels by name,
+//!   their formats, and the 1553B data link's bus and messages (its B group);
+//! - channel 1, time (data format 1, 0x11, from the recorder's real-time clock): UTC
+//!   (`initial.epoch` plus the flight time) at the relative time counter's zero — before any
+//!   data — and every second after;
 //! - channel 2, the MIL-STD-1553B network (format 1, 0x19): every transfer of both buses,
 //!   packets of at most 100 ms;
 //! - channel 3, the 458 link (UART format 0, 0x50): every frame's bytes as sent.
 //!
-//! The relative time counter counts 10 MHz ticks from the run's start (the first record, `start_s`),
-//! an integer: the bus's wire times are on the same 0.1 µs grid, so every time stamp is exact.
+//! The relative time counter counts 10 MHz ticks, an integer: the bus's wire times are on
+//! the same 0.1 µs grid, so every time stamp is exact. Its zero is the last instant at or
+//! before the run's start (the first record, `start_s`) that data format 1's 10 ms
+//! resolution states exactly, so the first time packet dates the counter's zero and comes
+//! before every data packet (the paper's epoch and start: the start itself).
 
 use super::Flight;
 use super::globe::epoch_minute;
@@ -75,6 +79,9 @@ const MAX_BODY_BYTES: usize = 524_288 - 24;
 const TIME_TAG_FIRST_BIT: u32 = 0b01 << 30;
 /// The UART channel-specific word's bit 31: each character group carries its time stamp.
 const UART_IPTS: u32 = 1 << 31;
+/// Time data format 1's time format code of an internal real-time clock (the codes 0–2 are
+/// IRIG-B, -A and -G time codes, 4 and 5 GPS).
+pub const TIME_FORMAT_RTC: u32 = 0x3;
 
 /// The channels of a flight's recording, in channel-id order after the time channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -245,9 +252,10 @@ fn time_body(minute: chrono::NaiveDateTime, centis: i64) -> Option<Vec<u8>> {
     let y = t.year().clamp(0, 9999) as u32;
     let w3 = bcd(y / 100, 8) | bcd(y % 100, 0);
     let leap = chrono::NaiveDate::from_ymd_opt(t.year(), 2, 29).is_some();
-    // Channel-specific word: bit 9 month-and-year format, bit 8 leap year, format 0 (IRIG-B),
-    // source 0 (the recorder's internal clock).
-    let csdw: u32 = 1 << 9 | u32::from(leap) << 8;
+    // Channel-specific word: bit 9 month-and-year format, bit 8 leap year, time format
+    // (bits 7–4) 3, the recorder's real-time clock (a simulated clock has no IRIG time code
+    // to come from), time source (bits 3–0) 0, internal.
+    let csdw: u32 = 1 << 9 | u32::from(leap) << 8 | TIME_FORMAT_RTC << 4;
     let mut body = csdw.to_le_bytes().to_vec();
     for w in [w0, w1, w2, w3] {
         body.extend_from_slice(&w.to_le_bytes());
@@ -255,11 +263,14 @@ fn time_body(minute: chrono::NaiveDateTime, centis: i64) -> Option<Vec<u8>> {
     Some(body)
 }
 
-/// The setup record: the recorder's channels by name (TMATS attributes, ASCII).
-fn tmats(v: &Vehicle, sources: &[Source], start_s: f64) -> Vec<u8> {
+/// The setup record: the recorder's channels by name (TMATS attributes, ASCII), the 1553B
+/// channel's format, and its data link's B group: the bus and each declared message (its
+/// RT, subaddress, direction and word count, binary as TMATS writes them). `origin_s` is the
+/// flight time of the relative time counter's zero.
+fn tmats(v: &Vehicle, sources: &[Source], origin_s: f64) -> Vec<u8> {
     let (y, mo, d, _, _, _) = v.initial.epoch.calendar();
     let mut t = String::new();
-    let mut line = |s: String| {
+    let line = &mut |s: String| {
         t.push_str(&s);
         t.push_str(";\r\n");
     };
@@ -270,24 +281,72 @@ fn tmats(v: &Vehicle, sources: &[Source], start_s: f64) -> Vec<u8> {
     line(format!("G\\DSI-1:{}", v.name));
     line("G\\DST-1:STO".into());
     line(format!(
-        "G\\COM:simulated by rocketsim {}; relative time counter 0 at flight time {start_s} s",
+        "G\\COM:simulated by rocketsim {}; relative time counter 0 at flight time {origin_s} s",
         env!("CARGO_PKG_VERSION")
     ));
     line(format!("R-1\\ID:{}", v.name));
     line(format!("R-1\\N:{}", 1 + sources.len()));
-    let mut channel = |n: usize, id: u16, name: &str, kind: &str| {
+    let channel = |line: &mut dyn FnMut(String), n: usize, id: u16, name: &str, kind: &str| {
         line(format!("R-1\\TK1-{n}:{id}"));
         line(format!("R-1\\CHE-{n}:T"));
         line(format!("R-1\\DSI-{n}:{name}"));
         line(format!("R-1\\CDT-{n}:{kind}"));
         line(format!("R-1\\CDLN-{n}:{name}"));
     };
-    channel(1, TIME_CHANNEL, "TIME", "TIMEIN");
+    channel(line, 1, TIME_CHANNEL, "TIME", "TIMEIN");
     for (k, s) in sources.iter().enumerate() {
         let id = TIME_CHANNEL + 1 + k as u16;
         match s {
-            Source::Mil1553 { name, .. } => channel(k + 2, id, name, "1553IN"),
-            Source::Uart { name } => channel(k + 2, id, name, "UARTIN"),
+            Source::Mil1553 { name, .. } => {
+                channel(line, k + 2, id, name, "1553IN");
+                // Its packets are MIL-STD-1553 data format 1.
+                line(format!("R-1\\BTF-{}:1", k + 2));
+            }
+            Source::Uart { name } => channel(line, k + 2, id, name, "UARTIN"),
+        }
+    }
+    // The 1553B data link R-1\CDLN names: one dual-redundant bus (A and B are its two
+    // channels, told apart in each message's block status) and every message on it: the
+    // declared ones, and the status inquiry (mode code 2, transmit status word) the
+    // controller sends a terminal that was silent to a receive command.
+    if let Some(m) = v.network.as_ref().and_then(|n| n.mil1553.as_ref()) {
+        let b = "B-1\\";
+        // (name, terminal, subaddress or 0 for a mode code, transmit, word count or code)
+        let mut messages: Vec<(String, usize, u8, bool, usize)> = m
+            .messages
+            .iter()
+            .map(|msg| {
+                let t = msg.kind.rt_transmits();
+                (msg.name.clone(), msg.terminal, msg.subaddress, t, msg.words)
+            })
+            .collect();
+        for (i, term) in m.terminals.iter().enumerate() {
+            if m.messages
+                .iter()
+                .any(|msg| msg.terminal == i && !msg.kind.rt_transmits())
+            {
+                messages.push((format!("{}_transmit_status", term.name), i, 0, true, 2));
+            }
+        }
+        line(format!("{b}DLN:{}", m.name));
+        line(format!("{b}NBS\\N:1"));
+        line(format!("{b}BID-1:0000"));
+        line(format!("{b}BNA-1:{}", m.name));
+        line(format!("{b}BT-1:1553"));
+        line(format!("{b}NMS\\N-1:{}", messages.len()));
+        for (j, (name, terminal, sa, transmit, count)) in messages.iter().enumerate() {
+            let j = j + 1;
+            let Some(term) = m.terminals.get(*terminal) else {
+                continue;
+            };
+            line(format!("{b}MID-1-{j}:{j}"));
+            line(format!("{b}MNA-1-{j}:{name}"));
+            line(format!("{b}TRN-1-{j}:{}", term.name));
+            line(format!("{b}TRA-1-{j}:{:05b}", term.rt));
+            line(format!("{b}STA-1-{j}:{sa:05b}"));
+            line(format!("{b}TRM-1-{j}:{}", u8::from(*transmit)));
+            // The command word's last field: a word count (32 written 0) or the mode code.
+            line(format!("{b}DWC-1-{j}:{:05b}", count % 32));
         }
     }
     let mut body = u32::from(TMATS_RELEASE).to_le_bytes().to_vec();
@@ -295,15 +354,25 @@ fn tmats(v: &Vehicle, sources: &[Source], start_s: f64) -> Vec<u8> {
     body
 }
 
-/// Time packets every second from the start to `end_ticks`, each at the first instant on
-/// or after its second whose UTC data format 1 states exactly (a multiple of 10 ms).
-fn time_packets(epoch: &Epoch, start_s: f64, end_ticks: i64) -> Vec<Packet> {
+/// The relative time counter's zero on the flight's wire clock, ticks: the last instant at
+/// or before `start_s` whose UTC (`epoch` plus the flight time) is a whole number of the
+/// time format's 10 ms.
+fn counter_origin(epoch: &Epoch, start_s: f64) -> i64 {
+    let (.., sec) = epoch.calendar();
+    let start = wire_ticks(start_s);
+    start - (wire_ticks(sec) + start).rem_euclid(TIME_RESOLUTION_TICKS)
+}
+
+/// Time packets every second from the counter's zero (flight time `origin_ticks` on the wire
+/// clock) to `end_ticks`, each at the first instant on or after its second whose UTC data
+/// format 1 states exactly (a multiple of 10 ms: at the zero, the zero itself).
+fn time_packets(epoch: &Epoch, origin_ticks: i64, end_ticks: i64) -> Vec<Packet> {
     let Some(minute) = epoch_minute(epoch) else {
         return Vec::new();
     };
     let (.., sec) = epoch.calendar();
     // UTC at counter 0, ticks after the epoch's minute.
-    let utc0 = wire_ticks(sec) + wire_ticks(start_s);
+    let utc0 = wire_ticks(sec) + origin_ticks;
     let first = (-utc0).rem_euclid(TIME_RESOLUTION_TICKS);
     let mut out = Vec::new();
     let mut rtc = first;
@@ -344,7 +413,7 @@ impl Flight {
             });
         }
         let start_s = self.samples.first().map_or(v.sim.start_s, |s| s.time_s);
-        let start_ticks = wire_ticks(start_s);
+        let start_ticks = counter_origin(&v.initial.epoch, start_s);
         let mut end_ticks = self
             .samples
             .iter()
@@ -380,12 +449,12 @@ impl Flight {
                 }
             });
         }
-        packets.extend(time_packets(&v.initial.epoch, start_s, end_ticks));
+        packets.extend(time_packets(&v.initial.epoch, start_ticks, end_ticks));
         // In time; at one time, a time packet before the data it dates.
         packets.sort_by_key(|p| (p.rtc, p.channel != TIME_CHANNEL, p.channel));
         let mut out = Vec::new();
         let mut sequence = vec![0u8; 2 + sources.len()];
-        let setup = tmats(v, &sources, start_s);
+        let setup = tmats(v, &sources, start_ticks as f64 / TICKS_PER_S as f64);
         for p in std::iter::once(Packet {
             rtc: 0,
             channel: TMATS_CHANNEL,
@@ -434,11 +503,164 @@ mod tests {
         // 12:34:56.78 on 1 June 2008, a leap year.
         let b = time_body(minute, 5678).unwrap_or_default();
         let w = |k: usize| u16::from_le_bytes([b[4 + 2 * k], b[5 + 2 * k]]);
-        assert_eq!(u32::from_le_bytes([b[0], b[1], b[2], b[3]]), 0x300);
+        // Month-and-year form, leap year, the real-time clock's format code, source internal.
+        assert_eq!(
+            u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            0x300 | TIME_FORMAT_RTC << 4
+        );
         assert_eq!(w(0), 0x5678);
         assert_eq!(w(1), 0x1234);
         assert_eq!(w(2), 0x0601);
         assert_eq!(w(3), 0x2008);
+    }
+
+    /// Every packet of a file by its own header: (channel, data type, rtc, body).
+    fn walk(raw: &[u8]) -> Vec<(u16, u8, i64, &[u8])> {
+        let mut out = Vec::new();
+        let mut at = 0;
+        let u32_at = |k: usize| u32::from_le_bytes([raw[k], raw[k + 1], raw[k + 2], raw[k + 3]]);
+        while at < raw.len() {
+            assert_eq!(u16::from_le_bytes([raw[at], raw[at + 1]]), SYNC);
+            let channel = u16::from_le_bytes([raw[at + 2], raw[at + 3]]);
+            let (plen, dlen) = (u32_at(at + 4) as usize, u32_at(at + 8) as usize);
+            let mut rtc = [0u8; 8];
+            rtc[..6].copy_from_slice(&raw[at + 16..at + 22]);
+            let body = &raw[at + 24..at + 24 + dlen];
+            out.push((channel, raw[at + 15], i64::from_le_bytes(rtc), body));
+            at += plen;
+        }
+        assert_eq!(at, raw.len());
+        out
+    }
+
+    /// The 1553 messages of a packet's body: (time stamp, words).
+    fn messages_of(body: &[u8]) -> Vec<(i64, Vec<u16>)> {
+        let mut out = Vec::new();
+        let mut at = 4;
+        while at < body.len() {
+            let ipts = i64::from_le_bytes(body[at..at + 8].try_into().unwrap());
+            let len = usize::from(u16::from_le_bytes([body[at + 12], body[at + 13]]));
+            let words = body[at + 14..at + 14 + len]
+                .chunks(2)
+                .map(|w| u16::from_le_bytes([w[0], w[1]]))
+                .collect();
+            out.push((ipts, words));
+            at += 14 + len;
+        }
+        out
+    }
+
+    /// The paper's vehicle with `epoch` flown to 1.5 s with `faults`, and its Chapter 10 file.
+    fn recorded(epoch: &str, faults: &[&str]) -> (Vehicle, Flight, Vec<u8>) {
+        let v = Vehicle::paper()
+            .unwrap()
+            .with_overrides(&[crate::model::Override::new("initial.epoch", epoch)])
+            .unwrap();
+        let opts = crate::sim::RunOptions {
+            fidelity: crate::sim::Fidelity::RigidBody,
+            until_s: Some(1.5),
+            faults: faults
+                .iter()
+                .map(|f| crate::model::network::parse_fault(f).unwrap())
+                .collect(),
+            ..crate::sim::RunOptions::default()
+        };
+        let f = crate::sim::simulate(&v, &opts).unwrap();
+        let raw = f.ch10(&v).unwrap();
+        (v, f, raw)
+    }
+
+    #[test]
+    fn the_setup_record_describes_every_command_word_on_the_1553_link() {
+        // The 1553 channel's format (R-1\BTF), and its data link's B group: the bus, and a
+        // message for each command word the controller sent — the declared messages and the
+        // status inquiry after a silence (a parity error on the servo controller's commands).
+        let (v, f, raw) = recorded("2008-06-01 12:00:00", &["servo2:parity@0.5"]);
+        let packets = walk(&raw);
+        let text = std::str::from_utf8(&packets[0].3[4..]).unwrap();
+        let attrs: std::collections::HashMap<&str, &str> = text
+            .split(";\r\n")
+            .filter_map(|l| l.split_once(':'))
+            .collect();
+        let mil = v.network.as_ref().unwrap().mil1553.as_ref().unwrap();
+        assert_eq!(attrs["R-1\\CDT-2"], "1553IN");
+        assert_eq!(attrs["R-1\\BTF-2"], "1");
+        assert_eq!(attrs["R-1\\CDLN-2"], mil.name);
+        assert_eq!(attrs["B-1\\DLN"], mil.name);
+        assert_eq!((attrs["B-1\\NBS\\N"], attrs["B-1\\BT-1"]), ("1", "1553"));
+        let n: usize = attrs["B-1\\NMS\\N-1"].parse().unwrap();
+        let bin = |k: String| u16::from_str_radix(attrs[k.as_str()], 2).unwrap();
+        let described: Vec<(u16, &str)> = (1..=n)
+            .map(|j| {
+                let field = |a: &str| bin(format!("B-1\\{a}-1-{j}"));
+                let command =
+                    field("TRA") << 11 | field("TRM") << 10 | field("STA") << 5 | field("DWC");
+                (command, attrs[format!("B-1\\TRN-1-{j}").as_str()])
+            })
+            .collect();
+        let mut inquiries = 0;
+        for r in f.bus.iter().filter(|r| r.bus == "A" || r.bus == "B") {
+            let (_, terminal) = described
+                .iter()
+                .find(|(c, _)| *c == r.command_word)
+                .unwrap_or_else(|| panic!("{:#06X} is in no B-group message", r.command_word));
+            let rt = (r.command_word >> 11) as u8;
+            assert_eq!(
+                mil.terminals.iter().find(|t| t.rt == rt).unwrap().name,
+                *terminal
+            );
+            inquiries += usize::from((r.command_word >> 5) & 0x1F == 0);
+        }
+        assert_eq!(inquiries, 1);
+    }
+
+    #[test]
+    fn a_time_packet_dates_the_counter_zero_before_any_data_whatever_the_epoch() {
+        // The paper's epoch, and one 5 ms off the time format's 10 ms: the counter's zero is
+        // the 10 ms instant at or before the start, the first packet after the setup record
+        // is a time packet stating it, from the recorder's real-time clock, and every 1553
+        // message dated from it (the time packet's UTC plus its ticks since) is the epoch
+        // plus the transfer's flight time.
+        for (epoch, fraction_ticks) in [
+            ("2008-06-01 12:00:00", 0),
+            ("2008-06-01 12:00:00.005", 50_000),
+        ] {
+            let (_, f, raw) = recorded(epoch, &[]);
+            let packets = walk(&raw);
+            let (channel, dtype, rtc, body) = packets[1];
+            assert_eq!((channel, dtype, rtc), (TIME_CHANNEL, data_type::TIME_F1, 0));
+            assert!(packets.windows(2).all(|w| w[0].2 <= w[1].2));
+            let csdw = u32::from_le_bytes(body[..4].try_into().unwrap());
+            assert_eq!(((csdw >> 4) & 0xF, csdw & 0xF), (TIME_FORMAT_RTC, 0));
+            // BCD: seconds and hundredths, hours and minutes.
+            let w = |k: usize| u16::from_le_bytes([body[4 + 2 * k], body[5 + 2 * k]]);
+            let bcd = |x: u16, shift: u16| {
+                i64::from((x >> (shift + 4)) & 0xF) * 10 + i64::from((x >> shift) & 0xF)
+            };
+            let of_day = |h: i64, m: i64, s: i64, c: i64| {
+                ((h * 60 + m) * 60 + s) * TICKS_PER_S + c * TICKS_PER_S / 100
+            };
+            let zero_utc = of_day(bcd(w(1), 8), bcd(w(1), 0), bcd(w(0), 8), bcd(w(0), 0));
+            // The start, −1 s after the epoch: 11:59:59, plus the epoch's fraction, which the
+            // zero drops.
+            assert_eq!(zero_utc, of_day(11, 59, 59, 0), "{epoch}");
+            let epoch_utc = of_day(12, 0, 0, 0) + fraction_ticks;
+            let mil: Vec<&BusRecord> = f.bus.iter().filter(|r| r.bus == "A").collect();
+            let recorded: Vec<(i64, Vec<u16>)> = packets
+                .iter()
+                .filter(|p| p.1 == data_type::MIL1553_F1)
+                .flat_map(|p| messages_of(p.3))
+                .collect();
+            assert_eq!(recorded.len(), mil.len());
+            for (r, (ipts, words)) in mil.iter().zip(&recorded) {
+                assert_eq!(words[0], r.command_word);
+                assert_eq!(
+                    zero_utc + ipts,
+                    epoch_utc + wire_ticks(r.time_s),
+                    "{epoch}: {r:?}"
+                );
+            }
+        }
     }
 
     #[test]
