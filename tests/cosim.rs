@@ -337,11 +337,21 @@ fn a_run_that_ends_inside_a_step_stops_there_with_discard() {
     for (col, x) in [("z_m", last.position_m.z), ("mass_kg", last.mass_kg)] {
         assert_eq!(c.get_real(vr(&c, col)).unwrap(), x, "{col}");
     }
-    let e = c.do_step(1.995, 0.1).unwrap_err();
-    assert!(e.contains("Ended"), "{e}");
-    let r = vr(&c, "wind_east_m_s");
-    assert!(c.set_real(r, 1.0).is_err());
     c.terminate().unwrap();
+    // Stepped or given an input after that, it refuses (fmi2Error: the last call but the
+    // getters, fmi2Reset and fmi2FreeInstance that FMI 2.0 lets an instance take).
+    let ended = || {
+        let mut c = started(&v, Fidelity::PointMass, |_| {});
+        step_to(&mut c, 0.1, 2.0);
+        assert_eq!(c.phase(), Phase::Ended);
+        c
+    };
+    let e = ended().do_step(1.995, 0.1).unwrap_err();
+    assert!(e.contains("Ended"), "{e}");
+    let mut c = ended();
+    let r = vr(&c, "wind_east_m_s");
+    let e = c.set_real(r, 1.0).unwrap_err();
+    assert!(e.contains("ended"), "{e}");
 }
 
 #[test]
@@ -433,7 +443,6 @@ fn overrides_and_seed_are_the_vehicles_and_a_bad_one_says_what_the_cli_says() {
         let o = vr(c, "overrides");
         c.set_string(o, &format!(" {key} = 1500 ; ")).unwrap();
         let seed = vr(c, "seed");
-        assert!(c.set_integer(seed, -1).is_err());
         c.set_integer(seed, 7).unwrap();
     });
     step_to(&mut c, 0.1, 40.0);
@@ -444,14 +453,23 @@ fn overrides_and_seed_are_the_vehicles_and_a_bad_one_says_what_the_cli_says() {
         .unwrap();
     assert_eq!(c.get_real(vr(&c, "mass_kg")).unwrap(), s.mass_kg);
     assert_eq!(c.get_integer(vr(&c, "seed")).unwrap(), 7);
-    // Fixed parameters are fixed once stepping; outputs are never set.
+    // Fixed parameters are fixed once stepping; outputs are never set; a seed is not
+    // negative, an override is `key=value` (each refusal on an instance of its own: after
+    // fmi2Error an instance takes nothing more).
     assert!(c.set_integer(vr(&c, "seed"), 3).is_err());
+    let mut c = started(&v, Fidelity::PointMass, |_| {});
     assert!(c.set_real(vr(&c, "x_m"), 3.0).is_err());
+    let mut c = CoSimulation::new(v.clone(), Fidelity::PointMass);
+    assert!(c.set_integer(vr(&c, "seed"), -1).is_err());
+    let mut c = CoSimulation::new(v.clone(), Fidelity::PointMass);
+    assert!(
+        c.set_string(vr(&c, "overrides"), "segments.payload.dry_mass_kg")
+            .is_err()
+    );
 
     let mut bad = CoSimulation::new(v.clone(), Fidelity::PointMass);
     bad.setup_experiment(None).unwrap();
     let o = vr(&bad, "overrides");
-    assert!(bad.set_string(o, "segments.payload.dry_mass_kg").is_err());
     bad.set_string(o, "segments.payload.dry_mas_kg=3").unwrap();
     bad.enter_initialization().unwrap();
     let e = bad.exit_initialization().unwrap_err();
@@ -496,19 +514,32 @@ fn a_step_after_the_end_is_a_discard_that_computes_nothing() {
 
 #[test]
 fn a_step_that_is_not_a_step_is_refused_and_changes_nothing() {
+    // Each refusal on an instance of its own (after fmi2Error FMI 2.0 lets it take only the
+    // getters, a reset and a free): the getters show it where it was.
     let v = Vehicle::paper().unwrap();
-    let mut c = started(&v, Fidelity::PointMass, |_| {});
-    let x = vr(&c, "x_m");
-    c.do_step(-1.0, 0.5).unwrap();
-    let before = c.get_real(x).unwrap();
-    let e = c.do_step(-0.4, 0.1).unwrap_err();
-    assert!(e.contains("not where the last step ended"), "{e}");
-    for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-        assert!(c.do_step(-0.5, h).is_err(), "{h}");
+    let at_half = || {
+        let mut c = started(&v, Fidelity::PointMass, |_| {});
+        c.do_step(-1.0, 0.5).unwrap();
+        c
+    };
+    let x = vr(&at_half(), "x_m");
+    let before = at_half().get_real(x).unwrap();
+    let bad: [(f64, f64, &str); 5] = [
+        (-0.4, 0.1, "not where the last step ended"),
+        (-0.5, 0.0, "positive"),
+        (-0.5, -0.1, "positive"),
+        (-0.5, f64::NAN, "positive"),
+        (-0.5, f64::INFINITY, "positive"),
+    ];
+    for (t, h, says) in bad {
+        let mut c = at_half();
+        let e = c.do_step(t, h).unwrap_err();
+        assert!(e.contains(says), "{t} {h}: {e}");
+        assert_eq!(c.get_real(x).unwrap(), before);
+        assert_eq!(c.time(), -0.5);
     }
-    assert_eq!(c.get_real(x).unwrap(), before);
-    assert_eq!(c.time(), -0.5);
     // Within a nanosecond of the grid is on it.
+    let mut c = at_half();
     c.do_step(-0.5, 0.02 + 4e-10).unwrap();
     assert_eq!(c.time(), -0.48);
 }

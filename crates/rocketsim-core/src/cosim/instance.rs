@@ -62,7 +62,9 @@ pub enum StepEnd {
     },
 }
 
-/// A co-simulation instance of a vehicle at one granularity.
+/// A co-simulation instance of a vehicle at one granularity. A method's `Err` is the
+/// fmi2Error of its FMI call: the C layer (`rocketsim-fmu`) then lets the instance take
+/// nothing but the getters, a reset and a free, as FMI 2.0 has it.
 pub struct CoSimulation {
     vehicle: Vehicle,
     fidelity: Fidelity,
