@@ -89,10 +89,12 @@ pub struct Network {
     /// The commands received and not yet taken by the servos.
     deliveries: Vec<ServoDelivery>,
     sequence_458: u8,
-    /// The boosters' end of the 458 line: the byte stream resynchronised into frames, and the
-    /// sequence number of the last frame it took.
+    /// The boosters' end of the 458 line: the byte stream resynchronised into frames (theirs
+    /// alone, of the ICD's length), the sequence number of the last frame it took, and when
+    /// the last character arrived.
     reader_458: FrameReader,
     last_sequence_458: Option<u8>,
+    line_end_458: Option<f64>,
     notices: Vec<NetworkNotice>,
     recording: bool,
     /// Buffers every cycle reuses (a message allocates nothing): the values a message
@@ -159,8 +161,13 @@ impl Network {
             servo_input: vec![[0.0; 2]; n_engines],
             deliveries: Vec::with_capacity(2 * n_engines),
             sequence_458: 0,
-            reader_458: FrameReader::new(),
+            reader_458: decl
+                .and_then(|d| d.link458.as_ref())
+                .map_or_else(FrameReader::new, |l| {
+                    FrameReader::for_node(l.receiver(), l.framing.resync_idle_s())
+                }),
             last_sequence_458: None,
+            line_end_458: None,
             notices: Vec::new(),
             recording: true,
             scratch: Scratch::default(),
@@ -302,7 +309,7 @@ impl Network {
     fn fault(&mut self, target: &str, kind: FaultKind, t: f64) -> bool {
         let one_shot = !matches!(
             kind,
-            FaultKind::NoResponse | FaultKind::Lost | FaultKind::Dead
+            FaultKind::NoResponse | FaultKind::Lost | FaultKind::Dead | FaultKind::IllegalCommand
         );
         for (f, used) in self.faults.iter_mut() {
             if f.target == target && f.kind == kind && t >= f.at_s && !*used {
@@ -351,6 +358,11 @@ impl Network {
         // for. Either way its retry follows its first try on the same timeline.
         let in_frame = self.frame_start.is_finite() && t == self.frame_start;
         let mut elapsed_us = if in_frame { self.controller_us } else { 0.0 };
+        // A status word with message error in answer to a command is the answer to an illegal
+        // command, and the same command is as illegal on the other bus: decided once for the
+        // message, so its retry on B is refused too.
+        let illegal = self.fault(name, FaultKind::IllegalCommand, t)
+            || self.fault(name, FaultKind::MessageError, t);
         for b in 0..2 {
             let bus_name = if b == 0 { "bus-a" } else { "bus-b" };
             let start = wire_time(t, elapsed_us);
@@ -359,7 +371,7 @@ impl Network {
                 "bus-lost"
             } else if self.fault(name, FaultKind::NoResponse, t) {
                 "no-response"
-            } else if self.fault(name, FaultKind::MessageError, t) {
+            } else if illegal {
                 status.message_error = true;
                 "message-error"
             } else if self.fault(name, FaultKind::Parity, t) {
@@ -404,12 +416,20 @@ impl Network {
             };
             if self.recording {
                 // The data words that crossed: the controller's always (it sent them); the
-                // RT's only when it answered with them.
-                let crossed = if receive || !(silent || status_only) {
+                // RT's only when it answered with them. As they arrived: a parity error is a
+                // bit flipped on the wire (one flipped bit is what odd parity catches), here
+                // the lowest of the middle word.
+                let mut crossed = if receive || !(silent || status_only) {
                     words.to_vec()
                 } else {
                     Vec::new()
                 };
+                if outcome == "parity-error" {
+                    let k = crossed.len() / 2;
+                    if let Some(w) = crossed.get_mut(k) {
+                        *w ^= 1;
+                    }
+                }
                 self.record(BusRecord {
                     time_s: start,
                     bus: if b == 0 { "A".into() } else { "B".into() },
@@ -675,14 +695,19 @@ impl Network {
         self.stats[2].transfers += 1;
         // The link's latency: every character with its start, parity and stop bits.
         self.used_us[2] += l.framing.transmit_time_s(bytes.len()) * 1e6;
-        // The boosters' end reads the line as a byte stream and resynchronises on it: a frame
-        // cut short is held until the bytes after it show it is not whole, then the search
-        // resumes at the next sync, so a lost byte costs its frame alone.
+        // The boosters' end reads the line as a byte stream and resynchronises on it: it takes
+        // only frames to its address, of the ICD's length, and a frame cut short is dropped
+        // when the line goes idle after it, so a lost or corrupted byte costs its frame alone.
         // The boosters have a frame when its last character has arrived.
         let arrived_s = wire_time(t, l.framing.transmit_time_s(bytes.len()) * 1e6);
         let mut outcome = if dead { "line-dead" } else { "incomplete" };
         let mut refused = false;
         if !dead {
+            // The line idle since the last frame's last character: the receiver drops what it
+            // still holds (not whole) and takes this frame's first bytes as a fresh start.
+            if let Some(end) = self.line_end_458.replace(arrived_s) {
+                let _ = self.reader_458.idle(wire_time(t, 0.0) - end);
+            }
             self.reader_458.push(received.as_deref().unwrap_or(&bytes));
             while let Some(read) = self.reader_458.next_frame() {
                 match read {
