@@ -366,7 +366,8 @@ fn a_guard_stop_is_a_discard_at_the_guards_time() {
     };
     let mut sim = rocketsim_core::Simulation::new(&v, &opts).unwrap();
     sim.run_until(30.0);
-    sim.set_attitude_override(Some([80f64.to_radians(), 0.0, 0.0]));
+    sim.set_attitude_override(Some([80f64.to_radians(), 0.0, 0.0]))
+        .unwrap();
     sim.run_until(60.0);
     let f = sim.flight();
     let guard = f.event("guard_rate").expect("the guard stops it").time_s;
