@@ -333,3 +333,35 @@ fn a_flight_software_needs_attitude_dynamics_and_a_computer() {
         .to_string();
     assert!(e.contains("rigid-body or multibody"), "{e}");
 }
+
+#[test]
+fn a_cycle_the_imu_in_use_misses_is_navigated_once() {
+    // One message error on imu1 at 30 s (refused on both buses): that cycle navigates on
+    // imu2's increments, and imu1's next message holds the missed cycle too (its terminal
+    // keeps what it could not send). Navigated once, the navigation error is what it is
+    // without the fault, to the rotational terms over the IMUs' lever arm for one cycle
+    // (ω²·d·h ≈ (0.01 rad/s)²·20 m·0.02 s = 4e-5 m/s); counted twice it was off by 0.41 m/s.
+    let v = Vehicle::paper().unwrap();
+    let fly = |faults: &[&str]| {
+        let o = RunOptions {
+            until_s: Some(60.0),
+            faults: faults
+                .iter()
+                .map(|f| rocketsim::model::network::parse_fault(f).unwrap())
+                .collect(),
+            ..rigid_body()
+        };
+        let f = simulate(&v, &o).unwrap();
+        let s = f.samples.iter().rev().find(|s| s.body == 0).unwrap().gnc;
+        let dv = s.nav_error_m_s;
+        (dv[0].hypot(dv[1]).hypot(dv[2]), f)
+    };
+    let (clean, _) = fly(&[]);
+    let (faulted, f) = fly(&["imu1:message-error@30"]);
+    assert!(
+        f.bus
+            .iter()
+            .any(|r| r.outcome == "message-error" && r.time_s >= 30.0)
+    );
+    assert!((faulted - clean).abs() < 1e-4, "{faulted} vs {clean} m/s");
+}

@@ -83,6 +83,9 @@ pub struct BuiltinFlightSoftware {
     failures: Vec<u32>,
     lost: Vec<bool>,
     last_heard: Vec<u64>,
+    /// What another IMU's increments gave in the cycles the IMU in use missed, to be taken
+    /// back out of its own when they arrive holding those cycles.
+    stand_in: Option<ImuIncrements>,
     /// Buffers a cycle reuses.
     heard: Vec<(f64, usize)>,
     delivered: Vec<Option<ImuIncrements>>,
@@ -189,6 +192,7 @@ impl BuiltinFlightSoftware {
             failures: vec![0; v.imus.len()],
             lost: vec![false; v.imus.len()],
             last_heard: vec![0; v.imus.len()],
+            stand_in: None,
             heard: Vec::new(),
             delivered: vec![None; v.imus.len()],
             v: v.clone(),
@@ -207,6 +211,8 @@ impl BuiltinFlightSoftware {
         if self.active == Some(k) || k >= self.v.imus.len() {
             return;
         }
+        // The old IMU's missed cycles will not come: what stood in for them stands.
+        self.stand_in = None;
         if let (Some(nav), Some(old)) = (self.nav.as_mut(), self.active) {
             let d = self.v.imu_mount_m(k) - self.v.imu_mount_m(old);
             nav.r_m += nav.q * d;
@@ -476,7 +482,6 @@ impl FlightSoftware for BuiltinFlightSoftware {
                             self.v.imus[k].name, self.v.imus[j].name
                         ),
                     ));
-                    self.delivered[k] = self.delivered[j].take();
                 }
                 None => {
                     out.telemetry.stop = Some((
@@ -492,11 +497,31 @@ impl FlightSoftware for BuiltinFlightSoftware {
         // A cycle in which the IMU in use did not answer navigates on another IMU's
         // increments (the same rotation; its specific force differs by the rotational terms
         // over the lever arm, millimetres per second squared here), so that a failing IMU
-        // costs the navigation nothing while the computer decides it is lost.
-        let inc = self.active.and_then(|k| {
-            self.delivered[k]
-                .take()
-                .or_else(|| self.delivered.iter_mut().find_map(|d| d.take()))
+        // costs the navigation nothing while the computer decides it is lost. When it answers
+        // again, its increments hold the cycles it missed too (its terminal keeps what it could
+        // not send): what the stand-in gave for them is taken back out, so that no cycle is
+        // navigated twice.
+        let inc = self.active.and_then(|k| match self.delivered[k].take() {
+            Some(mut own) => {
+                if let Some(given) = self.stand_in.take() {
+                    own.dv_m_s -= given.dv_m_s;
+                    own.dtheta_rad -= given.dtheta_rad;
+                    own.dt_s -= given.dt_s;
+                }
+                Some(own)
+            }
+            None => {
+                let other = self.delivered.iter_mut().find_map(|d| d.take())?;
+                let given = self.stand_in.get_or_insert(ImuIncrements {
+                    dv_m_s: Vector3::zeros(),
+                    dtheta_rad: Vector3::zeros(),
+                    dt_s: 0.0,
+                });
+                given.dv_m_s += other.dv_m_s;
+                given.dtheta_rad += other.dtheta_rad;
+                given.dt_s += other.dt_s;
+                Some(other)
+            }
         });
         self.fly(t_s, inc);
         self.send(t_s, out);
