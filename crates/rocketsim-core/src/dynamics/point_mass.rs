@@ -475,12 +475,21 @@ impl PointMass {
 
     fn mass(v: &Vehicle, cfg: &Config, propellant: &[f64]) -> f64 {
         let body = &cfg.bodies[0];
-        let dry: f64 = body.iter().map(|&s| v.segments[s].dry.mass_kg).sum();
+        let dry: f64 = body
+            .iter()
+            .map(|&s| match &v.segments[s].mass_table {
+                Some(t) => t.table.properties(t.consumed_kg(propellant)).mass_kg,
+                None => v.segments[s].dry.mass_kg,
+            })
+            .sum();
+        // The propellant of a tabulated segment's tanks is in its table's mass.
         let wet: f64 = v
             .tanks
             .iter()
             .zip(propellant)
-            .filter(|(t, _)| body.contains(&t.segment))
+            .filter(|(t, _)| {
+                body.contains(&t.segment) && v.segments[t.segment].mass_table.is_none()
+            })
             .map(|(_, p)| p.max(0.0))
             .sum();
         dry + wet

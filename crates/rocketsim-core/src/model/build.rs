@@ -153,9 +153,10 @@ pub(super) fn build(
     let sim = environment::simulation(&mut cx, f);
 
     let seg_names: Vec<String> = f.segments.keys().cloned().collect();
-    let segments = structure::segments(&mut cx, f, &seg_names);
+    let mut segments = structure::segments(&mut cx, f, &seg_names);
     let tank_names: Vec<String> = f.tanks.keys().cloned().collect();
     let tanks = structure::tanks(&mut cx, f, &seg_names);
+    structure::resolve_mass_tables(&mut cx, f, &mut segments, &tanks);
     let engines = propulsion::engines(&mut cx, f, &seg_names, &tank_names);
     let engine_names: Vec<String> = f.engines.keys().cloned().collect();
     let aero = aero::aero(&mut cx, f, &seg_names);
@@ -280,24 +281,29 @@ fn inertia_matrix(i: &InertiaSpec) -> Matrix3<f64> {
 }
 
 fn check_inertia(cx: &mut Ctx, key: &str, m: &Matrix3<f64>) {
+    if let Some(msg) = inertia_problem(m) {
+        cx.err(key, msg);
+    }
+}
+
+/// What is wrong with an inertia tensor, if anything: a value not finite, a principal moment
+/// not positive, or principal moments that break the triangle inequality.
+fn inertia_problem(m: &Matrix3<f64>) -> Option<String> {
     if m.iter().any(|v| !v.is_finite()) {
-        cx.err(key, "must be finite numbers");
-        return;
+        return Some("must be finite numbers".into());
     }
     let eig = m.symmetric_eigen().eigenvalues;
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     let tol = 1e-9 * (a.abs() + b.abs() + c.abs());
     if a <= 0.0 || b <= 0.0 || c <= 0.0 {
-        cx.err(
-            key,
-            format!("principal moments must be positive (got {a:.6e}, {b:.6e}, {c:.6e} kg·m²)"),
-        );
+        Some(format!(
+            "principal moments must be positive (got {a:.6e}, {b:.6e}, {c:.6e} kg·m²)"
+        ))
     } else if a + b < c - tol || a + c < b - tol || b + c < a - tol {
-        cx.err(
-            key,
-            format!(
-                "principal moments {a:.6e}, {b:.6e}, {c:.6e} kg·m² break the triangle inequality (each must be at most the sum of the other two)"
-            ),
-        );
+        Some(format!(
+            "principal moments {a:.6e}, {b:.6e}, {c:.6e} kg·m² break the triangle inequality (each must be at most the sum of the other two)"
+        ))
+    } else {
+        None
     }
 }

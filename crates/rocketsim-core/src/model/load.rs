@@ -419,7 +419,7 @@ dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
             &Override::parse_list("segments.body.dry_mass_kg=12.5").unwrap(),
         )
         .unwrap();
-        assert_eq!(parsed.file.segments["body"].dry_mass_kg, 12.5);
+        assert_eq!(parsed.file.segments["body"].dry_mass_kg, Some(12.5));
     }
 
     #[test]
@@ -441,8 +441,8 @@ dry_inertia_kg_m2 = { xx = 1.0, yy = 1.0, zz = 1.0 }
         )
         .unwrap()
         .file;
-        assert_eq!(changed.segments["body"].dry_mass_kg, 12.5);
-        assert_eq!(base.segments["body"].dry_mass_kg, 10.0);
+        assert_eq!(changed.segments["body"].dry_mass_kg, Some(12.5));
+        assert_eq!(base.segments["body"].dry_mass_kg, Some(10.0));
         assert_eq!(
             toml::to_string(&base.initial).unwrap(),
             toml::to_string(&changed.initial).unwrap()

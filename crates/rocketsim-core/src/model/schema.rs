@@ -280,18 +280,38 @@ pub struct SegmentSpec {
     /// Origin of this segment's frame in its parent's frame, m (axes parallel).
     #[serde(default)]
     pub origin_m: [f64; 3],
-    /// Dry mass, kg.
-    pub dry_mass_kg: f64,
+    /// Dry mass, kg (or give `mass_table`).
+    #[serde(default)]
+    pub dry_mass_kg: Option<f64>,
     /// Dry centre of mass in the segment frame, m.
-    pub dry_cg_m: [f64; 3],
+    #[serde(default)]
+    pub dry_cg_m: Option<[f64; 3]>,
     /// Dry inertia about the dry centre of mass, segment axes, kg·m².
-    pub dry_inertia_kg_m2: InertiaSpec,
+    #[serde(default)]
+    pub dry_inertia_kg_m2: Option<InertiaSpec>,
+    /// The segment's whole mass properties (its structure and the propellant of its tanks)
+    /// tabulated against the propellant consumed, instead of `dry_*` and its tanks' geometry:
+    /// the mass interpolating block.
+    #[serde(default)]
+    pub mass_table: Option<MassTableSpec>,
     /// Length along x, m (geometry, for clearance and tumbling drag).
     #[serde(default)]
     pub length_m: Option<f64>,
     /// Diameter, m.
     #[serde(default)]
     pub diameter_m: Option<f64>,
+}
+
+/// `[segments.NAME.mass_table]`: a segment's mass properties against the propellant consumed.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MassTableSpec {
+    /// CSV with `consumed_kg` (from 0, strictly increasing), `mass_kg`, `cg_x_m`, `cg_y_m`,
+    /// `cg_z_m` (segment frame), `ixx_kg_m2`, `iyy_kg_m2`, `izz_kg_m2` and optionally
+    /// `ixy_kg_m2`, `ixz_kg_m2`, `iyz_kg_m2` (about the centre of mass); linear between rows.
+    pub table: String,
+    /// The tanks, or engines (their tanks), whose propellant consumed is the table's abscissa.
+    pub consumed: Vec<String>,
 }
 
 /// An inertia tensor's six components, kg·m².
@@ -323,14 +343,19 @@ pub struct TankSpec {
     pub segment: String,
     /// Propellant in the tank at the start of the run, kg.
     pub propellant_kg: f64,
-    /// Bulk density of the propellant, kg/m³.
-    pub density_kg_m3: f64,
+    /// Bulk density of the propellant, kg/m³ (the geometry may be left out on a segment with
+    /// a `mass_table`, which holds the propellant's mass properties).
+    #[serde(default)]
+    pub density_kg_m3: Option<f64>,
     /// Inner radius, m.
-    pub radius_m: f64,
+    #[serde(default)]
+    pub radius_m: Option<f64>,
     /// Height of the cylinder, m.
-    pub height_m: f64,
+    #[serde(default)]
+    pub height_m: Option<f64>,
     /// Centre of the tank bottom in the segment frame, m.
-    pub bottom_m: [f64; 3],
+    #[serde(default)]
+    pub bottom_m: Option<[f64; 3]>,
     /// Height of the level sensor above the bottom, m ("exhausted cut-off").
     #[serde(default)]
     pub level_sensor_m: Option<f64>,

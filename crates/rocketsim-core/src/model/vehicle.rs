@@ -2,7 +2,7 @@
 
 use crate::env::{Environment, Epoch, Geodetic};
 use crate::na::{Matrix3, Vector3};
-use crate::parts::{AeroModel, Engine, MassMoments, MassProperties, SlugMoments, Tank};
+use crate::parts::{AeroModel, Engine, MassMoments, MassProperties, MassTable, SlugMoments, Tank};
 use crate::table::Table1;
 
 use super::load::Override;
@@ -20,12 +20,49 @@ pub struct Segment {
     pub origin_m: Vector3<f64>,
     /// Origin in the root segment's frame (the stack frame), m.
     pub origin_in_stack_m: Vector3<f64>,
-    /// Dry mass properties in the segment frame.
+    /// Dry mass properties in the segment frame (zero for a segment whose mass properties
+    /// are tabulated).
     pub dry: MassProperties,
+    /// Its mass properties tabulated against the propellant its tanks have given up (the
+    /// mass interpolating block), instead of its dry mass and its tanks' geometry.
+    pub mass_table: Option<SegmentMassTable>,
     /// Length, m (0 when not declared).
     pub length_m: f64,
     /// Diameter, m (0 when not declared).
     pub diameter_m: f64,
+}
+
+/// A segment's tabulated mass properties and the tanks whose consumption they follow.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SegmentMassTable {
+    /// The table, segment frame.
+    pub table: std::sync::Arc<MassTable>,
+    /// The tanks (indices) whose propellant consumed is the table's abscissa.
+    pub tanks: Vec<usize>,
+    /// Their propellant at the start, kg (the table's abscissa is what they have given up).
+    pub initial_kg: Vec<f64>,
+}
+
+impl SegmentMassTable {
+    /// The propellant its tanks have given up when they hold `propellant_kg` (per tank of the
+    /// vehicle; a negative amount counts as empty), kg.
+    pub fn consumed_kg(&self, propellant_kg: &[f64]) -> f64 {
+        self.tanks
+            .iter()
+            .zip(&self.initial_kg)
+            .map(|(&i, full)| full - propellant_kg[i].max(0.0))
+            .sum()
+    }
+
+    /// How fast its tanks give up propellant at `flows_kg_s` (per tank, negative: draining),
+    /// kg/s (a tank already empty gives nothing).
+    pub fn consumption_kg_s(&self, propellant_kg: &[f64], flows_kg_s: &[f64]) -> f64 {
+        self.tanks
+            .iter()
+            .filter(|&&i| propellant_kg[i] > 0.0)
+            .map(|&i| -flows_kg_s.get(i).copied().unwrap_or(0.0))
+            .sum()
+    }
 }
 
 /// A set of segments' mass as a body flown over many steps needs it: the segments' dry
@@ -39,8 +76,11 @@ pub struct StackMass {
     /// The set's dry moments about the stack origin.
     dry: MassMoments,
     /// Each tank of the set (its index), segment by segment, with its slug's moments about
-    /// the stack origin.
+    /// the stack origin (the tanks of a segment with a mass table are not here).
     tanks: Vec<(usize, SlugMoments)>,
+    /// The set's segments whose mass properties are tabulated, each with its origin in the
+    /// stack frame.
+    tables: Vec<(SegmentMassTable, Vector3<f64>)>,
 }
 
 impl StackMass {
@@ -55,6 +95,10 @@ impl StackMass {
         let mut total = self.dry;
         for (i, slug) in &self.tanks {
             total.add(&slug.moments(propellant_kg[*i]));
+        }
+        for (t, origin) in &self.tables {
+            let p = t.table.properties(t.consumed_kg(propellant_kg));
+            total.add(&MassMoments::of(&p, origin));
         }
         total.properties()
     }
@@ -74,6 +118,9 @@ impl StackMass {
                 propellant_kg[*i],
                 flows_kg_s.get(*i).copied().unwrap_or(0.0),
             );
+        }
+        for (t, origin) in &self.tables {
+            dot.add_table(t, origin, propellant_kg, flows_kg_s);
         }
         dot.about_centre(mass_kg, cg_m)
     }
@@ -97,6 +144,26 @@ impl MomentRates {
         self.mass += flow_kg_s;
         self.first += d_first * flow_kg_s;
         self.second += d_second * flow_kg_s;
+    }
+
+    /// A tabulated segment at `origin` (stack frame) whose tanks hold `propellant_kg` and
+    /// flow at `flows_kg_s`: its moments change along the table's slope times the
+    /// consumption.
+    fn add_table(
+        &mut self,
+        t: &SegmentMassTable,
+        origin: &Vector3<f64>,
+        propellant_kg: &[f64],
+        flows_kg_s: &[f64],
+    ) {
+        let rate = t.consumption_kg_s(propellant_kg, flows_kg_s);
+        if rate == 0.0 {
+            return;
+        }
+        let (_, (dm, df, ds)) = t.table.moments(t.consumed_kg(propellant_kg), origin);
+        self.mass += dm * rate;
+        self.first += df * rate;
+        self.second += ds * rate;
     }
 
     /// İ about the centre of mass and ċ of a stack of mass `mass_kg` centred at `cg_m`
@@ -671,12 +738,27 @@ impl Vehicle {
 
     /// Total mass at the start of the run, kg.
     pub fn initial_mass_kg(&self) -> f64 {
-        self.segments.iter().map(|s| s.dry.mass_kg).sum::<f64>()
-            + self
-                .tanks
-                .iter()
-                .map(|t| t.initial_propellant_kg)
-                .sum::<f64>()
+        let full: Vec<f64> = self.tanks.iter().map(|t| t.initial_propellant_kg).collect();
+        (0..self.segments.len())
+            .map(|s| self.segment_mass_properties(s, &full).mass_kg)
+            .sum()
+    }
+
+    /// Mass properties of segment `s` alone, in its own frame, with `propellant_kg` per tank:
+    /// its table's (the mass interpolating block), or its dry mass with the slugs of its
+    /// tanks.
+    pub fn segment_mass_properties(&self, s: usize, propellant_kg: &[f64]) -> MassProperties {
+        let seg = &self.segments[s];
+        if let Some(t) = &seg.mass_table {
+            return t.table.properties(t.consumed_kg(propellant_kg));
+        }
+        let mut m = seg.dry;
+        for (i, t) in self.tanks.iter().enumerate() {
+            if t.segment == s {
+                m = m.combine(&t.mass_properties(propellant_kg[i].max(0.0)));
+            }
+        }
+        m
     }
 
     /// Mass properties of a set of segments in the stack frame with the given propellant per
@@ -698,8 +780,13 @@ impl Vehicle {
     pub fn stack_mass(&self, segments: &[usize]) -> StackMass {
         let mut dry = MassMoments::zero();
         let mut tanks = Vec::new();
+        let mut tables = Vec::new();
         for &s in segments {
             let origin = self.segments[s].origin_in_stack_m;
+            if let Some(t) = &self.segments[s].mass_table {
+                tables.push((t.clone(), origin));
+                continue;
+            }
             dry.add(&MassMoments::of(&self.segments[s].dry, &origin));
             tanks.extend(
                 (self.tanks.iter().enumerate())
@@ -711,6 +798,7 @@ impl Vehicle {
             segments: segments.to_vec(),
             dry,
             tanks,
+            tables,
         }
     }
 
@@ -732,11 +820,25 @@ impl Vehicle {
         let mut dot = MomentRates::default();
         for (i, tank) in self.tanks.iter().enumerate() {
             let f = flows_kg_s.get(i).copied().unwrap_or(0.0);
-            if f == 0.0 || !(propellant_kg[i] > 0.0) || !segments.contains(&tank.segment) {
+            if f == 0.0
+                || !(propellant_kg[i] > 0.0)
+                || !segments.contains(&tank.segment)
+                || self.segments[tank.segment].mass_table.is_some()
+            {
                 continue;
             }
             let origin = self.segments[tank.segment].origin_in_stack_m;
             dot.add(&tank.slug_moments(&origin), propellant_kg[i], f);
+        }
+        for &s in segments {
+            if let Some(t) = &self.segments[s].mass_table {
+                dot.add_table(
+                    t,
+                    &self.segments[s].origin_in_stack_m,
+                    propellant_kg,
+                    flows_kg_s,
+                );
+            }
         }
         dot.about_centre(mass_kg, cg_m)
     }
@@ -750,12 +852,17 @@ impl Vehicle {
     ) -> (f64, Vector3<f64>) {
         let (mut m, mut first) = (0.0, Vector3::zeros());
         for &s in segments {
-            let dry = &self.segments[s].dry;
-            m += dry.mass_kg;
-            first += (dry.cg_m + self.segments[s].origin_in_stack_m) * dry.mass_kg;
+            let seg = &self.segments[s];
+            let own = match &seg.mass_table {
+                Some(t) => t.table.properties(t.consumed_kg(propellant_kg)),
+                None => seg.dry,
+            };
+            m += own.mass_kg;
+            first += (own.cg_m + seg.origin_in_stack_m) * own.mass_kg;
         }
         for (i, tank) in self.tanks.iter().enumerate() {
-            if segments.contains(&tank.segment) {
+            if segments.contains(&tank.segment) && self.segments[tank.segment].mass_table.is_none()
+            {
                 let p = propellant_kg[i].max(0.0);
                 // As `stack_mass_properties` places it: the slug in its segment, then the
                 // segment in the stack.
@@ -810,6 +917,34 @@ impl Vehicle {
             names(self.segments.iter().map(|x| x.name.as_str()).collect())
         );
         let _ = writeln!(s, "tanks     {}", self.tanks.len());
+        for seg in &self.segments {
+            let Some(t) = &seg.mass_table else { continue };
+            let tab = &t.table;
+            let (first, last) = (tab.nodes[0], tab.nodes[tab.nodes.len() - 1]);
+            let _ = writeln!(
+                s,
+                "  {} mass table: {} rows against the propellant of {} consumed, 0 → {:.1} kg: mass {:.1} → {:.1} kg, cg x {:.4} → {:.4} m, I (xx, yy, zz) ({:.4e}, {:.4e}, {:.4e}) → ({:.4e}, {:.4e}, {:.4e}) kg·m²",
+                seg.name,
+                tab.nodes.len(),
+                names(
+                    t.tanks
+                        .iter()
+                        .map(|&i| self.tanks[i].name.as_str())
+                        .collect()
+                ),
+                tab.consumed_kg[tab.consumed_kg.len() - 1],
+                first.mass_kg,
+                last.mass_kg,
+                first.cg_m.x,
+                last.cg_m.x,
+                first.inertia_kg_m2[(0, 0)],
+                first.inertia_kg_m2[(1, 1)],
+                first.inertia_kg_m2[(2, 2)],
+                last.inertia_kg_m2[(0, 0)],
+                last.inertia_kg_m2[(1, 1)],
+                last.inertia_kg_m2[(2, 2)],
+            );
+        }
         let _ = writeln!(
             s,
             "engines   {} ({})",

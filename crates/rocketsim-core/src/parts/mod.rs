@@ -12,5 +12,5 @@ pub mod tank;
 
 pub use aero::{AeroCoefficients, AeroModel};
 pub use engine::{CurveSample, Engine, EngineOutput, ThrustCurve};
-pub use mass::{MassMoments, MassProperties};
+pub use mass::{MassMoments, MassProperties, MassTable};
 pub use tank::{SlugMoments, Tank};

@@ -50,13 +50,7 @@ impl Multibody {
 
     /// Mass properties of segment `k` alone, in its own frame.
     pub(super) fn segment_mass(v: &Vehicle, k: usize, prop: &[f64]) -> MassProperties {
-        let mut m = v.segments[k].dry;
-        for (i, t) in v.tanks.iter().enumerate() {
-            if t.segment == k {
-                m = m.combine(&t.mass_properties(prop[i].max(0.0)));
-            }
-        }
-        m
+        v.segment_mass_properties(k, prop)
     }
 
     pub(super) fn rapier_mass(m: &MassProperties) -> RMass {
