@@ -82,6 +82,43 @@ fn run_json_has_the_documented_keys() {
     let e = &v["events"][2];
     assert_eq!(e["name"], "stage1_cutoff");
     assert!((e["time_s"].as_f64().unwrap() - 62.73).abs() < 0.01);
+    // The osculating orbit at the cut-off and at the end: r_a + r_p = 2a of one ellipse, and
+    // the inertial speed the launch frame's velocity's norm.
+    for at in ["cutoff", "end"] {
+        let o = &v[at]["orbit"];
+        let num = |k: &str| {
+            o[k].as_f64()
+                .unwrap_or_else(|| panic!("{at}: orbit.{k} = {}", o[k]))
+        };
+        let ra = num("apoapsis_alt_m") + 6378137.0;
+        let rp = num("periapsis_alt_m") + 6378137.0;
+        assert!(
+            (ra + rp - 2.0 * num("sma_m")).abs() < 1e-6 * num("sma_m"),
+            "{at}"
+        );
+        let vel: Vec<f64> = v[at]["velocity_m_s"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let speed = (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]).sqrt();
+        assert!(
+            (num("inertial_speed_m_s") - speed).abs() < 1e-9 * speed,
+            "{at}"
+        );
+        for k in [
+            "ecc",
+            "inc_deg",
+            "raan_deg",
+            "argp_deg",
+            "true_anomaly_deg",
+            "inertial_fpa_deg",
+            "specific_energy_j_kg",
+        ] {
+            assert!(o[k].is_number(), "{at}: orbit.{k}");
+        }
+    }
 }
 
 #[test]

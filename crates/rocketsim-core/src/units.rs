@@ -8,6 +8,7 @@ pub fn unit_of(name: &str) -> Option<&'static str> {
         ("_kg_m2", "kg.m2"),
         ("_kg_m3", "kg/m3"),
         ("_kg_s", "kg/s"),
+        ("_j_kg", "J/kg"),
         ("_m_s2", "m/s2"),
         ("_m_s", "m/s"),
         ("_rad_s", "rad/s"),

@@ -1660,6 +1660,43 @@ fn fidelities() -> Vec<(&'static str, bool)> {
         .collect()
 }
 
+/// The osculating orbit of an Earth-centred inertial state: a dict of the trajectory's orbit
+/// columns (`sma_m` … `specific_energy_j_kg`; NaN where an element is not defined).
+#[pyfunction]
+#[pyo3(signature = (position_eci_m, velocity_eci_m_s, mu_m3_s2 = rocketsim_core::env::constants::MU_EARTH_M3_S2, radius_m = rocketsim_core::env::constants::WGS84_A_M))]
+fn orbital_elements<'py>(
+    py: Python<'py>,
+    position_eci_m: [f64; 3],
+    velocity_eci_m_s: [f64; 3],
+    mu_m3_s2: f64,
+    radius_m: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = rocketsim_core::env::OrbitalElements::of(
+        &rocketsim_core::na::Vector3::from(position_eci_m),
+        &rocketsim_core::na::Vector3::from(velocity_eci_m_s),
+        mu_m3_s2,
+        radius_m,
+    );
+    let d = PyDict::new(py);
+    let deg = f64::to_degrees;
+    for (k, x) in [
+        ("sma_m", o.sma_m),
+        ("ecc", o.ecc),
+        ("inc_deg", deg(o.inc_rad)),
+        ("raan_deg", deg(o.raan_rad)),
+        ("argp_deg", deg(o.argp_rad)),
+        ("true_anomaly_deg", deg(o.true_anomaly_rad)),
+        ("apoapsis_alt_m", o.apoapsis_alt_m),
+        ("periapsis_alt_m", o.periapsis_alt_m),
+        ("inertial_speed_m_s", o.speed_m_s),
+        ("inertial_fpa_deg", deg(o.flight_path_angle_rad)),
+        ("specific_energy_j_kg", o.energy_j_kg),
+    ] {
+        d.set_item(k, x)?;
+    }
+    Ok(d)
+}
+
 /// Column names of a flight record, in order.
 #[pyfunction]
 fn column_names() -> Vec<&'static str> {
@@ -1674,6 +1711,7 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Campaign>()?;
     m.add_class::<flight_software::BuiltinFlightSoftwarePy>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(orbital_elements, m)?)?;
     m.add_function(wrap_pyfunction!(atmosphere_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(gravity_array, m)?)?;
     m.add_function(wrap_pyfunction!(fidelities, m)?)?;

@@ -106,6 +106,7 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
     ("rad/s", [0, 0, -1, 1], 1.0),
     ("Pa", [1, -1, -2, 0], 1.0),
     ("N", [1, 1, -2, 0], 1.0),
+    ("J/kg", [0, 2, -2, 0], 1.0),
 ];
 
 /// The unit of a `trajectory.csv` column, from its name's suffix.

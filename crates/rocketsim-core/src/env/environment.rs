@@ -2,7 +2,9 @@
 //! air and wind, bundled so that dynamics ask one object for everything outside the vehicle.
 
 use crate::env::constants::WGS84_A_M;
-use crate::env::{Atmosphere, AtmosphereState, Epoch, Geodetic, GravityModel, LaunchFrame, Wind};
+use crate::env::{
+    Atmosphere, AtmosphereState, Epoch, Geodetic, GravityModel, LaunchFrame, OrbitalElements, Wind,
+};
 use crate::na::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +45,8 @@ pub struct Environment {
     omega: Vector3<f64>,
     /// The unit spin axis in L ([`super::gravity::spin_axis`] of the frame's pole).
     spin_axis: Option<Vector3<f64>>,
+    /// L components to Earth-centred inertial ones ([`LaunchFrame::l_to_eci`], kept).
+    l_to_eci: Matrix3<f64>,
 }
 
 impl Environment {
@@ -86,6 +90,7 @@ impl Environment {
             r0,
             omega,
             spin_axis,
+            l_to_eci: frame.l_to_eci(),
         }
     }
 
@@ -103,6 +108,42 @@ impl Environment {
     /// Radius of the spherical Earth, m.
     pub fn sphere_radius_m(&self) -> f64 {
         self.radius_m
+    }
+
+    /// The radius the apsides' heights are counted from, m: the ellipsoid's equatorial
+    /// radius (6 378 137 m), or the sphere's; NaN on a flat Earth.
+    pub fn reference_radius_m(&self) -> f64 {
+        match self.earth {
+            EarthShape::Wgs84 => WGS84_A_M,
+            EarthShape::Spherical => self.radius_m,
+            EarthShape::Flat => f64::NAN,
+        }
+    }
+
+    /// The gravitational parameter the osculating orbit is computed with, m³/s²: the
+    /// gravity model's μ (its point-mass term); NaN where there is no orbit to speak of
+    /// (constant gravity, none, a flat Earth).
+    pub fn orbit_mu(&self) -> f64 {
+        match (self.earth, self.gravity) {
+            (EarthShape::Flat, _) => f64::NAN,
+            (_, GravityModel::J2 { mu, .. } | GravityModel::PointMass { mu }) => mu,
+            _ => f64::NAN,
+        }
+    }
+
+    /// Position (m) and velocity (m/s) of a state at `r`, `v` (L, inertial) in the
+    /// Earth-centred inertial frame (the Earth-rotation-angle frame of [`LaunchFrame`]: z
+    /// along the spin axis), from the Earth's centre.
+    pub fn eci_state(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        (self.l_to_eci * (self.r0 + r), self.l_to_eci * v)
+    }
+
+    /// The osculating orbit of a state at `r`, `v` (L, inertial): two-body elements about μ
+    /// ([`Environment::orbit_mu`]) in the Earth-centred inertial frame, the apsides counted
+    /// from [`Environment::reference_radius_m`].
+    pub fn orbit(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> OrbitalElements {
+        let (r, v) = self.eci_state(r, v);
+        OrbitalElements::of(&r, &v, self.orbit_mu(), self.reference_radius_m())
     }
 
     /// Earth's centre → launch point in L, m.

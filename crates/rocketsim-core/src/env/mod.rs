@@ -11,6 +11,7 @@ pub mod environment;
 pub mod frames;
 pub mod gravity;
 pub mod launch_rail;
+pub mod orbit;
 pub mod pad;
 pub mod wgs84;
 pub mod wind;
@@ -19,6 +20,7 @@ pub use atmosphere::{Atmosphere, AtmosphereState};
 pub use environment::{EarthShape, Environment};
 pub use frames::{Epoch, LaunchFrame};
 pub use gravity::GravityModel;
+pub use orbit::OrbitalElements;
 pub use wgs84::Geodetic;
 pub use wind::Wind;
 

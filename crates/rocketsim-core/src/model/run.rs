@@ -68,7 +68,7 @@ pub const RAIL_EXIT_EVENT: &str = "rail_exit";
 /// The trajectory's columns, each with its unit in its name: what `trajectory.csv` holds,
 /// what a condition (`when = { quantity = ... }`) may name, in the order of
 /// `crate::record::Sample::values`.
-pub const TRAJECTORY_COLUMNS: [&str; 52] = [
+pub const TRAJECTORY_COLUMNS: [&str; 63] = [
     "time_s",
     "x_m",
     "y_m",
@@ -121,4 +121,15 @@ pub const TRAJECTORY_COLUMNS: [&str; 52] = [
     "vertical_speed_m_s",
     "flight_path_angle_deg",
     "heading_deg",
+    "sma_m",
+    "ecc",
+    "inc_deg",
+    "raan_deg",
+    "argp_deg",
+    "true_anomaly_deg",
+    "apoapsis_alt_m",
+    "periapsis_alt_m",
+    "inertial_speed_m_s",
+    "inertial_fpa_deg",
+    "specific_energy_j_kg",
 ];

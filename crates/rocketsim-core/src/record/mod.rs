@@ -17,7 +17,7 @@ pub use writers::{
 
 use crate::env::attitude::{euler_from_c_bl, ned_euler};
 use crate::env::constants::G0_M_S2;
-use crate::env::{Environment, Geodetic};
+use crate::env::{Environment, Geodetic, OrbitalElements};
 use crate::forces::ForceSum;
 use crate::model::Vehicle;
 use crate::model::run::Fidelity;
@@ -79,6 +79,12 @@ pub struct Sample {
     pub cross_range_m: f64,
     /// Velocity relative to the rotating Earth in local north, east, down, m/s.
     pub velocity_ned_m_s: Vector3<f64>,
+    /// Position from the Earth's centre and velocity in the Earth-centred inertial frame
+    /// (z along the spin axis), m and m/s: the state its orbit is of ([`Sample::orbit`]).
+    pub eci_m: [f64; 6],
+    /// The gravitational parameter (m³/s²) and the reference radius (m) of its orbit (NaN
+    /// where there is none: [`Environment::orbit_mu`]).
+    pub orbit_mu_radius: [f64; 2],
 }
 
 /// Below this Earth-relative speed, m/s, a direction of motion (heading, flight-path angle)
@@ -171,7 +177,25 @@ impl Sample {
             cross_range_m: f64::NAN,
             velocity_ned_m_s: ned.transpose()
                 * env.earth_relative_velocity(&position_m, &velocity_m_s),
+            eci_m: {
+                let (r, v) = env.eci_state(&position_m, &velocity_m_s);
+                [r.x, r.y, r.z, v.x, v.y, v.z]
+            },
+            orbit_mu_radius: [env.orbit_mu(), env.reference_radius_m()],
         }
+    }
+
+    /// Its osculating orbit: two-body elements in the Earth-centred inertial frame, computed
+    /// when asked (see [`crate::env::OrbitalElements`] for the conventions, NaN where an
+    /// element is not defined).
+    pub fn orbit(&self) -> OrbitalElements {
+        let e = &self.eci_m;
+        OrbitalElements::of(
+            &Vector3::new(e[0], e[1], e[2]),
+            &Vector3::new(e[3], e[4], e[5]),
+            self.orbit_mu_radius[0],
+            self.orbit_mu_radius[1],
+        )
     }
 
     /// Fills in the ground range and cross range of its point below (they cost a geodesic
@@ -220,12 +244,13 @@ impl Sample {
     }
 
     /// Column names of [`Sample::values`], with units.
-    pub const COLUMNS: [&'static str; 52] = crate::model::run::TRAJECTORY_COLUMNS;
+    pub const COLUMNS: [&'static str; 63] = crate::model::run::TRAJECTORY_COLUMNS;
 
     /// The values in the order of [`Sample::COLUMNS`] (angles in degrees).
-    pub fn values(&self) -> [f64; 52] {
+    pub fn values(&self) -> [f64; 63] {
         let d = f64::to_degrees;
         let q = self.quaternion_l_to_b;
+        let o = self.orbit();
         [
             self.time_s,
             self.position_m.x,
@@ -279,6 +304,17 @@ impl Sample {
             self.vertical_speed_m_s(),
             d(self.flight_path_angle_rad()),
             d(self.heading_rad()),
+            o.sma_m,
+            o.ecc,
+            d(o.inc_rad),
+            d(o.raan_rad),
+            d(o.argp_rad),
+            d(o.true_anomaly_rad),
+            o.apoapsis_alt_m,
+            o.periapsis_alt_m,
+            o.speed_m_s,
+            d(o.flight_path_angle_rad),
+            o.energy_j_kg,
         ]
     }
 
@@ -337,6 +373,8 @@ impl Sample {
             ground_range_m: l(self.ground_range_m, other.ground_range_m),
             cross_range_m: l(self.cross_range_m, other.cross_range_m),
             velocity_ned_m_s: self.velocity_ned_m_s.lerp(&other.velocity_ned_m_s, s),
+            eci_m: std::array::from_fn(|k| l(self.eci_m[k], other.eci_m[k])),
+            orbit_mu_radius: self.orbit_mu_radius,
         }
     }
 }

@@ -327,6 +327,7 @@ impl Flight {
             "attitude_ned_deg": {"yaw": d(s.attitude_ned_rad[0]), "pitch": d(s.attitude_ned_rad[1]), "roll": d(s.attitude_ned_rad[2])},
             "quaternion_l_to_b": s.quaternion_l_to_b,
             "body_rates_rad_s": [s.body_rates_rad_s.x, s.body_rates_rad_s.y, s.body_rates_rad_s.z],
+            "orbit": orbit_json(&s.orbit()),
         })
     }
 
@@ -349,6 +350,7 @@ impl Flight {
             "events": self.events.iter().map(|e| json!({"time_s": e.time_s, "name": e.name, "cause": e.cause})).collect::<Vec<_>>(),
             "points": points,
             "cutoff": self.cutoff().map(|s| self.point_json(&s)),
+            "end": self.samples.iter().rev().find(|s| s.body == 0).map(|s| self.point_json(s)),
             "impacts": self.impacts.iter().map(|i| i.to_json()).collect::<Vec<_>>(),
             "buses": self.bus_stats.iter().map(|b| json!({
                 "bus": b.bus, "transfers": b.transfers, "errors": b.errors, "retries": b.retries,
@@ -359,4 +361,22 @@ impl Flight {
             "summary": self.summary().to_json(),
         })
     }
+}
+
+/// The osculating orbit as `run --json` writes it (an element not defined is null).
+fn orbit_json(o: &crate::env::OrbitalElements) -> serde_json::Value {
+    let d = f64::to_degrees;
+    serde_json::json!({
+        "sma_m": o.sma_m,
+        "ecc": o.ecc,
+        "inc_deg": d(o.inc_rad),
+        "raan_deg": d(o.raan_rad),
+        "argp_deg": d(o.argp_rad),
+        "true_anomaly_deg": d(o.true_anomaly_rad),
+        "apoapsis_alt_m": o.apoapsis_alt_m,
+        "periapsis_alt_m": o.periapsis_alt_m,
+        "inertial_speed_m_s": o.speed_m_s,
+        "inertial_fpa_deg": d(o.flight_path_angle_rad),
+        "specific_energy_j_kg": o.energy_j_kg,
+    })
 }

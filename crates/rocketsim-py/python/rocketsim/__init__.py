@@ -47,6 +47,7 @@ from ._rocketsim import (
     Vehicle,
     column_names,
     fidelities,
+    orbital_elements,
 )
 from .campaign import montecarlo
 
@@ -141,6 +142,7 @@ __all__ = [
     "gravity",
     "MAX_STEPS",
     "montecarlo",
+    "orbital_elements",
     "simulate",
 ]
 

@@ -89,6 +89,17 @@ class State(TypedDict):
     vertical_speed_m_s: float
     flight_path_angle_deg: float
     heading_deg: float
+    sma_m: float
+    ecc: float
+    inc_deg: float
+    raan_deg: float
+    argp_deg: float
+    true_anomaly_deg: float
+    apoapsis_alt_m: float
+    periapsis_alt_m: float
+    inertial_speed_m_s: float
+    inertial_fpa_deg: float
+    specific_energy_j_kg: float
     body: str
 
 class States(TypedDict):
@@ -146,6 +157,17 @@ class States(TypedDict):
     vertical_speed_m_s: npt.NDArray[np.float64]
     flight_path_angle_deg: npt.NDArray[np.float64]
     heading_deg: npt.NDArray[np.float64]
+    sma_m: npt.NDArray[np.float64]
+    ecc: npt.NDArray[np.float64]
+    inc_deg: npt.NDArray[np.float64]
+    raan_deg: npt.NDArray[np.float64]
+    argp_deg: npt.NDArray[np.float64]
+    true_anomaly_deg: npt.NDArray[np.float64]
+    apoapsis_alt_m: npt.NDArray[np.float64]
+    periapsis_alt_m: npt.NDArray[np.float64]
+    inertial_speed_m_s: npt.NDArray[np.float64]
+    inertial_fpa_deg: npt.NDArray[np.float64]
+    specific_energy_j_kg: npt.NDArray[np.float64]
     body: str
 
 class Summary(TypedDict):
@@ -437,6 +459,16 @@ class Simulation:
     def finish(self) -> Flight:
         """Runs to the end and returns the record; afterwards stepping does nothing and the
         overrides raise :class:`SimulationError`."""
+
+def orbital_elements(
+    position_eci_m: Sequence[float],
+    velocity_eci_m_s: Sequence[float],
+    mu_m3_s2: float = 3.986004418e14,
+    radius_m: float = 6378137.0,
+) -> Dict[str, float]:
+    """The osculating two-body orbit of an Earth-centred inertial state (z along the spin
+    axis): the trajectory's orbit columns (``sma_m`` … ``specific_energy_j_kg``), NaN where an
+    element is not defined; the apsides' heights above ``radius_m``."""
 
 def simulate(
     vehicle: Optional[Vehicle] = None,
