@@ -1319,7 +1319,9 @@ impl Simulation {
 
     /// Holds the attitude command at pitch, yaw, roll (degrees, launch frame) instead of the
     /// guidance program, until `clear_attitude()`. The flight computer steers to it (rigid
-    /// body, multibody); the point mass takes it as its attitude.
+    /// body, multibody); the point mass takes it as its attitude. A rigid-body or multibody
+    /// run of a vehicle without `[computer]` flies free, with nothing to steer to it: a
+    /// ValueError says so.
     fn set_attitude(&self, pitch_deg: f64, yaw_deg: f64, roll_deg: f64) -> PyResult<()> {
         degrees_finite("set_attitude", &[pitch_deg, yaw_deg, roll_deg])?;
         self.running_mut("set_attitude", |sim| {

@@ -174,7 +174,7 @@ pub(super) fn build(
         &mut cx,
         f,
         &tank_names,
-        &engine_names,
+        (&engines, &engine_names),
         &joint_names,
         &sensor_names,
     );

@@ -7,6 +7,7 @@ mod cutoff;
 mod keys;
 pub mod load;
 pub mod network;
+mod no_ops;
 pub mod run;
 pub mod schema;
 mod snapshot;

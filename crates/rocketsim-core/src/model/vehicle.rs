@@ -225,6 +225,10 @@ pub enum Condition {
     /// A tank (index) has run dry while an engine it feeds burns (watched by the simulation for
     /// every fed tank; not declared in files).
     Depleted(usize),
+    /// An engine (index) that burns has stopped thrusting of itself: its tank has run dry, or
+    /// its thrust table has come to its end at zero thrust (watched by the simulation for every
+    /// engine; not declared in files).
+    Burnout(usize),
     /// The vehicle proper descends through the ground at this height above the ellipsoid, m
     /// (watched by the simulation for every run once it is off the pad; not declared in files).
     Ground(f64),
@@ -274,10 +278,38 @@ pub struct Event {
     pub end: bool,
 }
 
+/// The name of the event a run fires when tank `tank` runs dry while it feeds a burning engine.
+pub fn depleted_event(tank: &str) -> String {
+    format!("{tank}_depleted")
+}
+
+/// The name of the event a run fires when engine `engine` stops thrusting of itself (its tank
+/// dry, or its thrust table ended at zero thrust).
+pub fn burnout_event(engine: &str) -> String {
+    format!("{engine}_burnout")
+}
+
+/// The names of the events a run watches for itself, in [`Vehicle::watched_events`]'s order:
+/// `<tank>_depleted` for each tank in `tanks` (by name) that feeds one of `engines` (by name and
+/// tank index), `<engine>_burnout` for each engine, `rail_exit` with a launch rail, `impact`.
+pub fn watched_event_names(tanks: &[&str], engines: &[(&str, usize)], rail: bool) -> Vec<String> {
+    let mut names: Vec<String> = (tanks.iter().enumerate())
+        .filter(|(ti, _)| engines.iter().any(|(_, t)| t == ti))
+        .map(|(_, t)| depleted_event(t))
+        .collect();
+    names.extend(engines.iter().map(|(e, _)| burnout_event(e)));
+    if rail {
+        names.push(crate::model::run::RAIL_EXIT_EVENT.into());
+    }
+    names.push(crate::model::run::IMPACT_EVENT.into());
+    names
+}
+
 impl Vehicle {
     /// The events a run watches for itself, after the declared sequence (their indices follow
-    /// it): each fed tank's depletion (its engines flame out), the end of the launch rail,
-    /// and the impact on the ground (which ends the run).
+    /// it, in [`watched_event_names`]'s order): each fed tank's depletion (its engines flame
+    /// out), each engine's burnout, the end of the launch rail, and the impact on the ground
+    /// (which ends the run).
     pub fn watched_events(&self) -> Vec<Event> {
         let v = self;
         let mut events = Vec::new();
@@ -294,12 +326,31 @@ impl Vehicle {
                 events.push(Event {
                     cutoff: fed[ti].clone(),
                     ..watched(
-                        format!("{}_depleted", tank.name),
+                        depleted_event(&tank.name),
                         Condition::Depleted(ti),
                         format!("tank `{}` ran dry: its engines flame out", tank.name),
                     )
                 });
             }
+        }
+        // Every engine's own end of thrust, at its tank's depletion or its table's end.
+        for (e, engine) in v.engines.iter().enumerate() {
+            events.push(Event {
+                cutoff: vec![e],
+                ..watched(
+                    burnout_event(&engine.name),
+                    Condition::Burnout(e),
+                    format!(
+                        "engine `{}` stopped thrusting: {}",
+                        engine.name,
+                        if engine.thrust_end_s().is_finite() {
+                            "its tank ran dry or its thrust table ended"
+                        } else {
+                            "its tank ran dry"
+                        }
+                    ),
+                )
+            });
         }
         // A vehicle on a launch rail flies free once it has travelled the rail's length.
         if let Some(rail) = &v.initial.rail {

@@ -56,7 +56,8 @@ impl Vehicle {
         let mut k = i;
         // A chain longer than the sequence loops (refused elsewhere): give up on it.
         for _ in 0..=self.sequence.len() {
-            match &self.sequence[k].trigger {
+            // An event after a watched one (a depletion) has no time known before the flight.
+            match &self.sequence.get(k)?.trigger {
                 Trigger::At(at) => return Some(t + at),
                 Trigger::After { event, delay_s } => {
                     t += delay_s;
@@ -97,6 +98,7 @@ impl Vehicle {
             .filter(|(_, x)| *x < 0.0)
             .map(|(m, x)| format!("{x:.2} m at Mach {m}"))
             .collect();
+        out.extend(self.no_op_warnings());
         if !unstable.is_empty() {
             out.push(format!(
                 "at lift-off the centre of pressure is ahead of the centre of mass (statically unstable, only the control system holds it): static margin {}",

@@ -255,6 +255,25 @@ impl Engine {
         }
     }
 
+    /// The burn time from which the thrust curve gives no more thrust, s: the node after its
+    /// last thrust above zero, for a table that ends at zero thrust (a motor's tail-off);
+    /// infinite for a table that ends thrusting (held at its last value until the tank runs
+    /// dry) and for a rated engine, which burns until its tank is empty.
+    pub fn thrust_end_s(&self) -> f64 {
+        match &*self.curve {
+            ThrustCurve::Table { thrust_vac_n, .. } => {
+                let (axis, values) = (thrust_vac_n.axis(), thrust_vac_n.values());
+                match values.iter().rposition(|f| *f > 0.0) {
+                    Some(k) if k + 1 < values.len() => axis[k + 1],
+                    Some(_) => f64::INFINITY,
+                    // A table that never thrusts ends at once.
+                    None => axis.first().copied().unwrap_or(0.0),
+                }
+            }
+            ThrustCurve::Rated { .. } => f64::INFINITY,
+        }
+    }
+
     /// Burn-time nodes of the thrust data, s: between two of them (and after the last) the
     /// curve's thrust and mass flow are linear in burn time (one table gives both).
     pub fn curve_nodes(&self) -> Vec<f64> {

@@ -6,6 +6,7 @@ use crate::error::{Error, InputError};
 use crate::forces::Config;
 use crate::model::{Condition, Event, Quantity, Trigger, Vehicle};
 use crate::na::Vector3;
+use crate::record::GncSample;
 
 pub(super) struct EventEngine {
     events: Vec<Event>,
@@ -18,6 +19,9 @@ pub(super) struct EventEngine {
     /// evaluated on; `None` while the flight software reports no navigation (the cut-off then
     /// never comes of itself).
     nav_offset: Option<[Vector3<f64>; 2]>,
+    /// The flight software's last attitude errors and lateral yaw (rad), for the conditions
+    /// on the computer's columns; None where none flies.
+    telemetry: Option<([f64; 3], f64)>,
 }
 
 impl EventEngine {
@@ -67,12 +71,19 @@ impl EventEngine {
             sensor_kg,
             fed,
             nav_offset: Some([Vector3::zeros(); 2]),
+            telemetry: None,
         })
     }
 
     /// The navigated minus the true state from now on (see [`EventEngine::nav_offset`]).
     pub(super) fn set_nav_offset(&mut self, offset: Option<[Vector3<f64>; 2]>) {
         self.nav_offset = offset;
+    }
+
+    /// The flight software's attitude errors and lateral yaw from now on (see
+    /// [`EventEngine::telemetry`]).
+    pub(super) fn set_telemetry(&mut self, telemetry: Option<([f64; 3], f64)>) {
+        self.telemetry = telemetry;
     }
 
     /// Event `i` is commanded to fire at `t` (unless it has fired, or is due earlier).
@@ -155,19 +166,21 @@ impl EventEngine {
                 .iter()
                 .map(|&k| prop[k] - self.sensor_kg[k])
                 .fold(f64::INFINITY, f64::min),
-            Condition::Depleted(tank) => {
-                let burning = self
-                    .fed
-                    .get(*tank)
-                    .is_some_and(|fed| fed.iter().any(|&e| cfg.burn_time(e, t).is_some()));
-                if burning { prop[*tank] } else { f64::INFINITY }
-            }
+            Condition::Depleted(tank) => self.tank_dry(*tank, v, cfg, prop, t),
+            Condition::Burnout(e) => match cfg.burn_time(*e, t) {
+                Some(tb) => {
+                    let engine = &v.engines[*e];
+                    let dry = self.tank_dry(engine.tank, v, cfg, prop, t);
+                    dry.min(engine.thrust_end_s() - tb)
+                }
+                None => f64::INFINITY,
+            },
             // Conditions fire on edges (positive → not positive), so a vehicle that starts on
             // the ground impacts only once it has been above it; held down, never.
             Condition::Ground(_) if cfg.held_down || cfg.rail(v).is_some() => f64::INFINITY,
-            Condition::Ground(h) => quantity(Quantity::AltitudeM, v, cfg, d, t) - h,
-            Condition::Above(q, x) => x - quantity(*q, v, cfg, d, t),
-            Condition::Below(q, x) => quantity(*q, v, cfg, d, t) - x,
+            Condition::Ground(h) => self.quantity(Quantity::AltitudeM, v, cfg, d, t) - h,
+            Condition::Above(q, x) => x - self.quantity(*q, v, cfg, d, t),
+            Condition::Below(q, x) => self.quantity(*q, v, cfg, d, t) - x,
             Condition::RailExit => match cfg.rail(v) {
                 Some(rail) => {
                     let (r, vel) = d.position_velocity();
@@ -191,27 +204,114 @@ impl EventEngine {
     }
 }
 
-fn quantity(q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
-    if let Quantity::Column(i) = q {
-        // The vehicle proper's sample as the recorder would write it now.
-        let mut out = Vec::new();
-        d.samples(v, cfg, t, &mut out);
-        let Some(s) = out.first_mut() else {
-            return f64::NAN;
-        };
-        if crate::record::Sample::is_ground_track_column(i) {
-            s.place_on_ground_track(&v.environment);
-        }
-        return s.values()[i];
+impl EventEngine {
+    /// Whether event `i`'s condition, not applicable before an event's actions (`g0`
+    /// infinite), counts as having become true when the actions make it true: an engine lit on
+    /// a tank already dry flames out at once. (A ground or a rail that starts to apply at the
+    /// release does not: the vehicle must first have been above it, or on it.)
+    pub(super) fn wakes_true(&self, i: usize, g0: f64) -> bool {
+        g0 == f64::INFINITY
+            && matches!(
+                self.events[i].trigger,
+                Trigger::When(Condition::Depleted(_) | Condition::Burnout(_))
+            )
     }
-    let o = d.observe(v, cfg, t);
-    match q {
-        Quantity::AltitudeM => o.altitude_m,
-        Quantity::SpeedMS => o.speed_m_s,
-        Quantity::AirspeedMS => o.airspeed_m_s,
-        Quantity::Mach => o.mach,
-        Quantity::DynamicPressurePa => o.dynamic_pressure_pa,
-        // Read from the sample above.
-        Quantity::Column(_) => f64::NAN,
+
+    /// How far tank `tank` is from running dry while an engine it feeds burns, kg (infinite
+    /// while none burns).
+    ///
+    /// The event is located to within [`LOCATE_TOLERANCE_S`] of the crossing, on the side
+    /// where the condition holds: were the crossing the tank's emptying itself, that side
+    /// would have drawn up to the tolerance's worth of flow past empty (5e-6 kg at NASA's
+    /// 4815 kg/s), and the engines would be cut off a tank below empty. The tank is
+    /// therefore taken as dry once it holds no more than twice that worth, so that the
+    /// instant located always leaves it at or above empty (by at most 2·ṁ·1e-9 s), and a
+    /// tank below empty can only be a modelling error, which the mass guard reports.
+    fn tank_dry(&self, tank: usize, v: &Vehicle, cfg: &Config, prop: &[f64], t: f64) -> f64 {
+        let Some(fed) = self.fed.get(tank) else {
+            return f64::INFINITY;
+        };
+        let mut burning = false;
+        let mut flow = 0.0;
+        for &e in fed {
+            if let Some(tb) = cfg.burn_time(e, t) {
+                burning = true;
+                flow += v.engines[e].mass_flow_kg_s(tb, t);
+            }
+        }
+        if burning {
+            prop[tank] - 2.0 * flow * LOCATE_TOLERANCE_S
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// How close to its crossing a state-dependent event is located, s (on the side where its
+/// condition holds).
+pub(super) const LOCATE_TOLERANCE_S: f64 = 1e-9;
+
+/// The computer's view of the vehicle proper at its reference point's position `r` and velocity
+/// `vel` (L, m and m/s), as the recorder writes it: the flight software's `telemetry` held
+/// from its last cycle (None where none flies: NaN), the navigated minus the true state
+/// `offset` (zero where no flight software flies; None while it reports no navigation), and
+/// the cut-off functional of the navigated state wherever a cut-off is declared (the point
+/// mass evaluates it on the true state).
+pub(super) fn gnc_at(
+    v: &Vehicle,
+    telemetry: Option<([f64; 3], f64)>,
+    offset: Option<[Vector3<f64>; 2]>,
+    r: &Vector3<f64>,
+    vel: &Vector3<f64>,
+) -> GncSample {
+    let to_go = v
+        .computer
+        .as_ref()
+        .and_then(|c| c.cutoff)
+        .zip(offset)
+        .map_or(f64::NAN, |(g, [dr, dv])| g.to_go(&(r + dr), &(vel + dv)));
+    let Some((attitude_error_rad, lateral_yaw_rad)) = telemetry else {
+        return GncSample {
+            cutoff_to_go_m: to_go,
+            ..GncSample::NOT_APPLICABLE
+        };
+    };
+    let [dr, dv] = offset.unwrap_or([Vector3::repeat(f64::NAN); 2]);
+    GncSample {
+        attitude_error_rad,
+        nav_error_m: [dr.x, dr.y, dr.z],
+        nav_error_m_s: [dv.x, dv.y, dv.z],
+        cutoff_to_go_m: to_go,
+        lateral_yaw_rad,
+    }
+}
+
+impl EventEngine {
+    fn quantity(&self, q: Quantity, v: &Vehicle, cfg: &Config, d: &dyn Dynamics, t: f64) -> f64 {
+        if let Quantity::Column(i) = q {
+            // The vehicle proper's sample as the recorder would write it now, the computer's
+            // columns included (they were NaN here, and their conditions never fired).
+            let mut out = Vec::new();
+            d.samples(v, cfg, t, &mut out);
+            let Some(s) = out.first_mut() else {
+                return f64::NAN;
+            };
+            let (r, vel) = d.position_velocity();
+            s.gnc = gnc_at(v, self.telemetry, self.nav_offset, &r, &vel);
+            if crate::record::Sample::is_ground_track_column(i) {
+                s.place_on_ground_track(&v.environment);
+            }
+            return s.values()[i];
+        }
+        let o = d.observe(v, cfg, t);
+        match q {
+            Quantity::AltitudeM => o.altitude_m,
+            Quantity::SpeedMS => o.speed_m_s,
+            Quantity::AirspeedMS => o.airspeed_m_s,
+            Quantity::Mach => o.mach,
+            Quantity::DynamicPressurePa => o.dynamic_pressure_pa,
+            // Read from the sample above.
+            Quantity::Column(_) => f64::NAN,
+        }
     }
 }

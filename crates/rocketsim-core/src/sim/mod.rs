@@ -247,6 +247,21 @@ impl Simulation {
         let computer = match truth {
             Some(truth) if v.computer.is_some() => {
                 let interface = Interface::of(&v);
+                let gaps = v.programme_gaps();
+                if software.is_none() && !gaps.is_empty() {
+                    // A programme the built-in cannot fly would be silently ignored (the body
+                    // flies free, its attitude errors read 0): refused, saying what it needs.
+                    return Err(InputError::new(
+                        v.source.vehicle_name(),
+                        format!(
+                            "a {} run flies the attitude programme of [computer.guidance] through the built-in flight software, which lacks {}: declare them, fly its own flight software, or fly the point mass (its attitude is the programme); without [computer] the body flies free (unguided)",
+                            opts.fidelity.name(),
+                            gaps.join(", ")
+                        ),
+                    )
+                    .with_key("computer")
+                    .into());
+                }
                 let software: Box<dyn FlightSoftware> = match software {
                     Some(s) => s,
                     None => Box::new(
@@ -291,6 +306,7 @@ impl Simulation {
                 opts.fidelity.name()
             ));
         }
+        warnings.extend(v.run_no_op_warnings(opts.fidelity));
         let mut network = Network::new(v.network.as_ref(), &faults, v.imus.len(), v.engines.len());
         network.set_recording(opts.record_bus);
         let flight = Flight {
@@ -352,6 +368,7 @@ impl Simulation {
             });
         }
         sim.events.set_nav_offset(sim.nav_offset());
+        sim.events.set_telemetry(sim.telemetry());
         let t0 = sim.time();
         sim.fire_due(t0);
         sim.record(t0);
@@ -387,8 +404,19 @@ impl Simulation {
     /// point mass takes it as its attitude, a flight software steers to it from its next cycle
     /// (an error if it takes no such command).
     pub fn set_attitude_override(&mut self, attitude: Option<[f64; 3]>) -> Result<(), String> {
-        if let Some(fw) = self.fsw.as_mut() {
-            fw.software.command_attitude(attitude)?;
+        let t = self.time();
+        let free = self.dynamics.sensed(&self.vehicle, &self.cfg, t).is_some();
+        match self.fsw.as_mut() {
+            Some(fw) => fw.software.command_attitude(attitude)?,
+            // A body with attitude dynamics and no flight computer flies free: nothing would
+            // steer it to the command.
+            None if attitude.is_some() && free => {
+                return Err(format!(
+                    "no flight computer steers this {} run (the vehicle declares no [computer]): an attitude command would do nothing; declare [computer] with its guidance, control, allocation and an IMU, or fly the point mass, whose attitude it sets",
+                    self.flight.fidelity.name()
+                ));
+            }
+            None => {}
         }
         self.cfg.attitude_override = attitude;
         self.dynamics.reconfigured();
@@ -878,30 +906,18 @@ impl Simulation {
     /// The computer's view of the vehicle proper now, for the recorder.
     fn gnc_sample(&self) -> GncSample {
         let (r, v) = self.dynamics.position_velocity();
-        // The cut-off functional applies wherever a cut-off is declared (the point mass
-        // evaluates it on the true state); the rest only where a flight software flies.
-        let offset = self.nav_offset();
-        let to_go = self
-            .vehicle
-            .computer
-            .as_ref()
-            .and_then(|c| c.cutoff)
-            .zip(offset)
-            .map_or(f64::NAN, |(g, [dr, dv])| g.to_go(&(r + dr), &(v + dv)));
-        let Some(fw) = &self.fsw else {
-            return GncSample {
-                cutoff_to_go_m: to_go,
-                ..GncSample::NOT_APPLICABLE
-            };
-        };
-        let [dr, dv] = offset.unwrap_or([Vector3::repeat(f64::NAN); 2]);
-        GncSample {
-            attitude_error_rad: fw.telemetry.attitude_error_rad,
-            nav_error_m: [dr.x, dr.y, dr.z],
-            nav_error_m_s: [dv.x, dv.y, dv.z],
-            cutoff_to_go_m: to_go,
-            lateral_yaw_rad: fw.telemetry.lateral_yaw_rad,
-        }
+        events::gnc_at(&self.vehicle, self.telemetry(), self.nav_offset(), &r, &v)
+    }
+
+    /// The flight software's last attitude errors (rad) and lateral yaw (rad), held between
+    /// its cycles; None where none flies.
+    fn telemetry(&self) -> Option<([f64; 3], f64)> {
+        self.fsw.as_ref().map(|fw| {
+            (
+                fw.telemetry.attitude_error_rad,
+                fw.telemetry.lateral_yaw_rad,
+            )
+        })
     }
 
     /// The navigated minus the true state of the vehicle proper's reference point (position
@@ -933,6 +949,25 @@ impl Simulation {
     /// its last word arrived.
     fn computer_cycle(&mut self, t: f64) {
         self.network.begin_frame(t);
+        if self.fsw.is_none() {
+            return;
+        }
+        // The conditions on what the cycle changes (the computer's columns, the navigated
+        // state of the guidance cut-off) before it, to fire those it makes true.
+        let before = self.conditions_now(t);
+        self.cycle(t);
+        if !self.finished {
+            for k in self.made_true(&before, t) {
+                if self.finished {
+                    break;
+                }
+                self.fire(k, t);
+            }
+        }
+    }
+
+    /// The flight computer's cycle proper (see [`Simulation::computer_cycle`]).
+    fn cycle(&mut self, t: f64) {
         let Some(fw) = self.fsw.as_mut() else {
             return;
         };
@@ -951,6 +986,11 @@ impl Simulation {
             [n.r_m - r_true, n.v_m_s - v_true]
         });
         self.events.set_nav_offset(self.nav_offset);
+        let telemetry = Some((
+            fw.telemetry.attitude_error_rad,
+            fw.telemetry.lateral_yaw_rad,
+        ));
+        self.events.set_telemetry(telemetry);
         let notices = std::mem::take(&mut fw.out.telemetry.notices);
         let stop = fw.out.telemetry.stop.take();
         for (name, cause) in notices {
@@ -991,7 +1031,7 @@ impl Simulation {
         let (mut a, mut b, mut ga, mut gb) = (t0, tb0, ga0, gb0);
         let mut side = 0i8;
         for _ in 0..100 {
-            if b - a < 1e-9 {
+            if b - a < events::LOCATE_TOLERANCE_S {
                 break;
             }
             let mut tm = b - gb * (b - a) / (gb - ga);
@@ -1049,7 +1089,10 @@ impl Simulation {
             | u16::from(!ev.cutoff.is_empty()) << 1
             | u16::from(ev.release) << 2
             | u16::from(!ev.separate.is_empty()) << 3;
-        if actions != 0 && !self.network.sequencer(t, i, actions) {
+        // Only the declared sequence's commands are the sequencer's: a tank that runs dry or an
+        // engine that burns out stops its engines of itself, whatever the buses do.
+        let declared = i < self.vehicle.sequence.len();
+        if declared && actions != 0 && !self.network.sequencer(t, i, actions) {
             self.network_notices();
             let msg = format!(
                 "the sequencer did not receive the commands of `{}` on either bus",
@@ -1058,6 +1101,9 @@ impl Simulation {
             self.stop(t, "sequencer_no_response", msg);
             return;
         }
+        // The conditions before the event's actions, to see which of them the actions make
+        // true (a cut-off drops `thrust_n`): those fire at this instant too.
+        let before = self.conditions_now(t);
         let separated = self.cfg.apply_event(&self.vehicle, &ev, t);
         self.dynamics.reconfigured();
         if separated {
@@ -1068,6 +1114,7 @@ impl Simulation {
                 }
             }
         }
+        let made_true = self.made_true(&before, t);
         // The flight software hears of it in its next cycle, as the sequence's discretes.
         if let Some(fw) = self.fsw.as_mut() {
             fw.heard.push((i, t));
@@ -1100,6 +1147,38 @@ impl Simulation {
                 self.finished = true;
             }
         }
+        for k in made_true {
+            if self.finished {
+                break;
+            }
+            self.fire(k, t);
+        }
+    }
+
+    /// The value of every unfired condition at `t`, as [`EventEngine::conditions`] gives them.
+    fn conditions_now(&self, t: f64) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        self.events
+            .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t, &mut out);
+        out
+    }
+
+    /// The unfired conditions that were not true in `before` (their values at `t` before
+    /// something changed at that instant: an event's actions, a flight-computer cycle) and
+    /// are true now: they fire at `t` too, as a crossing inside a step would (a cut-off drops
+    /// `thrust_n` to zero; a cycle moves the computer's held columns).
+    fn made_true(&self, before: &[(usize, f64)], t: f64) -> Vec<usize> {
+        let after = self.conditions_now(t);
+        after
+            .iter()
+            .filter(|(k, g1)| {
+                *g1 <= 0.0
+                    && before.iter().find(|(i, _)| i == k).is_some_and(|(_, g0)| {
+                        g0.is_finite() && *g0 > 0.0 || self.events.wakes_true(*k, *g0)
+                    })
+            })
+            .map(|(k, _)| *k)
+            .collect()
     }
 
     /// Records a sample of every body at `t`, replacing samples already taken at `t` but not

@@ -422,7 +422,10 @@ class Simulation:
         when the run has a computer."""
     def set_attitude(self, pitch_deg: float, yaw_deg: float, roll_deg: float) -> None:
         """Holds the attitude command at pitch, yaw, roll (degrees, launch frame) instead of
-        the guidance program, until :meth:`clear_attitude`."""
+        the guidance program, until :meth:`clear_attitude`. The flight computer steers to it
+        (rigid body, multibody); the point mass takes it as its attitude. ValueError for a
+        rigid-body or multibody run of a vehicle without ``[computer]``: it flies free, and
+        nothing would steer it to the command."""
     def clear_attitude(self) -> None:
         """Gives the attitude command back to the guidance program."""
     def set_gimbal(self, engine: str, dy_deg: float, dz_deg: float) -> None:

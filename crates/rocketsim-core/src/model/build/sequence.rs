@@ -43,12 +43,21 @@ pub(super) fn sequence(
     cx: &mut Ctx,
     f: &VehicleFile,
     tank_names: &[String],
-    engine_names: &[String],
+    (engines, engine_names): (&[Engine], &[String]),
     joint_names: &[String],
     sensor_names: &[String],
 ) -> Vec<Event> {
     let init = &f.initial;
     let event_names: Vec<String> = f.sequence.iter().map(|e| e.name.clone()).collect();
+    // The events the run watches for itself follow the declared ones (their indices too):
+    // `after` may name them (`after = "stage1_depleted"`), a declared event may not take
+    // their names.
+    let tank_list: Vec<&str> = tank_names.iter().map(String::as_str).collect();
+    let engine_list: Vec<(&str, usize)> =
+        engines.iter().map(|e| (e.name.as_str(), e.tank)).collect();
+    let watched = crate::model::watched_event_names(&tank_list, &engine_list, init.rail.is_some());
+    let mut after_names = event_names.clone();
+    after_names.extend(watched.iter().cloned());
     let mut sequence = Vec::new();
     let mut ignited_by: std::collections::HashMap<String, String> =
         std::collections::HashMap::new();
@@ -73,6 +82,12 @@ pub(super) fn sequence(
         let built_in = match ev.name.as_str() {
             crate::model::run::IMPACT_EVENT => Some("when the vehicle proper reaches the ground"),
             crate::model::run::RAIL_EXIT_EVENT => Some("when the vehicle leaves its launch rail"),
+            n if watched.iter().any(|w| w == n) && n.ends_with("_depleted") => {
+                Some("when that tank runs dry under a burning engine")
+            }
+            n if watched.iter().any(|w| w == n) => {
+                Some("when that engine stops thrusting of itself")
+            }
             _ => None,
         };
         if let Some(when) = built_in {
@@ -104,7 +119,7 @@ pub(super) fn sequence(
         } else if let Some(a) = &ev.after {
             cx.non_negative(&format!("{key}.delay_s"), ev.delay_s);
             let idx = cx
-                .lookup(&format!("{key}.after"), a, "event", &event_names)
+                .lookup(&format!("{key}.after"), a, "event", &after_names)
                 .unwrap_or(0);
             Trigger::After {
                 event: idx,
@@ -166,12 +181,13 @@ pub(super) fn sequence(
             end: ev.end,
         });
     }
-    // Cycles of `after`: follow each chain; a chain longer than the sequence loops.
+    // Cycles of `after`: follow each chain; a chain longer than the sequence loops (one that
+    // reaches a watched event ends there).
     for i in 0..sequence.len() {
         let mut cur = i;
         for _ in 0..=sequence.len() {
-            match sequence[cur].trigger {
-                Trigger::After { event, .. } => cur = event,
+            match sequence.get(cur).map(|e| &e.trigger) {
+                Some(Trigger::After { event, .. }) => cur = *event,
                 _ => break,
             }
             if cur == i {
