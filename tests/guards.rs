@@ -160,3 +160,92 @@ fn a_vehicle_that_loses_its_steering_stops_at_its_rate_limit() {
     assert!(s.body_rates_rad_s.norm().to_degrees() > 10.0);
     assert!(matches!(&f.outcome, Outcome::Stopped(m) if m.contains("body rate")));
 }
+
+#[test]
+fn a_descent_at_mach_8_is_an_impact_located_inside_its_step_whose_reference_point_is_off_the_centre_of_mass()
+ {
+    // A two-part body falling nose first at 2722 m/s (Mach 8 in sea-level air) from 1000 m
+    // over a flat Earth under g0, no air: its nose (below) goes at the start, and the vehicle
+    // proper is its tail, whose centre of mass is 6 m above the reference point (the stack's
+    // centre of mass at the start, where the record's `alt_m` is). Nothing turns it, so the
+    // reference point reaches the ground when 1000 − 2722·t − g0·t²/2 = 0, at 0.367134 s.
+    // Before the fix the impact watched the centre of mass, 6 m up: the ground guard found
+    // the reference point below −1 m first and stopped the run with `guard_ground` (the
+    // issue's "at −3.56 m, exit 3, even at --dt 0.001").
+    let text = r#"
+[vehicle]
+name = "dart"
+payload_segment = "tail"
+
+[environment]
+earth = "flat"
+rotation = false
+gravity = "constant"
+atmosphere = "none"
+
+[initial]
+kind = "free"
+latitude_deg = 0.0
+longitude_deg = 0.0
+altitude_m = 1000.0
+velocity_ned_m_s = [0.0, 0.0, 2722.0]
+attitude_ned_deg = [0.0, -90.0, 0.0]
+
+[simulation]
+dt_s = 0.01
+end_s = 2.0
+
+[segments.tail]
+dry_mass_kg = 100.0
+dry_cg_m = [-6.0, 0.0, 0.0]
+dry_inertia_kg_m2 = { xx = 10.0, yy = 100.0, zz = 100.0 }
+
+[segments.nose]
+parent = "tail"
+dry_mass_kg = 100.0
+dry_cg_m = [6.0, 0.0, 0.0]
+dry_inertia_kg_m2 = { xx = 10.0, yy = 100.0, zz = 100.0 }
+
+[joints.split]
+between = ["tail", "nose"]
+
+[[sequence]]
+name = "split"
+at_s = 0.0
+separate = ["split"]
+"#;
+    let v = load(text);
+    let g = 9.80665;
+    let t_want = (-2722.0 + (2722.0f64 * 2722.0 + 2.0 * g * 1000.0).sqrt()) / g;
+    for dt in [0.01, 0.001] {
+        for fidelity in [
+            Fidelity::PointMass,
+            Fidelity::RigidBody,
+            Fidelity::Multibody,
+        ] {
+            let f = fly_as(&v, fidelity, Some(dt), &[]);
+            let at = format!("{fidelity:?} at dt {dt}");
+            assert_eq!(
+                f.stopped_by.as_deref(),
+                Some("impact"),
+                "{at}: {:?}",
+                f.outcome
+            );
+            assert_eq!(f.outcome, Outcome::Completed, "{at}");
+            let e = f.event("impact").unwrap();
+            assert!(
+                (e.time_s - t_want).abs() < 1e-6,
+                "{at}: {} vs {t_want}",
+                e.time_s
+            );
+            let last = f.samples.iter().rev().find(|s| s.body == 0).unwrap();
+            assert!(last.alt_m.abs() < 1e-3, "{at}: {}", last.alt_m);
+            // (At the multibody the nose lands too, first: its own impact.)
+            let mine = f.impacts.iter().find(|i| i.body == "vehicle").unwrap();
+            assert!(
+                (mine.speed_m_s - (2722.0 + g * t_want)).abs() < 1e-3,
+                "{at}: {mine:?}"
+            );
+        }
+    }
+}

@@ -178,7 +178,15 @@ impl EventEngine {
             // Conditions fire on edges (positive → not positive), so a vehicle that starts on
             // the ground impacts only once it has been above it; held down, never.
             Condition::Ground(_) if cfg.held_down || cfg.rail(v).is_some() => f64::INFINITY,
-            Condition::Ground(h) => self.quantity(Quantity::AltitudeM, v, cfg, d, t) - h,
+            // The height of the point the record's `alt_m` and the ground guard follow, the
+            // reference point. (The air's altitude is the centre of mass's: once the tanks
+            // have drained or a stage has gone, the two may be metres apart, and the guard then
+            // found the reference point below the ground before the centre of mass reached it:
+            // `guard_ground` at −3.56 m instead of `impact`, at any step.)
+            Condition::Ground(h) => {
+                let (r, _) = d.position_velocity();
+                v.environment.altitude(&r, t) - h
+            }
             Condition::Above(q, x) => x - self.quantity(*q, v, cfg, d, t),
             Condition::Below(q, x) => self.quantity(*q, v, cfg, d, t) - x,
             Condition::RailExit => match cfg.rail(v) {
