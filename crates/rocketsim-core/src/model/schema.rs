@@ -180,9 +180,11 @@ pub struct InitialSpec {
     /// Height above the ellipsoid, m.
     #[serde(default)]
     pub altitude_m: f64,
-    /// Launch azimuth, degrees from north toward east (defines the launch frame's x axis).
+    /// Launch azimuth, degrees from north toward east (defines the launch frame's x axis,
+    /// downrange). Default: a free state's heading (the yaw of `attitude_ned_deg`, else the
+    /// heading of `velocity_ned_m_s`, else 0); 0 (north) at a launch site.
     #[serde(default)]
-    pub azimuth_deg: f64,
+    pub azimuth_deg: Option<f64>,
     /// UTC date and time of lift-off, `YYYY-MM-DD HH:MM:SS` (fixes the Earth rotation angle).
     #[serde(default = "default_epoch")]
     pub epoch: String,

@@ -826,16 +826,25 @@ impl Vehicle {
     pub fn summary(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        let _ = writeln!(s, "vehicle   {} — {}", self.name, self.description);
+        match self.description.trim() {
+            "" => writeln!(s, "vehicle   {}", self.name),
+            d => writeln!(s, "vehicle   {} — {d}", self.name),
+        }
+        .ok();
         let _ = writeln!(s, "source    {}", self.source.vehicle_name());
         let _ = writeln!(
             s,
-            "initial   {:?} at {:.4}° N {:.4}° E, {:.1} m, azimuth {:.6}°{}{}",
+            "initial   {:?} at {:.4}° N {:.4}° E, {:.1} m, azimuth {:.6}°{}{}{}",
             self.initial.kind,
             self.initial.site.lat_rad.to_degrees(),
             self.initial.site.lon_rad.to_degrees(),
             self.initial.site.alt_m,
             self.initial.azimuth_rad.to_degrees(),
+            match (self.spec.initial.azimuth_deg, self.initial.kind) {
+                (Some(_), _) => "",
+                (None, InitialKind::Free) => " (the free start's heading)",
+                (None, InitialKind::LaunchSite) => " (not declared: north)",
+            },
             if self.initial.hold_down {
                 ", held down until release"
             } else {

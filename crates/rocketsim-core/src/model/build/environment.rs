@@ -32,7 +32,8 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
         );
     }
     cx.finite("initial.altitude_m", &[init.altitude_m]);
-    cx.finite("initial.azimuth_deg", &[init.azimuth_deg]);
+    let azimuth_deg = launch_azimuth_deg(init);
+    cx.finite("initial.azimuth_deg", &[azimuth_deg]);
     let epoch = match Epoch::parse(&init.epoch) {
         Ok(e) => e,
         Err(e) => {
@@ -153,7 +154,7 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
     let mut environment = Environment::new(
         env_spec.earth,
         site,
-        init.azimuth_deg.to_radians(),
+        azimuth_deg.to_radians(),
         epoch,
         env_spec.rotation,
         gravity,
@@ -179,7 +180,7 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
         rail: None,
         kind: init.kind,
         site,
-        azimuth_rad: init.azimuth_deg.to_radians(),
+        azimuth_rad: azimuth_deg.to_radians(),
         epoch,
         hold_down: init.hold_down,
         velocity_ned_m_s: v3(init.velocity_ned_m_s.unwrap_or([0.0; 3])),
@@ -200,6 +201,27 @@ pub(super) fn environment(cx: &mut Ctx, f: &VehicleFile) -> (Environment, Initia
         ..initial
     };
     (environment, initial)
+}
+
+/// The launch azimuth, degrees from north toward east: declared, or else a free state's
+/// heading, so that the launch frame's x axis (downrange) points where the vehicle goes (a
+/// free start toward the east otherwise flew "downrange" along z): the yaw of its declared
+/// attitude, else the heading of its horizontal velocity; 0 (north) without either, and at a
+/// launch site.
+pub(super) fn launch_azimuth_deg(init: &InitialSpec) -> f64 {
+    if let Some(a) = init.azimuth_deg {
+        return a;
+    }
+    if init.kind != InitialKind::Free {
+        return 0.0;
+    }
+    if let Some([yaw, _, _]) = init.attitude_ned_deg {
+        return yaw;
+    }
+    match init.velocity_ned_m_s {
+        Some([n, e, _]) if n != 0.0 || e != 0.0 => e.atan2(n).to_degrees(),
+        _ => 0.0,
+    }
 }
 
 /// The launch rail of `[initial.rail]`, checked.
@@ -226,14 +248,15 @@ fn rail(cx: &mut Ctx, init: &InitialSpec, r: &RailSpec) -> Option<LaunchRail> {
             ),
         );
     }
-    let heading = r.heading_deg.unwrap_or(init.azimuth_deg);
+    let azimuth_deg = launch_azimuth_deg(init);
+    let heading = r.heading_deg.unwrap_or(azimuth_deg);
     cx.finite("initial.rail.heading_deg", &[heading]);
     (cx.errors.len() == before).then(|| {
         LaunchRail::new(
             r.length_m,
             r.elevation_deg.to_radians(),
             heading.to_radians(),
-            init.azimuth_deg.to_radians(),
+            azimuth_deg.to_radians(),
         )
     })
 }
