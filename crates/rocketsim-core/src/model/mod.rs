@@ -4,6 +4,7 @@
 mod build;
 pub mod control;
 mod cutoff;
+mod geometry;
 mod keys;
 pub mod load;
 pub mod network;
@@ -17,6 +18,7 @@ mod vehicle;
 mod warnings;
 
 pub use cutoff::CutoffGains;
+pub use geometry::StackInstant;
 pub use keys::DeclaredKey;
 pub use load::{Override, ParsedFile};
 pub use snapshot::SnapshotError;

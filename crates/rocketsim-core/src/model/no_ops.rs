@@ -113,7 +113,7 @@ impl Vehicle {
 
     /// The sets of segments the joints that `holding` keep together: the one with the
     /// payload segment first, the others in the order of their lowest segment.
-    fn sets_held_by(&self, holding: &[bool]) -> Vec<Vec<usize>> {
+    pub(super) fn sets_held_by(&self, holding: &[bool]) -> Vec<Vec<usize>> {
         let n = self.segments.len();
         let mut group: Vec<usize> = (0..n).collect();
         fn root(g: &mut [usize], mut i: usize) -> usize {

@@ -376,6 +376,15 @@ impl Vehicle {
         events
     }
 
+    /// The names of [`Vehicle::watched_events`], in their order.
+    pub fn watched_names(&self) -> Vec<String> {
+        let tanks: Vec<&str> = self.tanks.iter().map(|t| t.name.as_str()).collect();
+        let engines: Vec<(&str, usize)> = (self.engines.iter())
+            .map(|e| (e.name.as_str(), e.tank))
+            .collect();
+        watched_event_names(&tanks, &engines, self.initial.rail.is_some())
+    }
+
     /// Every event of a run, in the order the event engine numbers them: the declared sequence,
     /// then [`Vehicle::watched_events`].
     pub fn events_flown(&self) -> Vec<Event> {
@@ -863,6 +872,7 @@ impl Vehicle {
             self.initial_mass_kg()
         );
         let names = |v: Vec<&str>| v.join(", ");
+        let _ = writeln!(s, "{}", self.stack_report());
         let _ = writeln!(
             s,
             "segments  {} ({})",

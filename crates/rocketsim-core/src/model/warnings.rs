@@ -99,6 +99,7 @@ impl Vehicle {
             .map(|(m, x)| format!("{x:.2} m at Mach {m}"))
             .collect();
         out.extend(self.no_op_warnings());
+        out.extend(self.geometry_warnings());
         if !unstable.is_empty() {
             out.push(format!(
                 "at lift-off the centre of pressure is ahead of the centre of mass (statically unstable, only the control system holds it): static margin {}",
