@@ -62,6 +62,7 @@ fn run_json_has_the_documented_keys() {
         "body",
         "position_m",
         "velocity_m_s",
+        "velocity_ned_m_s",
         "mass_kg",
         "geodetic",
         "attitude_deg",
@@ -82,6 +83,36 @@ fn run_json_has_the_documented_keys() {
     let e = &v["events"][2];
     assert_eq!(e["name"], "stage1_cutoff");
     assert!((e["time_s"].as_f64().unwrap() - 62.73).abs() < 0.01);
+}
+
+#[test]
+fn run_json_points_carry_the_earth_relative_velocity() {
+    // Held on the pad at -0.5 s the vehicle is at rest relative to the Earth, while its
+    // inertial velocity is the pad's ω×R: 7.292115e-5 rad/s times the distance from the axis,
+    // (N + h)·cos φ at 30° N on WGS84 (N the prime-vertical radius), 402.2 m/s. At 30 s the
+    // two differ by that rotation, and the Earth-relative speed is the one of trajectory.csv.
+    let o = rocketsim(&["run", "--json", "--at", "-0.5,30"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let vec = |p: &serde_json::Value, k: &str| -> Vec<f64> {
+        p[k].as_array()
+            .unwrap_or_else(|| panic!("point misses {k}"))
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let norm = |x: &[f64]| x.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let pad = &v["points"][0];
+    assert_eq!(pad["time_s"], -0.5);
+    assert!(norm(&vec(pad, "velocity_ned_m_s")) < 1e-9, "{pad}");
+    let (a, e2) = (6378137.0f64, 6.69437999014e-3f64);
+    let phi = 30f64.to_radians();
+    let n = a / (1.0 - e2 * phi.sin().powi(2)).sqrt();
+    let omega_r = 7.292115e-5 * n * phi.cos();
+    assert!((norm(&vec(pad, "velocity_m_s")) - omega_r).abs() < 1e-3, "{pad}");
+    let up = &v["points"][1];
+    let ned = vec(up, "velocity_ned_m_s");
+    assert!(norm(&ned) > 100.0 && (norm(&vec(up, "velocity_m_s")) - norm(&ned)).abs() > 1.0);
 }
 
 #[test]

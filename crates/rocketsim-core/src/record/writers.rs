@@ -321,6 +321,9 @@ impl Flight {
             "body": self.bodies[s.body],
             "position_m": [s.position_m.x, s.position_m.y, s.position_m.z],
             "velocity_m_s": [s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z],
+            // Relative to the rotating Earth, north-east-down (the inertial one above carries
+            // the Earth's rotation: 402 m/s on the paper's pad).
+            "velocity_ned_m_s": [s.velocity_ned_m_s.x, s.velocity_ned_m_s.y, s.velocity_ned_m_s.z],
             "mass_kg": s.mass_kg,
             "geodetic": {"lat_deg": d(s.lat_rad), "lon_deg": d(s.lon_rad), "alt_m": s.alt_m},
             "attitude_deg": {"pitch": d(s.attitude_rad[0]), "yaw": d(s.attitude_rad[1]), "roll": d(s.attitude_rad[2])},
