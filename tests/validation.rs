@@ -703,3 +703,242 @@ fn a_vehicle_with_overrides_flies_the_files_as_they_were_read() {
     let ratio = thrust(&half) / thrust(&loaded);
     assert!((ratio - 0.5).abs() < 1e-12, "{ratio}");
 }
+
+/// NASA's two-stage rocket to orbit (check case 17, `data/nesc/atmos_17/`), from NASA's model
+/// files: (granularity, flight).
+fn atmos_17_flights(
+    overrides: &[rocketsim::Override],
+    at: &[f64],
+) -> (rocketsim::Vehicle, Vec<(Fidelity, rocketsim::Flight)>) {
+    let path = format!(
+        "{}/data/nesc/atmos_17/vehicle.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = rocketsim::Vehicle::load(std::path::Path::new(&path))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .with_overrides(overrides)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let flights = [
+        Fidelity::PointMass,
+        Fidelity::RigidBody,
+        Fidelity::Multibody,
+    ]
+    .map(|fid| (fid, fly_as(&v, fid, None, at)));
+    (v, flights.into())
+}
+
+/// The independent planar re-flight of case 17 (scripts/atmos17_reflight.py): for `variant`,
+/// (time, altitude m, east and down velocity m/s, pitch from the horizontal deg).
+fn atmos_17_reflight(variant: &str) -> Vec<(f64, f64, f64, f64, f64)> {
+    let path = format!(
+        "{}/data/nesc/atmos_17_reflight.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_path(&path)
+        .unwrap_or_else(|e| panic!("{path}: {e}"));
+    r.records()
+        .map(|rec| rec.unwrap())
+        .filter(|rec| &rec[0] == variant)
+        .map(|rec| {
+            let x = |k: usize| rec[k].parse::<f64>().unwrap();
+            (x(1), x(2), x(3), x(4), x(5))
+        })
+        .collect()
+}
+
+#[test]
+fn nasa_two_stage_rocket_to_orbit_at_every_granularity() {
+    // NASA's case 17 declared from its model files (twostage_*.dml): an unguided two-stage
+    // rocket launched east from the equator at 55.22°, stage 1 burning to depletion, 96.79 s of
+    // coast, staging and stage 2 to depletion, 200 s in all.
+    use rocketsim::Override;
+    let times: Vec<f64> = (1..=20).map(|k| 10.0 * f64::from(k)).collect();
+    let (v, flights) = atmos_17_flights(&[], &times);
+
+    // The mass properties of each flying set are NASA's, linear in the fuel fraction
+    // (twostage_inertia.dml; stations aft of the nose, x = 35 m − vrs in the stack frame).
+    // Stage 1's own table (stack − stage 2) is tabulated every 500 kg: linear interpolation of
+    // its quotient and squares is within Δ²/8·f'' (0.12 mm of centre of mass, 2.4e-5 of Iyy).
+    let nasa_linear = |ignite: [f64; 4], burnout: [f64; 4], f: f64| {
+        std::array::from_fn::<f64, 4, _>(|k| burnout[k] + (ignite[k] - burnout[k]) * f)
+    };
+    let stack_ignite = [314_000.0, 16.91879, 353_250.0, 33_501_637.473461];
+    let stack_burnout = [134_000.0, 9.421642, 150_750.0, 10_886_636.572139];
+    let upper_ignite = [99_000.0, 4.79798, 111_375.0, 941_063.762626];
+    let upper_burnout = [19_000.0, 3.947368, 21_375.0, 212_384.868421];
+    for f in [1.0, 0.73, 0.5, 0.21, 0.0] {
+        for (set, prop, nasa) in [
+            (
+                vec![0, 1],
+                [180_000.0 * f, 80_000.0],
+                nasa_linear(stack_ignite, stack_burnout, f),
+            ),
+            (
+                vec![1],
+                [0.0, 80_000.0 * f],
+                nasa_linear(upper_ignite, upper_burnout, f),
+            ),
+        ] {
+            let m = v.stack_mass_properties(&set, &prop);
+            let what = format!("set {set:?} at fuel fraction {f}");
+            assert!((m.mass_kg - nasa[0]).abs() < 1e-6, "{what}: {}", m.mass_kg);
+            assert!(
+                (m.cg_m.x - (35.0 - nasa[1])).abs() < 2e-4,
+                "{what}: {}",
+                m.cg_m.x
+            );
+            assert!(
+                (m.inertia_kg_m2[(0, 0)] / nasa[2] - 1.0).abs() < 1e-9,
+                "{what}"
+            );
+            for k in [1, 2] {
+                let rel = m.inertia_kg_m2[(k, k)] / nasa[3] - 1.0;
+                assert!(rel.abs() < 3e-5, "{what}: I{k}{k} off by {rel:e}");
+            }
+        }
+    }
+
+    // The events on NASA's rule at every granularity, located to 1e-9 s: depletion at
+    // 180 000 kg over T/(Isp·9.8066), staging 96.79 s later, stage 2's depletion; and within
+    // 6 ms of SIM 06's, which NASA sampled every 0.1 s (its times recovered from the sensed
+    // acceleration: data/nesc/atmos_17_events.csv).
+    let flow = |thrust: f64, isp: f64| thrust / (isp * 9.8066);
+    let depleted = 180_000.0 / flow(17.0e6, 360.0);
+    let staging = depleted + 96.79;
+    let rule = [
+        ("stage1_depleted", depleted, 37.382505897179),
+        ("stage1_burnout", depleted, 37.382505897179),
+        ("staging", staging, 134.17449949316),
+        (
+            "stage2_depleted",
+            staging + 80_000.0 / flow(5.0e6, 390.0),
+            195.36850930463,
+        ),
+    ];
+    for (fid, f) in &flights {
+        assert_eq!(f.outcome, rocketsim::record::Outcome::Completed, "{fid:?}");
+        for (name, t, sim06) in rule {
+            let e = f
+                .event(name)
+                .unwrap_or_else(|| panic!("{fid:?}: no {name}"));
+            assert!(
+                (e.time_s - t).abs() < 1e-6,
+                "{fid:?} {name} {} vs {t}",
+                e.time_s
+            );
+            assert!((e.time_s - sim06).abs() < 6e-3, "{fid:?} {name} vs SIM 06");
+        }
+        let end = f.at(0, 200.0).unwrap();
+        assert!(
+            (end.mass_kg - 19_000.0).abs() < 1e-3,
+            "{fid:?} {}",
+            end.mass_kg
+        );
+    }
+
+    // The rigid body and the multibody against the independent planar re-flight of the same
+    // model (RK4 at 5 ms). Through stage 1's burn, where the attitude follows the aerodynamic
+    // moment and the mass flow: the rigid body within 0.01° of pitch and 5 m of altitude
+    // (measured 0.006°, 1.0 m); the multibody, whose stages are two bodies each with its own
+    // variable mass held by a joint, within 0.15° and 15 m (measured 0.076°, 7.0 m). After the
+    // burn the 96.79 s coast keeps the short-period oscillation the burn-out leaves, in air too
+    // thin to damp it, and the attitude at stage 2's ignition decides the 200 s altitude: the
+    // multibody's pitch rate at 40 s, 1.7e-3 rad/s off the rigid body's, moves it 1.4 %. So at
+    // 200 s the altitude is held to 2 % (measured +0.43 %, −0.98 %) and the speed, which the
+    // burns fix but for the gravity loss of the path flown, to 5e-4 and 1.5e-3 (measured
+    // −2.8e-4, +7.2e-4).
+    let reflight = atmos_17_reflight("declared");
+    let earth_relative = |f: &rocketsim::Flight, t: f64| {
+        let q = rocketsim_values(&v, f, t);
+        let pitch_ned = f.at(0, t).unwrap().attitude_ned_rad[1].to_degrees();
+        (q[0] * FT, q[4] * FT, q[5] * FT, pitch_ned)
+    };
+    for (fid, f) in &flights[1..] {
+        let (pitch_tol, alt_tol, speed_tol) = match fid {
+            Fidelity::RigidBody => (0.01, 5.0, 5e-4),
+            _ => (0.15, 15.0, 1.5e-3),
+        };
+        for &(t, alt, ve, vd, pitch) in &reflight {
+            let (a, e, d, p) = earth_relative(f, t);
+            if t <= 40.0 {
+                println!(
+                    "{fid:?} at {t} s: pitch {:.4}°, altitude {:.2} m",
+                    p - pitch,
+                    a - alt
+                );
+                assert!(
+                    (p - pitch).abs() < pitch_tol,
+                    "{fid:?} pitch at {t} s: {p} vs {pitch}"
+                );
+                assert!(
+                    (a - alt).abs() < alt_tol,
+                    "{fid:?} altitude at {t} s: {a} vs {alt}"
+                );
+            }
+            if t == 200.0 {
+                let speed = (ve * ve + vd * vd).sqrt();
+                let s = (e * e + d * d).sqrt();
+                println!(
+                    "{fid:?} at 200 s: speed {:e}, altitude {:e}",
+                    s / speed - 1.0,
+                    a / alt - 1.0
+                );
+                assert!(
+                    (s / speed - 1.0).abs() < speed_tol,
+                    "{fid:?} speed {s} vs {speed}"
+                );
+                assert!(
+                    (a / alt - 1.0).abs() < 0.02,
+                    "{fid:?} altitude {a} vs {alt}"
+                );
+            }
+        }
+    }
+
+    // NASA's SIM 06 flew S = π·1.5² m² (not the model's 7 m²) from 0.1 m/s straight up, and
+    // added a pitching moment ½|İyy|·q_E found in no model file (data/nesc/README.md): with its
+    // two inputs the rigid body's speed at 200 s is within 5e-4 of SIM 06's, its altitude 4 %
+    // below (the re-flight with SIM 06's moment as well comes within 0.1 %).
+    let sim06_inputs = [
+        Override::new("aero.full.reference_area_m2", 7.0685834705770345),
+        Override::new("aero.upper.reference_area_m2", 7.0685834705770345),
+        Override::parse("initial.velocity_ned_m_s=[0.0, 0.0, -0.1]").unwrap(),
+    ];
+    let (v6, flights6) = atmos_17_flights(&sim06_inputs, &times);
+    let sim06: Vec<_> = nasa(17);
+    let mut table = vec![format!(
+        "{:>6} {:>12} {:>12} {:>12} {:>10} {:>10} {:>10}",
+        "t s", "SIM06 alt m", "rb alt m", "mb alt m", "SIM06 m/s", "rb m/s", "mb m/s"
+    )];
+    for (_, t, q) in &sim06 {
+        let t = (t * 1e6).round() / 1e6;
+        if t < 10.0 {
+            continue;
+        }
+        let ned_speed = |q: &[f64]| (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]).sqrt() * FT;
+        let nasa: Vec<f64> = q.iter().map(|x| x.unwrap()).collect();
+        let rb = rocketsim_values(&v6, &flights6[1].1, t);
+        let mb = rocketsim_values(&v6, &flights6[2].1, t);
+        table.push(format!(
+            "{t:>6.0} {:>12.1} {:>12.1} {:>12.1} {:>10.2} {:>10.2} {:>10.2}",
+            nasa[0] * FT,
+            rb[0] * FT,
+            mb[0] * FT,
+            ned_speed(&nasa),
+            ned_speed(&rb),
+            ned_speed(&mb)
+        ));
+        if t == 200.0 {
+            let rel_speed = ned_speed(&rb) / ned_speed(&nasa) - 1.0;
+            let rel_alt = rb[0] / nasa[0] - 1.0;
+            assert!(rel_speed.abs() < 5e-4, "speed vs SIM 06 {rel_speed:e}");
+            assert!(
+                rel_alt < 0.0 && rel_alt > -0.05,
+                "altitude vs SIM 06 {rel_alt:e}"
+            );
+        }
+    }
+    println!("case 17 with SIM 06's inputs\n{}", table.join("\n"));
+}

@@ -146,7 +146,10 @@ fn run_json_points_carry_the_earth_relative_velocity() {
     let phi = 30f64.to_radians();
     let n = a / (1.0 - e2 * phi.sin().powi(2)).sqrt();
     let omega_r = 7.292115e-5 * n * phi.cos();
-    assert!((norm(&vec(pad, "velocity_m_s")) - omega_r).abs() < 1e-3, "{pad}");
+    assert!(
+        (norm(&vec(pad, "velocity_m_s")) - omega_r).abs() < 1e-3,
+        "{pad}"
+    );
     let up = &v["points"][1];
     let ned = vec(up, "velocity_ned_m_s");
     assert!(norm(&ned) > 100.0 && (norm(&vec(up, "velocity_m_s")) - norm(&ned)).abs() > 1.0);
