@@ -10,9 +10,23 @@
 use std::path::{Path, PathBuf};
 
 /// The rooms, ground floor first.
-const LAYERS: [&str; 15] = [
-    "error", "units", "table", "bus", "env", "parts", "model", "forces", "record", "dynamics",
-    "network", "fsw", "sim", "cosim", "campaign",
+const LAYERS: [&str; 16] = [
+    "error",
+    "units",
+    "table",
+    "bus",
+    "env",
+    "parts",
+    "model",
+    "forces",
+    "record",
+    "dynamics",
+    "network",
+    "fsw",
+    "sim",
+    "cosim",
+    "campaign",
+    "targeting",
 ];
 
 fn core_src() -> PathBuf {

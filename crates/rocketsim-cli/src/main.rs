@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 
 mod fmu;
 mod mc;
+mod target;
 use rocketsim_core::model::network::parse_fault;
 use rocketsim_core::{
     Error, Fidelity, Flight, Override, RunOptions, Source, Vehicle,
@@ -186,6 +187,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Design a trajectory as POST does: solve a problem file's free parameters
+    /// (`[[target.free]]`) for its goals (`[[target.goal]]`), within its path limits
+    /// (`[[target.constraint]]`), toward its objective (`[target.objective]`), by flying the
+    /// vehicle. Exit status 4: no solution (the best point is reported).
+    Target {
+        /// The problem file (TOML).
+        problem: PathBuf,
+        /// Granularity the flights fly (default: the problem's, else point-mass).
+        #[arg(long)]
+        fidelity: Option<String>,
+        /// Directory for solution.toml (the `--set` list) and any shaped programme table.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Guidance tools.
     Guidance {
         #[command(subcommand)]
@@ -341,6 +356,11 @@ fn main() -> ExitCode {
         Command::Guidance {
             command: GuidanceCommand::Design { vehicle, out },
         } => guidance_design(vehicle, out),
+        Command::Target {
+            problem,
+            fidelity,
+            out,
+        } => target::target(problem, fidelity, out),
         Command::Env {
             lat,
             lon,

@@ -22,6 +22,7 @@ pub mod parts;
 pub mod record;
 pub mod sim;
 pub mod table;
+pub mod targeting;
 pub mod units;
 
 pub use error::{Error, InputError, InputErrors};

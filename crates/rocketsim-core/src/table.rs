@@ -416,6 +416,11 @@ impl Table1 {
         })
     }
 
+    /// What it gives outside its axis.
+    pub fn outside(&self) -> Outside {
+        self.outside
+    }
+
     /// A constant.
     pub fn constant(name: impl Into<String>, value: f64) -> Self {
         Self {

@@ -1509,6 +1509,106 @@ fn simulate(
     Ok(Flight::new(Arc::new(flight), 0))
 }
 
+/// `rocketsim.target`: solves a problem file (see the Python wrapper's docstring) and returns
+/// its result as a dict; the shaped programmes are written to `out` when given.
+#[pyfunction]
+#[pyo3(signature = (problem, vehicle = None, fidelity = None, out = None))]
+fn _target<'py>(
+    py: Python<'py>,
+    problem: std::path::PathBuf,
+    vehicle: Option<&Vehicle>,
+    fidelity: Option<&str>,
+    out: Option<std::path::PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use rocketsim_core::targeting::{self, Ending, Problem};
+    let text = std::fs::read_to_string(&problem).map_err(|e| {
+        input_err(InputErrors(vec![rocketsim_core::InputError::new(
+            problem.display().to_string(),
+            format!("file not found or unreadable: {e}"),
+        )]))
+    })?;
+    let dir = problem
+        .parent()
+        .unwrap_or(std::path::Path::new("."))
+        .to_path_buf();
+    let name = problem.display().to_string();
+    let given = vehicle.map(|v| (*v.inner).clone());
+    let mut p = py
+        .detach(|| Problem::from_toml(&name, &text, &dir, given))
+        .map_err(input_err)?;
+    if let Some(f) = fidelity {
+        p.fidelity = parse_fidelity(f)?;
+    }
+    let s = py
+        .detach(|| targeting::solve(&p, &mut |_| {}))
+        .map_err(core_err)?;
+    let tables = s.tables(&p);
+    let mut set = match &out {
+        Some(d) => {
+            std::fs::create_dir_all(d)
+                .map_err(|e| SimulationError::new_err(format!("{}: {e}", d.display())))?;
+            for (_, file, csv) in &tables {
+                rocketsim_core::record::write_atomic(&d.join(file), csv.as_bytes())
+                    .map_err(core_err)?;
+            }
+            let abs = std::fs::canonicalize(d).unwrap_or_else(|_| d.clone());
+            s.assignments(&p, &abs)
+        }
+        None => s.assignments(&p, std::path::Path::new(".")),
+    };
+    if out.is_none() {
+        set.retain(|a| {
+            !tables
+                .iter()
+                .any(|(key, _, _)| a.starts_with(&format!("{key}=")))
+        });
+    }
+    let d = PyDict::new(py);
+    d.set_item("converged", s.ending == Ending::Converged)?;
+    d.set_item(
+        "ending",
+        match &s.ending {
+            Ending::Converged => "converged",
+            Ending::IterationLimit => "iteration-limit",
+            Ending::Stalled => "stalled",
+            Ending::FlightFailed(_) => "flight-failed",
+        },
+    )?;
+    d.set_item("message", &s.message)?;
+    let params = PyDict::new(py);
+    for (k, x) in &s.parameters {
+        params.set_item(k, x)?;
+    }
+    d.set_item("parameters", params)?;
+    d.set_item("set", set)?;
+    let history = PyList::empty(py);
+    for step in &s.history {
+        let h = PyDict::new(py);
+        h.set_item("number", step.number)?;
+        h.set_item("parameters", step.parameters.clone())?;
+        h.set_item("worst", step.worst)?;
+        h.set_item("objective", step.objective)?;
+        h.set_item("projected_gradient", step.projected_gradient)?;
+        h.set_item("flights", step.flights)?;
+        history.append(h)?;
+    }
+    d.set_item("history", history)?;
+    let outcomes = PyList::empty(py);
+    for o in &s.outcomes {
+        let h = PyDict::new(py);
+        h.set_item("what", &o.what)?;
+        h.set_item("value", o.value)?;
+        h.set_item("target", o.target)?;
+        h.set_item("tolerance", o.tolerance)?;
+        h.set_item("met", o.met)?;
+        outcomes.append(h)?;
+    }
+    d.set_item("outcomes", outcomes)?;
+    d.set_item("flights", s.flights)?;
+    d.set_item("flight", Flight::new(Arc::new(s.flight), 0))?;
+    Ok(d)
+}
+
 /// A Flight from the state `Flight.__reduce__` pickled: its record's bytes and its body.
 #[pyfunction]
 fn _flight_from_state(state: &[u8], body: usize) -> PyResult<Flight> {
@@ -1719,6 +1819,7 @@ fn _rocketsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fidelities, m)?)?;
     m.add_function(wrap_pyfunction!(column_names, m)?)?;
     m.add_function(wrap_pyfunction!(_flight_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(_target, m)?)?;
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("FlightStopped", m.py().get_type::<FlightStopped>())?;

@@ -119,6 +119,7 @@ impl Source {
                 let dir = vehicle_file.parent().unwrap_or(Path::new(""));
                 dir.join(rel).display().to_string()
             }
+            Source::Embedded if Path::new(rel).is_absolute() => rel.to_string(),
             Source::Embedded => format!("<embedded>/paper/{rel}"),
             Source::Text { base_dir, .. } => base_dir.join(rel).display().to_string(),
         }
@@ -142,6 +143,9 @@ impl Source {
                 let dir = vehicle_file.parent().unwrap_or(Path::new(""));
                 read_text_file(&dir.join(rel), &name)
             }
+            // A table an override names by an absolute path (a targeted programme) is a
+            // file on disk, even for the compiled-in vehicle.
+            Source::Embedded if Path::new(rel).is_absolute() => read_text_file(Path::new(rel), rel),
             Source::Embedded => embedded(rel).ok_or_else(|| {
                 InputError::new(name, "no such file among the embedded vehicle's files")
             }),

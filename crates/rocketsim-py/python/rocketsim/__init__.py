@@ -50,6 +50,7 @@ from ._rocketsim import (
     orbital_elements,
 )
 from .campaign import montecarlo
+from .targeting import target
 
 
 class InputFileNotFoundError(InputError, FileNotFoundError):
@@ -144,6 +145,7 @@ __all__ = [
     "montecarlo",
     "orbital_elements",
     "simulate",
+    "target",
 ]
 
 ArrayLike = Union[float, Sequence[float], np.ndarray]

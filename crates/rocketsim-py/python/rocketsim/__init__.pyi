@@ -545,3 +545,14 @@ def fidelities() -> List[Tuple[str, bool]]:
 
 def column_names() -> List[str]:
     """Column names of a flight record, in order."""
+
+def target(
+    problem: Union[str, "os.PathLike[str]"],
+    vehicle: Optional[Vehicle] = None,
+    fidelity: Optional[str] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]:
+    """Solve a targeting problem file, as ``rocketsim target PROBLEM.toml`` does: free
+    parameters, goals, path limits and an objective (README, "Designing a trajectory"). Returns
+    converged, ending, message, parameters, set (KEY=VALUE assignments), history, outcomes,
+    flights and the final flight; a bad problem raises InputError."""
