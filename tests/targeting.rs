@@ -113,8 +113,9 @@ fn nasas_two_stage_rocket_is_put_on_a_chosen_periapsis() {
     // NESC Atmos_17 at rigid body, by its launch pitch and the coast before stage 2: the
     // periapsis after stage 2's depletion at 150 km ± 1 km (declared: −930 km, a suborbital
     // arc). A circular orbit is out of these two parameters' reach: stage 2 burns its 6.3 km/s
-    // to depletion along an attitude nothing steers, and over pitches 20–85° and coasts
-    // 0–300 s the apoapsis stays thousands of km above the periapsis (closing note of [Q]).
+    // to depletion along an attitude nothing steers; in a scan (rigid body, pitch 55–80°,
+    // coast 60–200 s; point mass, pitch 20–85°, coast 0–300 s) the apoapsis stays thousands
+    // of km above the periapsis, and the solver asked for both at 400 km stops 6 300 km off.
     let text = format!(
         r#"
 vehicle = "{}/data/nesc/atmos_17/vehicle.toml"
