@@ -127,6 +127,20 @@ enum Command {
         /// e.g. segments.payload.dry_mass_kg=1500; the value is TOML, a bare word a string).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Also hold each run's state at this flight time, s (columns at_time_s, at_x_m, ...,
+        /// at_lon_deg; empty for a run that ended before it).
+        #[arg(
+            long,
+            value_name = "T",
+            allow_hyphen_values = true,
+            conflicts_with = "at_event"
+        )]
+        at: Option<f64>,
+        /// Also hold each run's state just after this event first fires (a declared one, or
+        /// a watched one: `stage1_depleted`, `stage1_burnout`, `impact`, ...; empty for a run
+        /// where it did not).
+        #[arg(long = "at-event", value_name = "NAME")]
+        at_event: Option<String>,
     },
     /// Run the vehicle's built-in flight software as a separate process that simulations
     /// connect to (`run --flight-software tcp://HOST:PORT`): software in the loop over a
@@ -285,9 +299,16 @@ fn main() -> ExitCode {
             flight_software,
             flight_software_timeout,
             set,
+            at,
+            at_event,
         } => parse_sets(&set).and_then(|set| {
             mc::mc(
                 mc::McArgs {
+                    at: match (at, at_event) {
+                        (Some(t), _) => Some(rocketsim_core::campaign::AtPoint::Time(t)),
+                        (None, Some(e)) => Some(rocketsim_core::campaign::AtPoint::Event(e)),
+                        (None, None) => None,
+                    },
                     flight_software: remote_software(
                         flight_software.as_deref(),
                         flight_software_timeout,

@@ -28,6 +28,8 @@ pub struct McArgs {
     pub set: Vec<rocketsim_core::Override>,
     /// `--flight-software`: each run's flight software over a socket.
     pub flight_software: crate::Remote,
+    /// `--at T` / `--at-event NAME`: an instant whose state each row holds too.
+    pub at: Option<rocketsim_core::campaign::AtPoint>,
 }
 
 fn option_err(key: &str, msg: impl Into<String>) -> Error {
@@ -73,6 +75,10 @@ fn campaign(a: &McArgs) -> Result<Campaign, Error> {
     let d = parse_dispersions(&name, &text, &v)?;
     let mut c = Campaign::new(v, d, fidelity, a.seed);
     c.flight_software = a.flight_software.clone();
+    if let Some(at) = &a.at {
+        at.check(&c.vehicle)?;
+    }
+    c.at = a.at.clone();
     Ok(c)
 }
 
@@ -89,7 +95,7 @@ fn resume_from(path: &Path, header: &str) -> Result<u64, Error> {
         return Err(option_err(
             "--resume",
             format!(
-                "{} was written by another campaign (its header differs): resume it with the same vehicle, campaign and fidelity, or choose another --out",
+                "{} was written by another campaign (its header differs): resume it with the same vehicle, campaign, fidelity and --at or --at-event, or choose another --out",
                 path.display()
             ),
         ));

@@ -109,7 +109,10 @@ fn run_json_points_carry_the_earth_relative_velocity() {
     let phi = 30f64.to_radians();
     let n = a / (1.0 - e2 * phi.sin().powi(2)).sqrt();
     let omega_r = 7.292115e-5 * n * phi.cos();
-    assert!((norm(&vec(pad, "velocity_m_s")) - omega_r).abs() < 1e-3, "{pad}");
+    assert!(
+        (norm(&vec(pad, "velocity_m_s")) - omega_r).abs() < 1e-3,
+        "{pad}"
+    );
     let up = &v["points"][1];
     let ned = vec(up, "velocity_ned_m_s");
     assert!(norm(&ned) > 100.0 && (norm(&vec(up, "velocity_m_s")) - norm(&ned)).abs() > 1.0);
@@ -1180,4 +1183,110 @@ fn a_campaign_flies_each_run_against_the_flight_software_over_a_socket() {
     let rows = |d: &std::path::Path| std::fs::read_to_string(d.join("runs.csv")).unwrap();
     assert_eq!(rows(&here.path().join("out")), rows(there.path()));
     assert_eq!(rows(there.path()).lines().count(), 4);
+}
+
+/// The numbers of `"key":` (one, or an array's) first after `from` in `json`, read with Rust's
+/// exact parser: serde_json's default one can be off by an ulp (it lacks `float_roundtrip`),
+/// and these are compared to the bit.
+fn exact_numbers(json: &str, from: &str, key: &str) -> Vec<f64> {
+    let start = json
+        .find(from)
+        .unwrap_or_else(|| panic!("no {from} in {json}"));
+    let pat = format!("\"{key}\":");
+    let at = start
+        + json[start..]
+            .find(&pat)
+            .unwrap_or_else(|| panic!("no {key}"))
+        + pat.len();
+    let rest = &json[at..];
+    let text = match rest.strip_prefix('[') {
+        Some(r) => &r[..r.find(']').unwrap()],
+        None => &rest[..rest.find([',', '}']).unwrap()],
+    };
+    text.split(',').map(|x| x.parse().unwrap()).collect()
+}
+
+#[test]
+fn mc_rows_hold_the_state_at_a_chosen_time_or_event() {
+    // `--at 30` and `--at-event stage1_cutoff`: each row holds the run's state there, the
+    // state `run` flies with the row's drawn values (to the bit: the same flight), next to the
+    // cut-off's. An unknown event is refused with the list of the run's events.
+    let tmp = tempfile::tempdir().unwrap();
+    for (flag, value) in [("--at", "30"), ("--at-event", "stage1_cutoff")] {
+        let dir = tmp.path().join(flag.trim_start_matches('-'));
+        let o = campaign(&dir, "2", "1", &[flag, value]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+        let header = &rows[0];
+        let col = |name: &str| {
+            header
+                .iter()
+                .position(|h| *h == name)
+                .unwrap_or_else(|| panic!("no {name} in {header:?}"))
+        };
+        let first_result = col("cutoff_time_s");
+        for row in &rows[1..] {
+            // The run flown alone with the row's drawn values.
+            let mut args = vec!["run".to_string(), "--json".into()];
+            for k in 1..first_result {
+                args.push("--set".into());
+                args.push(format!("{}={}", header[k], row[k]));
+            }
+            let t_at: f64 = row[col("at_time_s")].parse().unwrap();
+            args.extend(["--at".into(), format!("{t_at:?}")]);
+            let a: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = rocketsim(&a);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let json = stdout(&o);
+            if flag == "--at" {
+                assert_eq!(t_at, 30.0);
+            } else {
+                let cut = exact_numbers(&json, "\"name\":\"stage1_cutoff\"", "time_s");
+                assert_eq!(cut, [t_at]);
+                // Stage 1's cut-off, not the vehicle's last (the row's cutoff_time_s).
+                let last: f64 = row[col("cutoff_time_s")].parse().unwrap();
+                assert!(0.0 < t_at && t_at < last, "{t_at} {last}");
+            }
+            let position = exact_numbers(&json, "\"points\"", "position_m");
+            for (k, c) in ["at_x_m", "at_y_m", "at_z_m"].iter().enumerate() {
+                let cell: f64 = row[col(c)].parse().unwrap();
+                assert_eq!(cell, position[k], "{flag} {c}");
+            }
+            let alt: f64 = row[col("at_alt_m")].parse().unwrap();
+            assert_eq!(
+                [alt],
+                *exact_numbers(&json, "\"points\"", "alt_m"),
+                "{flag}"
+            );
+        }
+    }
+    // After the run's end (stage 2's cut-off, near 120 s): empty cells, not an extrapolation.
+    let late = tmp.path().join("late");
+    let o = campaign(&late, "1", "1", &["--at", "500"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(late.join("runs.csv")).unwrap();
+    let (header, row) = text.split_once('\n').unwrap();
+    let i = header.split(',').position(|h| h == "at_time_s").unwrap();
+    let cells: Vec<&str> = row.trim_end().split(',').collect();
+    assert!(cells[i..i + 11].iter().all(|c| c.is_empty()), "{row}");
+    let o = campaign(&tmp.path().join("nan"), "1", "1", &["--at", "nan"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--at: the time must be a finite"),
+        "{}",
+        stderr(&o)
+    );
+    let o = campaign(
+        &tmp.path().join("bad"),
+        "1",
+        "1",
+        &["--at-event", "stage3_cutoff"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("unknown event `stage3_cutoff`") && e.contains("core_depleted"),
+        "{e}"
+    );
 }

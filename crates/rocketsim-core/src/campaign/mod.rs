@@ -38,6 +38,66 @@ impl std::fmt::Debug for SoftwareSource {
     }
 }
 
+/// A chosen instant of every run whose state a row holds besides the cut-off's (`mc --at T`,
+/// `--at-event NAME`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum AtPoint {
+    /// A flight time, s (sampled exactly there; NaN for a run that ended before it).
+    Time(f64),
+    /// The first firing of the named event (the state after its actions; NaN for a run where
+    /// it did not fire).
+    Event(String),
+}
+
+impl AtPoint {
+    /// The columns of the state at the point: its time, position and velocity (launch frame),
+    /// altitude, inertial speed, latitude and longitude.
+    pub const COLUMNS: [&'static str; 11] = [
+        "at_time_s",
+        "at_x_m",
+        "at_y_m",
+        "at_z_m",
+        "at_vx_m_s",
+        "at_vy_m_s",
+        "at_vz_m_s",
+        "at_alt_m",
+        "at_speed_m_s",
+        "at_lat_deg",
+        "at_lon_deg",
+    ];
+
+    /// Checks the point against `vehicle`: a finite time within its run, or one of the
+    /// events its runs fire (the declared sequence and the watched ones).
+    pub fn check(&self, vehicle: &Vehicle) -> Result<(), crate::error::InputError> {
+        match self {
+            AtPoint::Time(t) if !(t.is_finite() && *t >= vehicle.sim.start_s) => Err(
+                crate::error::InputError::new(
+                    "<option>",
+                    format!(
+                        "the time must be a finite number of seconds from the run's start, {} s (got {t})",
+                        vehicle.sim.start_s
+                    ),
+                )
+                .with_key("--at"),
+            ),
+            AtPoint::Event(name) => {
+                let known: Vec<String> =
+                    vehicle.events_flown().into_iter().map(|e| e.name).collect();
+                if known.contains(name) {
+                    Ok(())
+                } else {
+                    Err(crate::error::InputError::new(
+                        "<option>",
+                        format!("unknown event `{name}` (one of: {})", known.join(", ")),
+                    )
+                    .with_key("--at-event"))
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// A campaign: the vehicle, what is dispersed, how it flies.
 #[derive(Debug, Clone)]
 pub struct Campaign {
@@ -53,6 +113,9 @@ pub struct Campaign {
     pub spent_bodies: Vec<String>,
     /// Where each run's flight software comes from (None: the built-in, in process).
     pub flight_software: Option<SoftwareSource>,
+    /// An instant whose state each row holds too ([`AtPoint::COLUMNS`], after the cut-off's
+    /// and before the spent bodies' impacts).
+    pub at: Option<AtPoint>,
 }
 
 /// One run's results.
@@ -99,6 +162,7 @@ impl Campaign {
             seed,
             spent_bodies,
             flight_software: None,
+            at: None,
         }
     }
 
@@ -122,6 +186,9 @@ impl Campaign {
         .iter()
         .map(|s| s.to_string())
         .collect();
+        if self.at.is_some() {
+            c.extend(AtPoint::COLUMNS.iter().map(|s| s.to_string()));
+        }
         for b in &self.spent_bodies {
             c.push(format!("{b}_impact_time_s"));
             c.push(format!("{b}_impact_lat_deg"));
@@ -204,6 +271,11 @@ impl Campaign {
             // A row reads the cut-off state, the dynamic pressure, the attitude error and
             // the impacts; a run flown whole (`--run K --out`) keeps everything.
             ground_track: record_bus,
+            // A chosen time is sampled exactly.
+            sample_at_s: match &self.at {
+                Some(AtPoint::Time(t)) => vec![*t],
+                _ => Vec::new(),
+            },
             ..RunOptions::default()
         };
         let flown = match &self.flight_software {
@@ -273,6 +345,27 @@ impl Campaign {
         }
         r.push(q);
         r.push(att);
+        if let Some(at) = &self.at {
+            let t = match at {
+                AtPoint::Time(t) => Some(*t),
+                AtPoint::Event(name) => f.event(name).map(|e| e.time_s),
+            };
+            // Only within what the run flew: a row never extrapolates past its end.
+            let end = f
+                .body_samples(0)
+                .last()
+                .map_or(f64::NEG_INFINITY, |s| s.time_s);
+            match t.filter(|t| *t <= end).and_then(|t| f.at(0, t)) {
+                Some(s) => {
+                    r.push(s.time_s);
+                    r.extend([s.position_m.x, s.position_m.y, s.position_m.z]);
+                    r.extend([s.velocity_m_s.x, s.velocity_m_s.y, s.velocity_m_s.z]);
+                    r.extend([s.alt_m, s.velocity_m_s.norm()]);
+                    r.extend([s.lat_rad.to_degrees(), s.lon_rad.to_degrees()]);
+                }
+                None => r.extend([nan; AtPoint::COLUMNS.len()]),
+            }
+        }
         for b in &self.spent_bodies {
             match f.impacts.iter().find(|i| &i.body == b) {
                 Some(i) => r.extend([i.time_s, i.lat_deg, i.lon_deg]),
