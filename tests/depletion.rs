@@ -103,7 +103,7 @@ fn a_burn_to_depletion_ends_at_m0_over_mdot_with_the_rocket_equations_speed_at_e
             );
             // Empty, not below, from the event to the end (the last sample, 38 s).
             let after = f.at(0, dry.time_s).unwrap();
-            let end = f.body_samples(0).last().unwrap().clone();
+            let end = *f.body_samples(0).last().unwrap();
             for s in [&after, &end] {
                 let left = s.mass_kg - 35000.0;
                 assert!((0.0..=1e-5).contains(&left), "{at}: {left} kg left");
