@@ -652,6 +652,23 @@ fn aero_moments_need_a_reference_length() {
 }
 
 #[test]
+fn aero_table_with_both_names_of_its_drag() {
+    // `cd` and `ca` are one coefficient's two names: a table with both is refused, not read
+    // by one and silently rid of the other. The key named is the kind's second name.
+    for (kind, csv, second) in [
+        ("kind = \"tumbling\"", "mach,cd,ca\n0,1.0,0.5\n", "ca"),
+        (
+            "reference_length_m = 1.0",
+            "mach,ca,cd,cn_alpha_per_rad,x_cp_m,cmq_per_rad\n0,0.5,1,3,3,-10\n",
+            "cd",
+        ),
+    ] {
+        let (_s, e, _) = refuse_aero(kind, csv);
+        has(&e, "aero.csv", 1, second, "both `");
+    }
+}
+
+#[test]
 fn aero_reference_point_only_for_the_full_kind() {
     let csv = "mach,cd\n0,1.0\n";
     let (_s, e, toml) = refuse_aero(

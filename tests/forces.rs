@@ -547,3 +547,38 @@ fn forces_listed_again_after_the_actuators_moved_are_a_whole_sum_to_the_bit() {
     assert_eq!(after.rate_dot_b, expect.rate_dot_b);
     assert_ne!(after.rate_dot_b, before.rate_dot_b);
 }
+
+#[test]
+fn a_tumbling_table_reads_cd_as_the_readme_names_it_or_its_synonym_ca() {
+    // The paper's tumbling table is headed `cd`, README's name; `ca` (the axisymmetric
+    // kind's) is read as the same coefficient: at each tabulated Mach number the spent core's
+    // drag coefficient is the file's, under either header.
+    let file =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper/aero_tumbling.csv");
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.lines().any(|l| l == "mach,cd"), "{text}");
+    let rows: Vec<(f64, f64)> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("mach"))
+        .map(|l| {
+            let (m, c) = l.split_once(',').unwrap();
+            (m.parse().unwrap(), c.parse().unwrap())
+        })
+        .collect();
+    assert!(rows.len() >= 2);
+    for edits in [
+        vec![],
+        vec![("aero_tumbling.csv", "mach,cd\n", "mach,ca\n")],
+    ] {
+        let (_s, p) = paper_copy(&edits);
+        let v = Vehicle::load(&p).unwrap_or_else(|e| panic!("{edits:?}: {e}"));
+        let core = v.aero.iter().find(|a| a.name == "tumbling_core").unwrap();
+        for (mach, cd) in &rows {
+            assert_eq!(
+                core.zero_lift_drag_coefficient(*mach),
+                *cd,
+                "{edits:?} M {mach}"
+            );
+        }
+    }
+}

@@ -488,7 +488,7 @@ for cfg, cdcol, shift, acts in [("full", "cd_full_stack", 0.0, "core"), ("upper"
 tum = p["aerodynamics"]["tumbling"]
 with open(out / "aero_tumbling.csv", "w") as fo:
     fo.write("# Tumbling spent body: drag coefficient on the mean projected area against Mach (reference README §6).\n")
-    fo.write("mach,ca\n")
+    fo.write("mach,cd\n")
     for m, c in zip(tum["cd_mach"], tum["cd"]):
         fo.write(f"{m},{c}\n")
 # Attitude-control gains, scheduled on the nominal mass properties (reference

@@ -399,11 +399,12 @@ pub struct EngineSpec {
 #[serde(rename_all = "kebab-case")]
 pub enum AeroKind {
     /// The paper vehicle's shorthand for an axisymmetric vehicle: axial force, normal-force
-    /// slope at the centre of pressure, pitch and yaw damping (columns `ca`, `cn_alpha_per_rad`,
-    /// `x_cp_m`, `cmq_per_rad`).
+    /// slope at the centre of pressure, pitch and yaw damping (columns `ca` — or its synonym
+    /// `cd` —, `cn_alpha_per_rad`, `x_cp_m`, `cmq_per_rad`).
     #[default]
     Axisymmetric,
-    /// A tumbling body: drag only along the air-relative velocity (column `cd`).
+    /// A tumbling body: drag only along the air-relative velocity (column `cd`, or its synonym
+    /// `ca`; not both).
     Tumbling,
     /// Every term of the paper's equations 4 and 6, by name (columns such as `cx0`,
     /// `cy_alpha_per_rad`, `mx_wx_per_rad`; `cd0`, `cl_alpha_per_rad`, ... in wind axes).

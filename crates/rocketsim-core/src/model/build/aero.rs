@@ -261,7 +261,27 @@ impl Columns<'_> {
 
     /// The first of `names` the table has (they are alternative names of one coefficient).
     fn required(&self, cx: &mut Ctx, key: &str, names: &[&str]) -> Option<CoefficientTable> {
-        match names.iter().find(|n| self.csv.has_column(n)) {
+        let given: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| self.csv.has_column(n))
+            .collect();
+        // Synonyms (`cd`, `ca`): reading the first would leave the other silently unused.
+        if given.len() > 1 {
+            cx.errors.push(
+                InputError::new(
+                    &self.csv.file,
+                    format!(
+                        "the aerodynamic table named by `{key}` has both `{}`: they name one coefficient, keep one",
+                        given.join("` and `")
+                    ),
+                )
+                .at_line(self.csv.header_line)
+                .with_key(given[1].to_string()),
+            );
+            return None;
+        }
+        match given.first() {
             Some(n) => self.coefficient(cx, n),
             None => {
                 cx.errors.push(
