@@ -187,6 +187,13 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Print the vehicle file's reference: every key with its type, unit, default and meaning
+    /// (Markdown, as docs/schema.md holds it), generated from the types the loader reads.
+    Schema {
+        /// Print it as a JSON Schema instead (for editors that check TOML against one).
+        #[arg(long)]
+        json: bool,
+    },
     /// Write an FMI 2.0 co-simulation FMU of a vehicle (default: the embedded paper vehicle),
     /// for Modelica, Simulink or any FMI importer. Its library must be built beside this
     /// executable (`cargo build --release -p rocketsim-fmu`).
@@ -350,6 +357,18 @@ fn main() -> ExitCode {
             }
             Ok(ExitCode::SUCCESS)
         }),
+        Command::Schema { json } => {
+            if json {
+                let schema = rocketsim_core::model::reference::json_schema();
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&schema).unwrap_or_default()
+                );
+            } else {
+                print!("{}", rocketsim_core::model::reference::markdown());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Fmu {
             vehicle,
             fidelity,

@@ -1290,3 +1290,30 @@ fn mc_rows_hold_the_state_at_a_chosen_time_or_event() {
         "{e}"
     );
 }
+
+#[test]
+fn docs_schema_md_is_what_rocketsim_schema_prints() {
+    // Regenerate with `rocketsim schema > docs/schema.md` after changing the vehicle file's
+    // types: the reference cannot go stale.
+    let o = rocketsim(&["schema"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/schema.md");
+    let text = std::fs::read_to_string(doc).expect("docs/schema.md");
+    assert!(
+        stdout(&o) == text,
+        "docs/schema.md differs from `rocketsim schema`: regenerate it"
+    );
+    // The JSON form is a JSON Schema of the same file: its tables, its required keys.
+    let o = rocketsim(&["schema", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["$schema"].as_str().unwrap().contains("json-schema.org"));
+    let required: Vec<&str> = v["required"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_str().unwrap())
+        .collect();
+    assert_eq!(required, ["vehicle", "initial", "segments"]);
+    assert_eq!(v["additionalProperties"], false);
+}

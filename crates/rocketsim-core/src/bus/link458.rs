@@ -367,6 +367,7 @@ pub const RESYNC_IDLE_CHARACTERS: f64 = 3.5;
 
 /// Parity bit of the asynchronous framing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Parity {
     /// No parity bit.

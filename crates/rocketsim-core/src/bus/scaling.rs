@@ -61,6 +61,7 @@ pub struct Encoded {
 
 /// A quantity's fixed-point declaration: physical value = raw count · `lsb`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FixedPoint {
     /// Value of one count, in the quantity's unit (e.g. deg, m); finite and > 0.

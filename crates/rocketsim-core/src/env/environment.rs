@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// Shape of the Earth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum EarthShape {
     /// WGS84 ellipsoid.

@@ -65,7 +65,7 @@ impl Vehicle {
 /// The unit of a dotted key: its last name's suffix, or, for a tensor's components, whose
 /// names carry none (`segments.core.dry_inertia_kg_m2.xx`), the tensor's. (Only those: a
 /// part's own name may end like a unit, `engines.main_s.type`.)
-fn unit_of_key(key: &str) -> Option<&'static str> {
+pub(crate) fn unit_of_key(key: &str) -> Option<&'static str> {
     let mut names = key.rsplit('.');
     let last = names.next().unwrap_or(key);
     crate::units::unit_of(last).or_else(|| {

@@ -9,6 +9,8 @@ mod keys;
 pub mod load;
 pub mod network;
 mod no_ops;
+#[cfg(feature = "schema")]
+pub mod reference;
 pub mod run;
 pub mod schema;
 mod snapshot;

@@ -1,4 +1,6 @@
-//! The vehicle file as it is written: serde types for the TOML of DESIGN.md §5.
+//! The vehicle file as it is written: serde types for its TOML (README's "Declaring a
+//! vehicle"; every key in docs/schema.md, generated from these types' doc comments and
+//! defaults by `rocketsim schema`).
 //!
 //! These types mirror the file one to one (every struct denies unknown keys), so a typo is an
 //! error that names its line. Names of parts are the keys of their tables (`[engines.core_1]`),
@@ -14,6 +16,7 @@ pub type Named<T> = IndexMap<String, T>;
 
 /// The whole vehicle file.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct VehicleFile {
     /// Identity of the vehicle.
@@ -74,6 +77,7 @@ pub struct VehicleFile {
 
 /// `[vehicle]`: identity.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct VehicleInfo {
     /// Short name used in outputs.
@@ -91,6 +95,7 @@ pub use crate::env::EarthShape;
 
 /// Gravity model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum GravitySpec {
     /// Point mass plus J2 in the paper's form.
@@ -106,6 +111,7 @@ pub enum GravitySpec {
 
 /// Atmosphere model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum AtmosphereSpec {
     /// US Standard Atmosphere 1976.
@@ -117,6 +123,7 @@ pub enum AtmosphereSpec {
 
 /// `[environment]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentSpec {
     /// `wgs84`, `spherical` or `flat`.
@@ -154,6 +161,7 @@ impl Default for EnvironmentSpec {
 
 /// `[environment.wind]`: a constant wind, or a profile table against altitude.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct WindSpec {
     /// Constant wind speed, m/s.
@@ -169,6 +177,7 @@ pub struct WindSpec {
 
 /// `[initial]`: a launch site, or a free state for simple cases.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
     /// `launch-site` or `free`.
@@ -194,7 +203,10 @@ pub struct InitialSpec {
     /// Free state: Earth-relative velocity in north-east-down, m/s.
     #[serde(default)]
     pub velocity_ned_m_s: Option<[f64; 3]>,
-    /// Free state: attitude as yaw, pitch, roll from north-east-down, degrees.
+    /// Free state: attitude as yaw (heading), pitch, roll (about the nose) from north-east-down,
+    /// degrees, in the aircraft order. At roll 0 the body's y axis is level, so its pitch plane
+    /// is horizontal: a rocket pitching in the vertical plane declares roll −90 (README,
+    /// "Conventions").
     #[serde(default)]
     pub attitude_ned_deg: Option<[f64; 3]>,
     /// Free state: body rates relative to inertial space, rad/s.
@@ -211,6 +223,7 @@ pub struct InitialSpec {
 
 /// `[initial.rail]`: a straight launch rail fixed to the Earth at the launch site.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RailSpec {
     /// How far the vehicle travels along the rail before it is free, m (the rail's length less
@@ -231,6 +244,7 @@ fn default_rail_elevation() -> f64 {
 
 /// Kind of initial state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum InitialKind {
     /// On a launch pad, attitude vertical (pitch 90° in the launch frame).
@@ -241,6 +255,7 @@ pub enum InitialKind {
 
 /// `[simulation]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Physics step, s.
@@ -274,6 +289,7 @@ impl Default for SimulationSpec {
 
 /// A segment: a structural body with its dry mass properties.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SegmentSpec {
     /// The segment this one is placed on (none for the root of the stack).
@@ -298,6 +314,7 @@ pub struct SegmentSpec {
 
 /// An inertia tensor's six components, kg·m².
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct InertiaSpec {
     /// I_xx.
@@ -319,6 +336,7 @@ pub struct InertiaSpec {
 
 /// A tank: an equivalent upright cylinder with the propellant settled at its bottom.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct TankSpec {
     /// Segment that carries it.
@@ -340,6 +358,7 @@ pub struct TankSpec {
 
 /// Engine type: thrust data shared by identical engines.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct EngineTypeSpec {
     /// CSV of vacuum thrust and mass flow against burn time
@@ -368,6 +387,7 @@ pub struct EngineTypeSpec {
 
 /// An engine on a segment.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct EngineSpec {
     /// Its engine type.
@@ -396,6 +416,7 @@ pub struct EngineSpec {
 
 /// Kind of aerodynamic model (see `crate::parts::aero` for the equations and their signs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum AeroKind {
     /// The paper vehicle's shorthand for an axisymmetric vehicle: axial force, normal-force
@@ -413,6 +434,7 @@ pub enum AeroKind {
 
 /// The axes a `full` configuration's force coefficients are resolved in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum ForceAxesSpec {
     /// Body axes: C_x (resistance), C_y, C_z.
@@ -424,6 +446,7 @@ pub enum ForceAxesSpec {
 
 /// An aerodynamic configuration (the paper's equations 3–6).
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AeroSpec {
     /// Model kind.
@@ -468,6 +491,7 @@ pub struct AeroSpec {
 
 /// Separation device of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum DeviceKind {
     /// The joint is removed at the command.
@@ -481,6 +505,7 @@ pub enum DeviceKind {
 
 /// A mechanical joint between a segment and its parent.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
     /// The two segments: `[parent, child]`.
@@ -515,6 +540,7 @@ pub struct JointSpec {
 
 /// A separation rocket motor.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SeparationRocketSpec {
     /// Mounting point on the departing segment, its frame, m.
@@ -530,6 +556,7 @@ pub struct SeparationRocketSpec {
 
 /// Noise distribution of a sensor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum NoiseKind {
     /// Uniform with the declared standard deviation (the paper's choice).
@@ -541,6 +568,7 @@ pub enum NoiseKind {
 
 /// An IMU: accelerometer and gyro triads fixed to a segment.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// `imu`.
@@ -596,6 +624,7 @@ pub struct SensorSpec {
 
 /// Sensor kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum SensorKind {
     /// Inertial measurement unit.
@@ -604,6 +633,7 @@ pub enum SensorKind {
 
 /// A second-order gimbal actuator, both axes alike.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ServoSpec {
     /// Natural frequency, rad/s.
@@ -618,6 +648,7 @@ pub struct ServoSpec {
 
 /// `[computer]`: the flight computer.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ComputerSpec {
     /// Cycle, s (a multiple of dt).
@@ -643,6 +674,7 @@ pub struct ComputerSpec {
 /// Reaction-control attitude hold: torque = −(kp·Δangle + kd·Δrate) per axis (roll about x,
 /// yaw about y, pitch about z), saturated.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RcsSpec {
     /// Proportional gains about body x, y, z, N·m/rad.
@@ -655,6 +687,7 @@ pub struct RcsSpec {
 
 /// Guidance: program angles and the cut-off functional.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct GuidanceSpec {
     /// CSV `time_s,pitch_deg` (linear, held outside).
@@ -690,6 +723,7 @@ pub struct GuidanceSpec {
 
 /// Attitude control: δ = a0(t)·Δangle + a1(t)·rate, then a first-order filter.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ControlSpec {
     /// CSV `time_s,a0_pitch,a1_pitch_s,a0_yaw,a1_yaw_s,a0_roll,a1_roll_s`.
@@ -701,6 +735,7 @@ pub struct ControlSpec {
 
 /// Allocation from channel commands (pitch, yaw, roll) to engine swing angles.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AllocationSpec {
     /// Engines driven in this phase.
@@ -713,6 +748,7 @@ pub struct AllocationSpec {
 /// A bus: a dual-redundant MIL-STD-1553B bus with its terminals (polled once per computer
 /// cycle, a minor frame), or the "458" serial link to the boosters.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct BusSpec {
     /// `mil-std-1553b` or `serial-458`.
@@ -761,6 +797,7 @@ pub struct BusSpec {
 
 /// `[[buses.NAME.messages]]`: one message of a bus's interface control document.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct MessageSpec {
     /// The message's name (the ICD's; `bus_decoded.csv` names it).
@@ -797,6 +834,7 @@ pub struct MessageSpec {
 
 /// One field of a declared message.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FieldSpec {
     /// The payload value it carries (`dv_x`, `ENGINE_dy`, `height`, `event`...).
@@ -817,6 +855,7 @@ pub struct FieldSpec {
 
 /// Bus kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum BusKind {
     /// MIL-STD-1553B, dual redundant.
@@ -829,6 +868,7 @@ pub enum BusKind {
 
 /// A remote terminal of a 1553B bus: exactly one of `imu`, `engines`, `sequencer`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct TerminalSpec {
     /// RT address, 0..=30 (31 is broadcast).
@@ -854,6 +894,7 @@ pub struct TerminalSpec {
 /// event naming the time, the body and the quantity. Checked on every recorded sample (at the
 /// record interval and at every event).
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Largest total angle of attack, degrees, checked where the dynamic pressure is above
@@ -870,6 +911,7 @@ pub struct LimitsSpec {
 
 /// `[scaling]`: the fixed-point scaling of each quantity on the buses, declared once.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ScalingSpec {
     /// Velocity increments, LSB in m/s (default 1e-4, signed 16 bits).
@@ -888,6 +930,7 @@ pub struct ScalingSpec {
 
 /// `[[faults]]`: a fault injected into the avionics from a time on.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
     /// A terminal's name, `bus-a` / `bus-b`, or the 458 link's name.
@@ -902,6 +945,7 @@ pub struct FaultSpec {
 
 /// One event of the sequence. Exactly one trigger: `at_s`, `after`, or `when`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct EventSpec {
     /// Unique name.
@@ -946,6 +990,7 @@ pub struct EventSpec {
 
 /// A state-dependent trigger. Exactly one of the forms.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ConditionSpec {
     /// True when any of these tanks has fallen to its level sensor.
@@ -956,10 +1001,10 @@ pub struct ConditionSpec {
     /// `flight_path_angle_deg`, `thrust_n`, `mass_kg`, …) crossing `above` or `below`.
     #[serde(default)]
     pub quantity: Option<String>,
-    /// Threshold the quantity rises above.
+    /// Threshold the quantity rises above, in the quantity's unit.
     #[serde(default)]
     pub above: Option<f64>,
-    /// Threshold the quantity falls below.
+    /// Threshold the quantity falls below, in the quantity's unit.
     #[serde(default)]
     pub below: Option<f64>,
     /// The perturbation-guidance cut-off function reaching its target.
@@ -969,6 +1014,7 @@ pub struct ConditionSpec {
 
 /// `[reference]`: a published trajectory to compare with.
 #[derive(Debug, Clone, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSpec {
     /// CSV `time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,source`.
