@@ -161,3 +161,29 @@ def test_the_example_prints_a_summary(repo, capsys, monkeypatch):
     assert "3 runs at point-mass" in out and "0 stopped or failed" in out
     for label in ("cut-off time (s)", "impact latitude (deg)", "impact longitude (deg)"):
         assert label in out
+
+
+def test_rows_hold_the_state_at_a_chosen_event_as_a_flight_of_their_values(local):
+    # at_event, as `mc --at-event`: each row also holds the state just after stage 1's
+    # cut-off, the state a flight of the row's drawn values gives there (the same flight, to
+    # the bit); the other columns are the campaign's without it.
+    rows = rocketsim.montecarlo(**FAST, at_event="stage1_cutoff")
+    for k in local:
+        if k == "failure":
+            assert list(rows[k]) == list(local[k])
+        else:
+            np.testing.assert_array_equal(rows[k], local[k], err_msg=k)
+    cols = list(rows)
+    drawn = cols[1 : cols.index("cutoff_time_s")]
+    for k in range(RUNS):
+        v = rocketsim.Vehicle.default().with_overrides([(c, float(rows[c][k])) for c in drawn])
+        f = rocketsim.simulate(v, fidelity="point-mass")
+        t = next(t for t, name, _ in f.events if name == "stage1_cutoff")
+        assert rows["at_time_s"][k] == t
+        s = f.at(t)
+        for c in ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "alt_m", "lat_deg", "lon_deg"):
+            assert rows["at_" + c][k] == s[c], c
+    with pytest.raises(rocketsim.InputError, match="unknown event `stage3_cutoff`"):
+        rocketsim.montecarlo(**FAST, at_event="stage3_cutoff")
+    with pytest.raises(rocketsim.InputError, match="not both"):
+        rocketsim.montecarlo(**FAST, at=30.0, at_event="liftoff")

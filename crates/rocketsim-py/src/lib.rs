@@ -1541,9 +1541,12 @@ struct Campaign {
 
 #[pymethods]
 impl Campaign {
-    /// `text` None: the paper vehicle's campaign (`name` is then ignored).
+    /// `text` None: the paper vehicle's campaign (`name` is then ignored). `at` (a flight
+    /// time, s) or `at_event` (an event's name): each row also holds the state there (the
+    /// columns of `mc --at` / `--at-event`).
     #[new]
-    #[pyo3(signature = (vehicle, name, text, fidelity, seed))]
+    #[pyo3(signature = (vehicle, name, text, fidelity, seed, at=None, at_event=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         vehicle: &Vehicle,
@@ -1551,16 +1554,34 @@ impl Campaign {
         text: Option<&str>,
         fidelity: &str,
         seed: u64,
+        at: Option<f64>,
+        at_event: Option<String>,
     ) -> PyResult<Self> {
         let fidelity = parse_fidelity(fidelity)?;
         let (name, text) = match text {
             Some(t) => (name, t),
             None => (PAPER_CAMPAIGN_NAME, PAPER_CAMPAIGN),
         };
+        let at = match (at, at_event) {
+            (Some(_), Some(_)) => {
+                return Err(InputError::new_err(
+                    "at, at_event: give one instant, a time or an event, not both",
+                ));
+            }
+            (Some(t), None) => Some(rocketsim_core::campaign::AtPoint::Time(t)),
+            (None, Some(e)) => Some(rocketsim_core::campaign::AtPoint::Event(e)),
+            (None, None) => None,
+        };
         let v = vehicle.inner.clone();
         let c = py.detach(|| -> PyResult<CoreCampaign> {
             let d = parse_dispersions(name, text, &v).map_err(input_err)?;
-            Ok(CoreCampaign::new((*v).clone(), d, fidelity, seed))
+            let mut c = CoreCampaign::new((*v).clone(), d, fidelity, seed);
+            if let Some(at) = &at {
+                at.check(&c.vehicle)
+                    .map_err(|e| input_err(InputErrors(vec![e])))?;
+            }
+            c.at = at;
+            Ok(c)
         })?;
         Ok(Self { inner: Arc::new(c) })
     }

@@ -471,6 +471,8 @@ def montecarlo(
     campaign: Union[str, "os.PathLike[str]", None] = None,
     executor: Optional[concurrent.futures.Executor] = None,
     as_pandas: Literal[False] = False,
+    at: Optional[float] = None,
+    at_event: Optional[str] = None,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 @overload
 def montecarlo(
@@ -482,6 +484,8 @@ def montecarlo(
     executor: Optional[concurrent.futures.Executor] = None,
     *,
     as_pandas: Literal[True],
+    at: Optional[float] = None,
+    at_event: Optional[str] = None,
 ) -> "pandas.DataFrame": ...
 def montecarlo(
     vehicle: Optional[Vehicle] = None,
@@ -491,6 +495,8 @@ def montecarlo(
     campaign: Union[str, "os.PathLike[str]", None] = None,
     executor: Optional[concurrent.futures.Executor] = None,
     as_pandas: bool = False,
+    at: Optional[float] = None,
+    at_event: Optional[str] = None,
 ) -> Any:
     """A Monte Carlo campaign: ``runs`` dispersed flights (runs 0 .. runs-1), run k drawn
     from ``seed`` and k alone. ``campaign`` is a campaign TOML path or its text (default:
@@ -499,7 +505,9 @@ def montecarlo(
     ``concurrent.futures.Executor``, e.g. Dask's ``client.get_executor()``) one task per run
     is submitted. Returns a dict keyed by the ``runs.csv`` columns, rows in run order:
     ``run`` (int64), the dispersed keys and results (float64, NaN when not reached),
-    ``failure`` (str array, "" for a completed run); a DataFrame with ``as_pandas=True`` (needs pandas)."""
+    ``failure`` (str array, "" for a completed run); a DataFrame with ``as_pandas=True`` (needs pandas).
+    ``at`` (s) or ``at_event`` (an event's name) adds the state at that instant, the columns
+    ``at_time_s`` … ``at_lon_deg`` of ``mc --at`` / ``--at-event``."""
 
 def atmosphere(alt_m: ArrayLike) -> Dict[str, Union[float, npt.NDArray[np.float64]]]:
     """US Standard Atmosphere 1976 at geometric altitude (m): temperature_k, pressure_pa,

@@ -28,8 +28,10 @@ __all__ = ["montecarlo"]
 Source = Union[None, str, Tuple[str, str]]
 
 #: (vehicle source, overrides as (key, value) pairs, campaign name, campaign text or None for
-#: the paper's, fidelity, seed): what a worker needs to rebuild a campaign.
-Spec = Tuple[Source, Tuple[Tuple[str, Any], ...], str, Optional[str], str, int]
+#: the paper's, fidelity, seed, at, at_event): what a worker needs to rebuild a campaign.
+Spec = Tuple[
+    Source, Tuple[Tuple[str, Any], ...], str, Optional[str], str, int, Optional[float], Optional[str]
+]
 
 _CACHE: Dict[Spec, _Campaign] = {}
 _CACHE_SIZE = 8
@@ -68,8 +70,8 @@ def _campaign(spec: Spec) -> _Campaign:
         c = _CACHE.get(spec)
     if c is not None:
         return c
-    path, overrides, name, text, fidelity, seed = spec
-    c = _Campaign(_vehicle_from_parts(path, overrides), name, text, fidelity, seed)
+    path, overrides, name, text, fidelity, seed, at, at_event = spec
+    c = _Campaign(_vehicle_from_parts(path, overrides), name, text, fidelity, seed, at, at_event)
     with _LOCK:
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
@@ -126,6 +128,8 @@ def montecarlo(
     campaign: Union[str, os.PathLike, None] = None,
     executor: Any = None,
     as_pandas: bool = False,
+    at: Optional[float] = None,
+    at_event: Optional[str] = None,
 ) -> Any:
     """Fly a Monte Carlo campaign of ``runs`` dispersed flights and return one row per run.
 
@@ -153,6 +157,14 @@ def montecarlo(
         process), so the workers must see the vehicle file at the same path.
     as_pandas:
         Return a pandas DataFrame instead of a dict (needs pandas).
+    at, at_event:
+        One instant whose state each row holds too, as the CLI's ``mc --at T`` /
+        ``--at-event NAME``: a flight time in s, or an event's name (declared, or watched:
+        ``<tank>_depleted``, ``<engine>_burnout``, ``impact``; an unknown one raises
+        ``InputError`` with the vehicle's list). The columns ``at_time_s``, ``at_x_m`` …
+        ``at_vz_m_s`` (launch frame), ``at_alt_m``, ``at_speed_m_s``, ``at_lat_deg``,
+        ``at_lon_deg`` come after the cut-off's, NaN where the run ended before the instant
+        or the event did not fire. Not both.
 
     Returns
     -------
@@ -190,10 +202,12 @@ def montecarlo(
         text,
         str(fidelity),
         int(seed),
+        None if at is None else float(at),
+        None if at_event is None else str(at_event),
     )
     runs = int(runs)
     if executor is None:
-        c = _Campaign(vehicle, name, text, str(fidelity), int(seed))
+        c = _Campaign(vehicle, name, text, str(fidelity), int(seed), spec[6], spec[7])
         header, rows = c.header(), c.run_all(runs)
     else:
         # Build here first: a bad campaign raises once, here, not in every task.
