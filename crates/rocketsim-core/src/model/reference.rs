@@ -343,9 +343,16 @@ fn plain_links(text: &str) -> String {
         };
         let inner = &rest[start + 2..start + 2 + len];
         out.push_str(&rest[..start]);
-        let name = inner.rsplit("::").next().unwrap_or(inner);
+        // A constant keeps its type's name (`FaultKind::NAMES`), alone it says nothing.
+        let mut path = inner.rsplit("::");
+        let last = path.next().unwrap_or(inner);
+        let constant = last.chars().all(|c| c.is_ascii_uppercase() || c == '_');
+        let name = match path.next() {
+            Some(owner) if constant => format!("{owner}::{last}"),
+            _ => last.to_string(),
+        };
         out.push('`');
-        out.push_str(name);
+        out.push_str(&name);
         out.push('`');
         rest = &rest[start + 2 + len + 2..];
     }
@@ -415,6 +422,15 @@ mod tests {
             && p.iter().zip(&k).all(|(p, k)| {
                 p == k || (*p == "<name>") || (*p == "<i>" && k.parse::<usize>().is_ok())
             })
+    }
+
+    #[test]
+    fn rustdoc_links_read_as_code() {
+        assert_eq!(
+            plain_links("see [`crate::model::Vehicle`], [`FaultKind::NAMES`] and [`x`]"),
+            "see `Vehicle`, `FaultKind::NAMES` and `x`"
+        );
+        assert_eq!(plain_links("a [`dangling"), "a [`dangling");
     }
 
     #[test]

@@ -477,7 +477,7 @@ pub struct AeroSpec {
     pub force_axes: Option<ForceAxesSpec>,
     /// CSV of coefficients against `mach`, or in long form against `mach` and `alpha_deg` (or
     /// `alpha_total_deg`, the total angle of attack), one row per grid point. Its columns
-    /// depend on the kind (see [`AeroKind`]).
+    /// depend on its `kind` ([`AeroKind`]).
     pub table: String,
     /// Scale of the axial-force (resistance, drag) coefficients (1 nominal; what a dispersion
     /// varies).
@@ -935,7 +935,7 @@ pub struct ScalingSpec {
 pub struct FaultSpec {
     /// A terminal's name, `bus-a` / `bus-b`, or the 458 link's name.
     pub target: String,
-    /// One of [`crate::model::network::FaultKind::NAMES`]: `no-response`, `parity`,
+    /// The fault, one of [`crate::model::network::FaultKind::NAMES`]: `no-response`, `parity`,
     /// `message-error`, `illegal-command` (terminals), `lost` (buses), `corrupt`, `drop`,
     /// `insert`, `framing`, `dead` (the 458 link).
     pub kind: String,
