@@ -212,19 +212,30 @@ fn a_condition_on_every_column_fires_where_the_recorded_column_crosses() {
         assert!(expected.len() >= least, "{fidelity:?}: {}", expected.len());
         let (_, f) = paper(fidelity, &events);
         let flown: Vec<_> = f.body_samples(0).cloned().collect();
+        let mut fired_count = 0;
         for (ev, c, x, above) in &expected {
             let name = TRAJECTORY_COLUMNS[*c];
-            let fired = f
-                .event(ev)
-                .unwrap_or_else(|| panic!("{fidelity:?}: the condition on `{name}` never fired"));
-            let t = fired.time_s;
             let g = |s: &rocketsim::record::Sample| {
                 let v = s.values()[*c];
                 if *above { x - v } else { v - x }
             };
-            let j = (0..flown.len() - 1)
-                .find(|&j| g(&flown[j]) > 0.0 && g(&flown[j + 1]) <= 0.0)
-                .unwrap_or_else(|| panic!("{fidelity:?} `{name}`: no crossing recorded"));
+            let crossing =
+                (0..flown.len() - 1).find(|&j| g(&flown[j]) > 0.0 && g(&flown[j + 1]) <= 0.0);
+            // The second flight hears of every added event (the sequencer's messages), so a
+            // column that moves by the computer's noise (a navigation error) may not cross the
+            // first flight's threshold at all: then the condition must not fire either.
+            let Some(fired) = f.event(ev) else {
+                assert!(
+                    crossing.is_none(),
+                    "{fidelity:?}: the condition on `{name}` never fired, though the record crosses it at {} s",
+                    flown[crossing.unwrap() + 1].time_s
+                );
+                continue;
+            };
+            fired_count += 1;
+            let t = fired.time_s;
+            let j =
+                crossing.unwrap_or_else(|| panic!("{fidelity:?} `{name}`: no crossing recorded"));
             assert_eq!(
                 flown[j + 1].time_s,
                 t,
@@ -266,6 +277,10 @@ fn a_condition_on_every_column_fires_where_the_recorded_column_crosses() {
                 "{fidelity:?} `{name}`: {got} at {t} vs {x}"
             );
         }
+        assert!(
+            fired_count >= least,
+            "{fidelity:?}: {fired_count} conditions fired"
+        );
         // The columns NaN throughout: a condition on one of them never fires, and the run
         // says so before it flies.
         for name in &nan_columns {
