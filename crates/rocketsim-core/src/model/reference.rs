@@ -473,12 +473,18 @@ mod tests {
                 .unwrap_or_else(|| panic!("no {k}"))
                 .clone()
         };
-        let m = key("segments.<name>.dry_mass_kg");
+        let m = key("tanks.<name>.propellant_kg");
         assert_eq!(
             (m.kind.as_str(), m.unit, m.default.as_str()),
             ("number", Some("kg"), "required")
         );
-        assert_eq!(m.meaning, "Dry mass, kg.");
+        assert_eq!(
+            m.meaning,
+            "Propellant in the tank at the start of the run, kg."
+        );
+        // A dry mass a `mass_table` may replace is optional, with no default.
+        let d = key("segments.<name>.dry_mass_kg");
+        assert_eq!((d.unit, d.default.as_str()), (Some("kg"), "none"));
         let s = key("engines.<name>.thrust_scale");
         assert_eq!((s.unit, s.default.as_str()), (None, "`1.0`"));
         let a = key("initial.azimuth_deg");

@@ -234,7 +234,18 @@ pub fn solve(
         let (jc, jg, gf) = match jacobian(eval, &u, &m, s) {
             Ok(j) => j,
             Err(e) if number == 0 => return Err(SolveError::Flight(e)),
-            Err(e) => return Ok((history, Ending::FlightFailed(e))),
+            Err(e) => {
+                // The point the last step reached is the best one, though it cannot be
+                // differentiated.
+                history.push(Iteration {
+                    number,
+                    point: u.clone(),
+                    measures: m.clone(),
+                    flights,
+                    projected_gradient: f64::NAN,
+                });
+                return Ok((history, Ending::FlightFailed(e)));
+            }
         };
         flights += n;
         if number == 0 {
