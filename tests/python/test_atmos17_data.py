@@ -29,9 +29,11 @@ def test_the_reflight_is_what_the_script_flies():
     assert out == (ROOT / "data" / "nesc" / "atmos_17_reflight.csv").read_bytes()
 
 
-def test_the_figure_and_the_comparison_are_what_the_script_writes(tmp_path):
-    # The flights are rocketsim's (built here); the CSV beside VALIDATION.md must be what they
-    # give now, to 1e-9 (its numbers are written to 10 significant digits).
+def test_the_figure_sets_rocketsim_beside_nasas_sim06(tmp_path):
+    # The script's comparison holds NASA's SIM 06 as published (data/nesc/atmos_17.csv, in
+    # NASA's units there) and rocketsim's flights beside it: with SIM 06's two inputs the
+    # rigid body's Earth-relative speed at 200 s within 5e-4 of SIM 06's (what
+    # tests/validation.rs asserts from its own flight), the flight in the equatorial plane.
     import csv
     import math
 
@@ -46,11 +48,17 @@ def test_the_figure_and_the_comparison_are_what_the_script_writes(tmp_path):
 
     def rows(path):
         with open(path, newline="") as f:
-            return list(csv.reader(line for line in f if not line.startswith("#")))
+            return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
-    new, kept = rows(tmp_path / "atmos_17_comparison.csv"), rows(ROOT / "data" / "nesc" / "atmos_17_comparison.csv")
-    assert new[0] == kept[0] and len(new) == len(kept) == 1 + 2 * 3 * 21
-    for a, b in zip(new[1:], kept[1:]):
-        assert a[:3] == b[:3]
-        for x, y in zip(a[3:], b[3:]):
-            assert math.isclose(float(x), float(y), rel_tol=1e-9, abs_tol=1e-12), (a[:3], x, y)
+    nasa = {round(float(r["time_s"])): r for r in rows(ROOT / "data" / "nesc" / "atmos_17.csv")}
+    got = rows(tmp_path / "atmos_17_comparison.csv")
+    assert len(got) == 2 * 3 * 21
+    ft = 0.3048
+    for r in got:
+        n = nasa[round(float(r["time_s"]))]
+        assert math.isclose(float(r["alt_m_sim06"]), float(n["altitudeMsl_ft"]) * ft, rel_tol=1e-9)
+        assert math.isclose(float(r["v_east_m_s_sim06"]), float(n["feVelocity_ft_s_Y"]) * ft, rel_tol=1e-9)
+        assert abs(float(r["lat_deg_rocketsim"])) < 1e-9
+    end = next(r for r in got if r["variant"] == "sim06_inputs" and r["granularity"] == "rigid-body" and r["time_s"] == "200")
+    speed = lambda who: math.sqrt(sum(float(end[f"{c}_{who}"]) ** 2 for c in ("v_north_m_s", "v_east_m_s", "v_down_m_s")))  # noqa: E731
+    assert abs(speed("rocketsim") / speed("sim06") - 1) < 5e-4

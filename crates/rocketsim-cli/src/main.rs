@@ -503,7 +503,7 @@ impl Progress {
     }
 }
 
-fn parse_fidelity(fidelity: &str) -> Result<Fidelity, Error> {
+pub(crate) fn parse_fidelity(fidelity: &str) -> Result<Fidelity, Error> {
     Ok(Fidelity::parse(fidelity).ok_or_else(|| {
         rocketsim_core::InputError::new(
             "<option>",

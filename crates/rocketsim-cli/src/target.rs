@@ -17,19 +17,7 @@ pub fn target(
 ) -> Result<ExitCode, Error> {
     let mut p = Problem::load(&problem)?;
     if let Some(f) = fidelity {
-        p.fidelity = rocketsim_core::Fidelity::parse(&f).ok_or_else(|| {
-            Error::Input(
-                rocketsim_core::InputError::new(
-                    "<option>",
-                    format!(
-                        "unknown granularity `{f}`: one of {}",
-                        rocketsim_core::Fidelity::NAMES.join(", ")
-                    ),
-                )
-                .with_key("fidelity")
-                .into(),
-            )
-        })?;
+        p.fidelity = crate::parse_fidelity(&f)?;
     }
     eprintln!(
         "{} free, {} goals, {} limits{}, at {}",
