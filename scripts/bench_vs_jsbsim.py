@@ -5,9 +5,15 @@ rigid body at 120 Hz, its script J2461.xml, from the jsbsim wheel) runs in-proce
 load excluded; rocketsim runs as the whole CLI process, start-up included: the comparison is
 deliberately hard on rocketsim. Each figure is the median of --repeat runs, interleaved so
 that a slow spell of the machine falls on every figure alike.
+
+With --floor (issue [R]), rapier alone on the paper's stack (`examples/rapier_floor.rs`: the
+same bodies, joints and integration parameters, simple forces, no rocketsim) runs in the same
+rounds, as a whole process too, to 121 s and to the multibody's last impact: the floor under
+the multibody, whose own share is the multibody's time over the floor's, less one.
 """
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -63,18 +69,25 @@ def main():
     ap.add_argument("--baseline", help="another rocketsim executable (e.g. an earlier build), timed in the same rounds")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--mc-runs", type=int, default=100)
+    ap.add_argument("--floor", help="the rapier_floor example's executable (rapier alone on the same stack)")
     args = ap.parse_args()
 
     until = 121.0  # s of flight from the run's start (−1 s): ignition to just past cut-off
     span = until + 1.0
+    # The paper's multibody flight ends when its last spent body lands (542.42 s in this
+    # build; the figure per simulated second takes the end the run reports).
+    full_span = None
     fidelities = ("point-mass", "rigid-body", "multibody")
     builds = {"rocketsim": args.rocketsim}
     if args.baseline:
         builds["baseline"] = args.baseline
     times = {"jsbsim": []}
     for b in builds:
-        for k in ["bare", "startup", *fidelities, "mc"]:
+        for k in ["bare", "startup", *fidelities, "multibody-full", "mc"]:
             times[f"{b}:{k}"] = []
+    if args.floor:
+        times["floor"] = []
+        times["floor-full"] = []
     jsb_sim_s = None
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
@@ -91,10 +104,22 @@ def main():
                 for f in fidelities:
                     cmd = [exe, "run", "--fidelity", f, "--until", str(until), "--json"]
                     times[f"{b}:{f}"].append(process_once(cmd) / span)
+                full = os.path.join(tmp, f"{b}-full.json")
+                t0 = time.perf_counter()
+                with open(full, "w") as out:
+                    subprocess.run([exe, "run", "--fidelity", "multibody", "--json"], check=True,
+                                   stdout=out, stderr=subprocess.DEVNULL)
+                wall = time.perf_counter() - t0
+                with open(full) as f:
+                    full_span = json.load(f)["end"]["time_s"] + 1.0
+                times[f"{b}:multibody-full"].append(wall / full_span)
                 out = os.path.join(tmp, f"{b}-mc{i}")
                 mc = [exe, "mc", "--runs", str(args.mc_runs), "--jobs", "2",
                       "--fidelity", "rigid-body", "--out", out]
                 times[f"{b}:mc"].append(process_once(mc))
+            if args.floor:
+                times["floor"].append(process_once([args.floor, str(span)]) / span)
+                times["floor-full"].append(process_once([args.floor, str(full_span)]) / full_span)
             print(f"  round {i + 1}/{args.repeat} done", file=sys.stderr)
 
     med = {k: statistics.median(v) for k, v in times.items()}
@@ -112,6 +137,25 @@ def main():
             ratio = jsb / m
             row += f" {m * 1e3:.3f} | {ratio:.2f}× {'faster' if ratio >= 1 else 'as fast'} |"
         print(row)
+    row = f"| multibody to the last impact ({full_span:.0f} s) |"
+    for b in builds:
+        m = med[f"{b}:multibody-full"]
+        row += f" {m * 1e3:.3f} | {jsb / m:.2f}× |"
+    print(row)
+    if args.floor:
+        for key, label, mb in (("floor", "to 121 s", "multibody"),
+                               ("floor-full", "to the last impact", "multibody-full")):
+            m = med[key]
+            row = f"| rapier alone on the same stack, {label} (the floor) |"
+            for b in builds:
+                row += f" {m * 1e3:.3f} | {jsb / m:.2f}× |"
+            print(row)
+        for key, label, mb in (("floor", "to 121 s", "multibody"),
+                               ("floor-full", "to the last impact", "multibody-full")):
+            row = f"| rocketsim's own share of a multibody run {label}, of rapier's |"
+            for b in builds:
+                row += f" {med[f'{b}:{mb}'] / med[key] - 1.0:.0%} | |"
+            print(row)
     row = f"| `mc --runs {args.mc_runs} --jobs 2 --fidelity rigid-body`, s |"
     for b in builds:
         row += f" {med[f'{b}:mc']:.2f} | |"

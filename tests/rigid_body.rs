@@ -279,3 +279,44 @@ fn a_gimbal_override_replaces_the_command_and_the_servo_follows_at_its_rate() {
             .contains("no flight computer")
     );
 }
+
+/// A body with no joint is not stepped by rapier in the multibody: it coasts on its own
+/// (`coast_lone`), with force and angular acceleration held over each step. Torque-free, that
+/// integrator is second order: its angular momentum and energy drift shrink fourfold as the
+/// step halves, and stay within what the rigid body's RK4 keeps to after scaling by the order.
+#[test]
+fn a_lone_multibody_body_coasts_torque_free_to_second_order() {
+    let i = Matrix3::from_diagonal(&Vector3::from(INERTIA));
+    let w0 = [0.6, -0.5, 0.6];
+    let mut drifts = Vec::new();
+    for dt in [0.01, 0.005] {
+        let text = spinning_brick(w0, 20.0).replace("dt_s = 0.01", &format!("dt_s = {dt}"));
+        let f = fly_as(&load(&text), Fidelity::Multibody, None, &[]);
+        assert!(f.samples.last().unwrap().time_s >= 20.0 - 1e-9);
+        let h = |k: usize| {
+            let s = &f.samples[k];
+            quat(s.quaternion_l_to_b) * (i * s.body_rates_rad_s)
+        };
+        let e = |k: usize| {
+            let w = f.samples[k].body_rates_rad_s;
+            0.5 * w.dot(&(i * w))
+        };
+        let (h0, e0) = (h(0), e(0));
+        let (mut dh, mut de) = (0.0f64, 0.0f64);
+        for k in 0..f.samples.len() {
+            dh = dh.max((h(k) - h0).norm() / h0.norm());
+            de = de.max((e(k) - e0).abs() / e0);
+        }
+        println!(
+            "multibody, lone body, dt {dt}: max |ΔH|/H = {dh:.2e}, max |ΔT|/T = {de:.2e} over 20 s"
+        );
+        drifts.push((dh, de));
+    }
+    let (coarse, fine) = (drifts[0], drifts[1]);
+    assert!(coarse.0 < 1e-4 && coarse.1 < 1e-4, "{drifts:?}");
+    // Second order: halving the step divides the drift by about four (at least three).
+    assert!(
+        coarse.0 / fine.0 > 3.0 && coarse.1 / fine.1 > 3.0,
+        "{drifts:?}"
+    );
+}

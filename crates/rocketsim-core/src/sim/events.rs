@@ -1,6 +1,8 @@
 //! The event engine: timed events, chains (`after` + delay), and conditions whose crossing the
 //! scheduler locates inside the step.
 
+use std::cell::RefCell;
+
 use crate::dynamics::Dynamics;
 use crate::error::{Error, InputError};
 use crate::forces::Config;
@@ -22,6 +24,11 @@ pub(super) struct EventEngine {
     /// The flight software's last attitude errors and lateral yaw (rad), for the conditions
     /// on the computer's columns; None where none flies.
     telemetry: Option<([f64; 3], f64)>,
+    /// Per tank, its [`EventEngine::tank_dry`] value within one [`EventEngine::conditions`]
+    /// (None: not yet asked): a tank's depletion and each of its engines' burn-outs all ask
+    /// for it, and each asking summed every engine's flow from its tables (a fifth of a
+    /// rigid-body flight's instructions, measured).
+    dry_memo: RefCell<Vec<Option<f64>>>,
 }
 
 impl EventEngine {
@@ -69,6 +76,7 @@ impl EventEngine {
             scheduled,
             events,
             sensor_kg,
+            dry_memo: RefCell::new(vec![None; fed.len()]),
             fed,
             nav_offset: Some([Vector3::zeros(); 2]),
             telemetry: None,
@@ -140,15 +148,23 @@ impl EventEngine {
         out: &mut Vec<(usize, f64)>,
     ) {
         out.clear();
+        let mut memo = self.dry_memo.borrow_mut();
+        memo.fill(None);
         out.extend(
             (0..self.events.len())
                 .filter(|&i| {
                     self.fired[i].is_none() && matches!(self.events[i].trigger, Trigger::When(_))
                 })
-                .map(|i| (i, self.condition(i, v, cfg, d, t))),
+                .map(|i| (i, self.condition_in(i, v, cfg, d, t, &mut memo))),
         );
     }
 
+    /// How many events the sequence holds.
+    pub(super) fn len(&self) -> usize {
+        self.events.len()
+    }
+
+    /// Event `i`'s condition at `t` (positive while it does not hold).
     pub(super) fn condition(
         &self,
         i: usize,
@@ -156,6 +172,21 @@ impl EventEngine {
         cfg: &Config,
         d: &dyn Dynamics,
         t: f64,
+    ) -> f64 {
+        let mut memo = self.dry_memo.borrow_mut();
+        memo.fill(None);
+        self.condition_in(i, v, cfg, d, t, &mut memo)
+    }
+
+    /// As [`EventEngine::condition`], with the tanks' dry values of this state in `memo`.
+    fn condition_in(
+        &self,
+        i: usize,
+        v: &Vehicle,
+        cfg: &Config,
+        d: &dyn Dynamics,
+        t: f64,
+        memo: &mut [Option<f64>],
     ) -> f64 {
         let Trigger::When(c) = &self.events[i].trigger else {
             return f64::INFINITY;
@@ -166,11 +197,11 @@ impl EventEngine {
                 .iter()
                 .map(|&k| prop[k] - self.sensor_kg[k])
                 .fold(f64::INFINITY, f64::min),
-            Condition::Depleted(tank) => self.tank_dry(*tank, v, cfg, prop, t),
+            Condition::Depleted(tank) => self.tank_dry_memo(*tank, v, cfg, prop, t, memo),
             Condition::Burnout(e) => match cfg.burn_time(*e, t) {
                 Some(tb) => {
                     let engine = &v.engines[*e];
-                    let dry = self.tank_dry(engine.tank, v, cfg, prop, t);
+                    let dry = self.tank_dry_memo(engine.tank, v, cfg, prop, t, memo);
                     dry.min(engine.thrust_end_s() - tb)
                 }
                 None => f64::INFINITY,
@@ -235,6 +266,27 @@ impl EventEngine {
     /// therefore taken as dry once it holds no more than twice that worth, so that the
     /// instant located always leaves it at or above empty (by at most 2·ṁ·1e-9 s), and a
     /// tank below empty can only be a modelling error, which the mass guard reports.
+    fn tank_dry_memo(
+        &self,
+        tank: usize,
+        v: &Vehicle,
+        cfg: &Config,
+        prop: &[f64],
+        t: f64,
+        memo: &mut [Option<f64>],
+    ) -> f64 {
+        match memo.get(tank) {
+            Some(Some(dry)) => *dry,
+            _ => {
+                let dry = self.tank_dry(tank, v, cfg, prop, t);
+                if let Some(slot) = memo.get_mut(tank) {
+                    *slot = Some(dry);
+                }
+                dry
+            }
+        }
+    }
+
     fn tank_dry(&self, tank: usize, v: &Vehicle, cfg: &Config, prop: &[f64], t: f64) -> f64 {
         let Some(fed) = self.fed.get(tank) else {
             return f64::INFINITY;

@@ -1157,7 +1157,7 @@ impl Simulation {
 
     /// The value of every unfired condition at `t`, as [`EventEngine::conditions`] gives them.
     fn conditions_now(&self, t: f64) -> Vec<(usize, f64)> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(self.events.len());
         self.events
             .conditions(&self.vehicle, &self.cfg, &*self.dynamics, t, &mut out);
         out

@@ -154,9 +154,14 @@ impl Multibody {
                     .to_rotation_matrix()
                     .into_inner();
                 let i_start = r0 * inertia * r0.transpose();
-                let torque = i_mid.try_inverse().map_or(external + gyroscopic, |inv| {
+                let inv_mid = i_mid.try_inverse();
+                let torque = inv_mid.map_or(external + gyroscopic, |inv| {
                     i_start * inv * (external + gyroscopic)
                 });
+                // A body with no joint is not given to rapier (`coast_lone`): it turns with
+                // this angular acceleration over the step.
+                self.alpha_mid[k] =
+                    inv_mid.map_or(Vector3::zeros(), |inv| inv * (external + gyroscopic));
                 b.reset_torques(true);
                 b.add_torque(to_r(&torque), true);
                 self.external_torque[k] = external;

@@ -39,7 +39,7 @@ use rapier3d_f64::prelude::{
 
 use super::{Dynamics, Kept, Observation, Sensed};
 use crate::forces::Config;
-use crate::forces::{self, AeroLoads, ForceSum};
+use crate::forces::{self, AeroLoads, AirData, ForceSum};
 use crate::model::Vehicle;
 use crate::model::schema::InitialKind;
 use crate::na::{UnitQuaternion, Vector3};
@@ -143,6 +143,11 @@ pub struct Multibody {
     external_torque: Vec<Vector3<f64>>,
     /// The force sums of the present state, per body of the configuration (None: landed).
     kept: Kept<Vec<Option<ForceSum>>>,
+    /// Per segment: its angular acceleration over the step (L frame, rad/s²), from the
+    /// torques `apply_forces` gives it, for a body that `coast_lone` advances.
+    alpha_mid: Vec<Vector3<f64>>,
+    /// Per segment: advanced by `coast_lone` over the step, not by rapier.
+    lone: Vec<bool>,
 }
 impl Multibody {
     /// The stack at the start of a run, every joint holding.
@@ -233,6 +238,8 @@ impl Multibody {
             mass_propellant: vec![0.0; v.tanks.len()],
             external_torque: vec![Vector3::zeros(); n],
             kept: Kept::default(),
+            alpha_mid: vec![Vector3::zeros(); n],
+            lone: vec![false; n],
         };
         for k in 0..n {
             mb.update_mass(v, k);
@@ -411,8 +418,24 @@ impl Dynamics for Multibody {
                 .map(|&hd| from_r(self.world.bodies[hd].angvel()))
                 .collect();
 
+            // A body with no joint left (a spent stage, a single-segment vehicle) leaves
+            // rapier's world, whose substeps only the joints need, and coasts on its own.
+            for k in 0..self.handles.len() {
+                self.lone[k] = self.is_lone(v, cfg, k);
+                if self.lone[k]
+                    && let Some(b) = self.world.bodies.get_mut(self.handles[k])
+                    && b.is_enabled()
+                {
+                    b.set_enabled(false);
+                }
+            }
             self.world.integration_parameters.dt = h;
             self.world.step();
+            for k in 0..self.handles.len() {
+                if self.lone[k] {
+                    self.coast_lone(k, h);
+                }
+            }
             // Symplectic Euler over n substeps of s = h/n puts the position ½·Δv·s ahead of
             // the exact one for a constant force (x = x0 + v0 h + ½ a h² + ½ a h s); take it
             // back, or it accumulates to ½·a·t·s (several metres over a burn, DESIGN.md §6).
@@ -423,7 +446,7 @@ impl Dynamics for Multibody {
                 .max(1) as f64;
             let s = h / substeps;
             for (k, &hd) in self.handles.iter().enumerate() {
-                if self.landed[k] {
+                if self.landed[k] || self.lone[k] {
                     continue;
                 }
                 if let Some(b) = self.world.bodies.get_mut(hd) {
@@ -516,11 +539,15 @@ impl Dynamics for Multibody {
 
     fn observe(&self, v: &Vehicle, cfg: &Config, t: f64) -> Observation {
         let (m, _, p) = self.set_state(&cfg.bodies[0]);
-        let sums = self.kept(v, cfg, t);
-        let air = sums
-            .first()
-            .and_then(|s| s.as_ref())
-            .map(|s| s.air)
+        // The air data alone, as the force sum would find it at this state (JSBSim's
+        // `LoadInputs`): the events ask for it at both ends of every step, and no step of
+        // the multibody reuses a sum of its present state, so a whole sum per body here was
+        // a tenth of a flight's instructions spent for four numbers.
+        let set = &cfg.bodies[0];
+        let root = v.root_of(set);
+        let air = self
+            .body_state(v, set, 0, self.pose(root).1, 0.0, &self.propellant)
+            .map(|b| AirData::at(&v.environment, &b.r_cg, &b.v_cg, &b.q, t))
             .unwrap_or_default();
         Observation {
             altitude_m: air.altitude_m,

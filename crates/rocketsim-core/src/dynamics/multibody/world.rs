@@ -29,7 +29,9 @@ pub(super) fn rot_from_r(q: Rotation) -> UnitQuaternion<f64> {
 }
 
 impl Multibody {
-    pub(super) fn parameters(dt: f64) -> IntegrationParameters {
+    /// rapier's integration parameters the multibody steps a world with at the step `dt` (s):
+    /// public so that a standalone rapier run (`examples/rapier_floor.rs`) is the same solver.
+    pub fn parameters(dt: f64) -> IntegrationParameters {
         IntegrationParameters {
             dt,
             // No 400 m/s clamp (the default): a rocket flies at km/s.
@@ -44,6 +46,9 @@ impl Multibody {
             // behind the 5 g load at the end of stage 1 (measured); with four, 0.8 mm, at the
             // same cost per flight.
             num_internal_pgs_iterations: 4,
+            // No colliders, so nothing for continuous collision detection to find: rapier's
+            // CCD pass still ran every step (5 % of its step, measured), with the same result.
+            max_ccd_substeps: 0,
             ..IntegrationParameters::default()
         }
     }
@@ -187,6 +192,47 @@ impl Multibody {
                 b.set_angvel(to_r(&w_new), true);
             }
         }
+    }
+
+    /// Whether segment `k` is a body of its own: flying, with no holding joint or guide rail to
+    /// another, and not the vehicle proper on the pad or its launch rail.
+    pub(super) fn is_lone(&self, v: &Vehicle, cfg: &Config, k: usize) -> bool {
+        if self.landed[k] {
+            return false;
+        }
+        let jointed = v.joints.iter().enumerate().any(|(j, jd)| {
+            (jd.parent == k || jd.child == k)
+                && (self.joints[j].is_some() || self.rails[j].is_some())
+        });
+        let held = (cfg.held_down || cfg.rail(v).is_some()) && cfg.bodies[0].contains(&k);
+        !jointed && !held
+    }
+
+    /// Advances a body with no joint over the step `h` under the forces `apply_forces` gave
+    /// it: what rapier's step and the corrections after it (`Dynamics::step`) give such a
+    /// body, without rapier's four substeps, which only its joints need. Force and angular
+    /// acceleration are held over the step (as rapier holds them), so the velocity changes by
+    /// F/m·h, the centre of mass moves by the mean velocity (x0 + v0·h + ½·a·h², which the
+    /// substeps reach only after their correction), and the attitude turns by the mean rate.
+    pub(super) fn coast_lone(&mut self, k: usize, h: f64) {
+        let alpha = self.alpha_mid[k];
+        let Some(b) = self.world.bodies.get_mut(self.handles[k]) else {
+            return;
+        };
+        let m = b.mass();
+        if m <= 0.0 {
+            return;
+        }
+        let (v0, w0) = (from_r(b.linvel()), from_r(b.angvel()));
+        let v1 = v0 + from_r(b.user_force()) * (h / m);
+        let w1 = w0 + alpha * h;
+        let com = from_r(b.center_of_mass()) + (v0 + v1) * (0.5 * h);
+        let q = UnitQuaternion::from_scaled_axis((w0 + w1) * (0.5 * h))
+            * rot_from_r(b.position().rotation);
+        let origin = com - q * from_r(b.local_center_of_mass());
+        b.set_position(Pose::from_parts(to_r(&origin), rot_to_r(&q)), false);
+        b.set_linvel(to_r(&v1), false);
+        b.set_angvel(to_r(&w1), false);
     }
 
     /// Pins the stack to the pad (held down): every segment turns with the Earth.
