@@ -429,8 +429,12 @@ impl Dynamics for Multibody {
                     b.set_enabled(false);
                 }
             }
-            self.world.integration_parameters.dt = h;
-            self.world.step();
+            // With every body lone or landed rapier has nothing to step (a single-segment
+            // vehicle, as NASA's check cases are): its empty step was an eighth of such a flight.
+            if (0..self.handles.len()).any(|k| !self.lone[k] && !self.landed[k]) {
+                self.world.integration_parameters.dt = h;
+                self.world.step();
+            }
             for k in 0..self.handles.len() {
                 if self.lone[k] {
                     self.coast_lone(k, h);
