@@ -159,6 +159,22 @@ impl EventEngine {
         );
     }
 
+    /// Whether an unfired condition reads a trajectory column, which the actuators move
+    /// (a swing angle, a thrust): the other conditions read only the state, the
+    /// configuration's events and the flight software's last outputs.
+    pub(super) fn reads_actuators(&self) -> bool {
+        self.events.iter().zip(&self.fired).any(|(e, fired)| {
+            fired.is_none()
+                && matches!(
+                    e.trigger,
+                    Trigger::When(
+                        Condition::Above(Quantity::Column(_), _)
+                            | Condition::Below(Quantity::Column(_), _)
+                    )
+                )
+        })
+    }
+
     /// How many events the sequence holds.
     pub(super) fn len(&self) -> usize {
         self.events.len()

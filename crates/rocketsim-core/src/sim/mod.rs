@@ -80,6 +80,10 @@ pub struct Simulation {
     nav_offset: Option<[Vector3<f64>; 2]>,
     /// The event conditions at a step's start and end, kept so that a step allocates nothing.
     conditions: [Vec<(usize, f64)>; 2],
+    /// The time at which `conditions[1]` holds every unfired condition's value for the present
+    /// state, configuration and flight-software outputs (the end of the last step, which the
+    /// next one starts from); None once anything they read may have changed since.
+    conditions_at: Option<f64>,
     /// Whether the recorded samples are placed on the ground track ([`RunOptions::ground_track`]).
     ground_track: bool,
 }
@@ -353,6 +357,7 @@ impl Simulation {
             guard_tripped: None,
             proper_impact: None,
             conditions: Default::default(),
+            conditions_at: None,
             nav_offset: None,
             ground_track: opts.ground_track,
         };
@@ -419,7 +424,7 @@ impl Simulation {
             None => {}
         }
         self.cfg.attitude_override = attitude;
-        self.dynamics.reconfigured();
+        self.reconfigured();
         Ok(())
     }
 
@@ -434,7 +439,7 @@ impl Simulation {
         }
         self.vehicle.environment.set_added_wind(north_m_s, east_m_s);
         // The kept force sum is the next step's first RK stage: it must see the new air.
-        self.dynamics.reconfigured();
+        self.reconfigured();
         Ok(())
     }
 
@@ -845,14 +850,23 @@ impl Simulation {
                 // The actuators first: the sensing at the start must see the forces of the step.
                 if fw.avionics.apply(&mut self.cfg) {
                     self.dynamics.actuators_moved();
+                    if self.events.reads_actuators() {
+                        self.conditions_at = None;
+                    }
                 }
                 if let Some(s0) = self.dynamics.sensed(&self.vehicle, &self.cfg, tc) {
                     fw.avionics.begin_step(s0);
                 }
             }
             self.dynamics.checkpoint();
-            self.events
-                .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc, g0);
+            if self.conditions_at == Some(tc) {
+                // The last step's end, untouched since: its conditions are this step's start.
+                std::mem::swap(g0, g1);
+            } else {
+                self.events
+                    .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tc, g0);
+            }
+            self.conditions_at = None;
             self.dynamics.step(&self.vehicle, &self.cfg, tc, tn - tc)?;
             self.events
                 .conditions(&self.vehicle, &self.cfg, &*self.dynamics, tn, g1);
@@ -865,6 +879,7 @@ impl Simulation {
             if crossed.is_empty() {
                 self.end_substep(tn - tc, tn);
                 tc = tn;
+                self.conditions_at = Some(tc);
                 self.fire_due(tc);
                 if self.stops.contains(&tc) && tc < t1 {
                     self.record(tc);
@@ -941,6 +956,13 @@ impl Simulation {
         }
     }
 
+    /// The configuration changed outside a step: the kept force sums and the conditions
+    /// carried from the last step's end no longer hold.
+    fn reconfigured(&mut self) {
+        self.dynamics.reconfigured();
+        self.conditions_at = None;
+    }
+
     /// One flight-computer cycle at `t`.
     ///
     /// The cycle is one minor frame of the bus schedule: the IMUs on the vehicle proper are
@@ -954,7 +976,12 @@ impl Simulation {
         }
         // The conditions on what the cycle changes (the computer's columns, the navigated
         // state of the guidance cut-off) before it, to fire those it makes true.
-        let before = self.conditions_now(t);
+        let before = if self.conditions_at == Some(t) {
+            self.conditions[1].clone()
+        } else {
+            self.conditions_now(t)
+        };
+        self.conditions_at = None;
         self.cycle(t);
         if !self.finished {
             for k in self.made_true(&before, t) {
@@ -1073,6 +1100,7 @@ impl Simulation {
         if self.events.has_fired(i) {
             return;
         }
+        self.conditions_at = None;
         // The state just before the first event of this instant gets a row of its own, kept
         // beside the one after: two rows at the event's time, a discontinuity the record (and
         // `Flight::at`) does not interpolate across.
@@ -1105,7 +1133,7 @@ impl Simulation {
         // true (a cut-off drops `thrust_n`): those fire at this instant too.
         let before = self.conditions_now(t);
         let separated = self.cfg.apply_event(&self.vehicle, &ev, t);
-        self.dynamics.reconfigured();
+        self.reconfigured();
         if separated {
             self.dynamics.restructure(&self.vehicle, &self.cfg, t);
             for name in &self.cfg.body_names {

@@ -313,25 +313,47 @@ impl Multibody {
 
 impl Dynamics for Multibody {
     fn checkpoint(&mut self) {
-        self.saved = Some(Saved {
-            bodies: self.world.bodies.clone(),
-            joints: self.world.impulse_joints.clone(),
-            islands: self.world.islands.clone(),
-            propellant: self.propellant.clone(),
-            landed: self.landed.clone(),
-            impacts: self.impacts.clone(),
-            sensed: self.sensed,
-            drift: self.drift,
-            last_reference: self.last_reference,
-            rails: self.rails.clone(),
-            off_rail_at: self.off_rail_at.clone(),
-            separated_at: self.separated_at.clone(),
-            opened: self.opened.clone(),
-            min_clearance: self.min_clearance.clone(),
-            window_end: self.window_end.clone(),
-            notices: self.notices.clone(),
-            last_accel: self.last_accel.clone(),
-        });
+        // Every step takes one: the buffers of the last are written over (`clone_from`), not
+        // allocated and freed again, which for a lone body was an eighth of its step.
+        let Some(s) = self.saved.as_mut() else {
+            self.saved = Some(Saved {
+                bodies: self.world.bodies.clone(),
+                joints: self.world.impulse_joints.clone(),
+                islands: self.world.islands.clone(),
+                propellant: self.propellant.clone(),
+                landed: self.landed.clone(),
+                impacts: self.impacts.clone(),
+                sensed: self.sensed,
+                drift: self.drift,
+                last_reference: self.last_reference,
+                rails: self.rails.clone(),
+                off_rail_at: self.off_rail_at.clone(),
+                separated_at: self.separated_at.clone(),
+                opened: self.opened.clone(),
+                min_clearance: self.min_clearance.clone(),
+                window_end: self.window_end.clone(),
+                notices: self.notices.clone(),
+                last_accel: self.last_accel.clone(),
+            });
+            return;
+        };
+        s.bodies.clone_from(&self.world.bodies);
+        s.joints.clone_from(&self.world.impulse_joints);
+        s.islands.clone_from(&self.world.islands);
+        s.propellant.clone_from(&self.propellant);
+        s.landed.clone_from(&self.landed);
+        s.impacts.clone_from(&self.impacts);
+        s.sensed = self.sensed;
+        s.drift = self.drift;
+        s.last_reference = self.last_reference;
+        s.rails.clone_from(&self.rails);
+        s.off_rail_at.clone_from(&self.off_rail_at);
+        s.separated_at.clone_from(&self.separated_at);
+        s.opened.clone_from(&self.opened);
+        s.min_clearance.clone_from(&self.min_clearance);
+        s.window_end.clone_from(&self.window_end);
+        s.notices.clone_from(&self.notices);
+        s.last_accel.clone_from(&self.last_accel);
     }
 
     fn rollback(&mut self) {
