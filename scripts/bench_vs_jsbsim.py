@@ -123,6 +123,20 @@ def main():
             print(f"  round {i + 1}/{args.repeat} done", file=sys.stderr)
 
     med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"Median of {args.repeat} rounds:")
+    table(med, builds, args, jsb_sim_s, full_span)
+    # This machine's speed drifts by tens of per cent within a run (its neighbours): a
+    # figure's fastest round is the least disturbed, and its ratios the most repeatable.
+    print()
+    print(f"Fastest of {args.repeat} rounds:")
+    table({k: min(v) for k, v in times.items()}, builds, args, jsb_sim_s, full_span)
+    print()
+    print(f"(median of {args.repeat}; spread per figure, min–max: " + ", ".join(
+        f"{k} {min(v) / med[k]:.2f}–{max(v) / med[k]:.2f}" for k, v in times.items()) + ")")
+
+
+def table(med, builds, args, jsb_sim_s, full_span):
+    """The table of the figures in `med` (one statistic of each figure's rounds)."""
     jsb = med["jsbsim"]
     print(f"JSBSim {__import__('jsbsim').__version__} J246 (J2461.xml, {jsb_sim_s:.0f} s, 120 Hz), "
           f"in-process: {jsb * 1e3:.3f} ms per simulated second")
@@ -130,7 +144,7 @@ def main():
     header = "| granularity |" + "".join(f" {b}, ms per simulated s | vs JSBSim |" for b in builds)
     print(header)
     print("|---|" + "---:|---:|" * len(builds))
-    for f in fidelities:
+    for f in ("point-mass", "rigid-body", "multibody"):
         row = f"| {f} |"
         for b in builds:
             m = med[f"{b}:{f}"]
@@ -168,9 +182,7 @@ def main():
     for b in builds:
         row += f" {med[f'{b}:bare'] * 1e3:.1f} | |"
     print(row)
-    print()
-    print(f"(median of {args.repeat}; spread per figure, min–max: " + ", ".join(
-        f"{k} {min(v) / med[k]:.2f}–{max(v) / med[k]:.2f}" for k, v in times.items()) + ")")
+
 
 
 if __name__ == "__main__":

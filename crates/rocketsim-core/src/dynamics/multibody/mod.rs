@@ -10,9 +10,15 @@
 //! velocity predicted there with the last step's accelerations for drag and gravity — and its
 //! point forces and torques are applied to the segments' bodies as world forces for the step.
 //!
+//! A body with no joint left (a spent stage, or a vehicle of one segment) is disabled in
+//! rapier's world and coasts on its own (`world::coast_lone`): rapier's substeps exist for the
+//! joints, and without them its step and the corrections after it reduce to force and angular
+//! acceleration held over the step, which is what the lone body is given (the spent bodies'
+//! impacts moved by 2e-6 m when it was introduced; the vehicle proper's flight not at all).
+//!
 //! The files: `world` (rapier bookkeeping: conversions, parameters, mass properties, poses, the
-//! pad, the ground), `assembly` (the force layer's sums applied to the world), `joints` (rails,
-//! clearance, joint loads); this one holds the state and the step.
+//! pad, the lone bodies' coast, the ground), `assembly` (the force layer's sums applied to the
+//! world), `joints` (rails, clearance, joint loads); this one holds the state and the step.
 //!
 //! rapier's defaults that would break a rocket (DESIGN.md §6), and what is set instead:
 //! - world gravity is zero: J2 gravity is an external force on each body;
