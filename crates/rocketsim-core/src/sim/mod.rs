@@ -984,7 +984,14 @@ impl Simulation {
         self.conditions_at = None;
         self.cycle(t);
         if !self.finished {
-            for k in self.made_true(&before, t) {
+            let after = self.conditions_now(t);
+            let due = self.made_true_of(&before, &after);
+            if due.is_empty() {
+                // Nothing fired: the conditions after the cycle are the next step's start.
+                self.conditions[1] = after;
+                self.conditions_at = Some(t);
+            }
+            for k in due {
                 if self.finished {
                     break;
                 }
@@ -1196,7 +1203,11 @@ impl Simulation {
     /// are true now: they fire at `t` too, as a crossing inside a step would (a cut-off drops
     /// `thrust_n` to zero; a cycle moves the computer's held columns).
     fn made_true(&self, before: &[(usize, f64)], t: f64) -> Vec<usize> {
-        let after = self.conditions_now(t);
+        self.made_true_of(before, &self.conditions_now(t))
+    }
+
+    /// [`Simulation::made_true`] with the conditions `after` already evaluated at `t`.
+    fn made_true_of(&self, before: &[(usize, f64)], after: &[(usize, f64)]) -> Vec<usize> {
         after
             .iter()
             .filter(|(k, g1)| {

@@ -122,7 +122,7 @@ impl Multibody {
             let mut mass = 0.0;
             for &k in set {
                 let [a, alpha] = self.last_accel[k];
-                let inertia = Self::segment_mass(v, k, &self.propellant).inertia_kg_m2;
+                let inertia = self.segment_mass_at(v, k, &self.propellant).inertia_kg_m2;
                 let Some(b) = self.world.bodies.get_mut(self.handles[k]) else {
                     continue;
                 };

@@ -157,7 +157,7 @@ impl Multibody {
                     continue;
                 }
                 let b = &self.world.bodies[self.handles[k]];
-                let mp = Self::segment_mass(v, k, prop_mid);
+                let mp = self.segment_mass_at(v, k, prop_mid);
                 let r = rot_from_r(b.position().rotation);
                 let inertia =
                     r.to_rotation_matrix() * mp.inertia_kg_m2 * r.inverse().to_rotation_matrix();

@@ -49,6 +49,7 @@ use crate::forces::{self, AeroLoads, AirData, ForceSum};
 use crate::model::Vehicle;
 use crate::model::schema::InitialKind;
 use crate::na::{UnitQuaternion, Vector3};
+use crate::parts::MassProperties;
 use crate::record::{Impact, Sample};
 
 /// Natural frequency of the fixed joints' constraint regularisation, rad/s (rapier's default
@@ -154,6 +155,8 @@ pub struct Multibody {
     alpha_mid: Vec<Vector3<f64>>,
     /// Per segment: advanced by `coast_lone` over the step, not by rapier.
     lone: Vec<bool>,
+    /// Per segment: the mass properties its body was last given (with `mass_propellant`).
+    seg_mass: Vec<MassProperties>,
 }
 impl Multibody {
     /// The stack at the start of a run, every joint holding.
@@ -246,6 +249,8 @@ impl Multibody {
             kept: Kept::default(),
             alpha_mid: vec![Vector3::zeros(); n],
             lone: vec![false; n],
+            // Given by `update_mass` below (`mass_set` is false until then).
+            seg_mass: vec![v.segments[0].dry; n],
         };
         for k in 0..n {
             mb.update_mass(v, k);

@@ -89,10 +89,29 @@ impl Multibody {
         }
         self.mass_set[k] = true;
         let mp = Self::segment_mass(v, k, &self.propellant);
+        self.seg_mass[k] = mp;
         let colliders = &self.world.colliders;
         if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
             b.set_additional_mass_properties(Self::rapier_mass(&mp), true);
             b.recompute_mass_properties_from_colliders(colliders);
+        }
+    }
+
+    /// Mass properties of segment `k` with the propellant `prop`: the ones its body was last
+    /// given if its tanks hold what they held then (the same numbers, not summed again: the
+    /// step asks for them per segment three times), else computed.
+    pub(super) fn segment_mass_at(&self, v: &Vehicle, k: usize, prop: &[f64]) -> MassProperties {
+        let same = self.mass_set[k]
+            && v.segments[k].mass_table.is_none()
+            && v.tanks
+                .iter()
+                .enumerate()
+                .filter(|(_, tank)| tank.segment == k)
+                .all(|(i, _)| self.mass_propellant[i] == prop[i]);
+        if same {
+            self.seg_mass[k]
+        } else {
+            Self::segment_mass(v, k, prop)
         }
     }
 
@@ -156,7 +175,7 @@ impl Multibody {
                     .to_rotation_matrix()
                     .into_inner();
                 let i_k =
-                    r * Self::segment_mass(v, k, &self.propellant).inertia_kg_m2 * r.transpose();
+                    r * self.segment_mass_at(v, k, &self.propellant).inertia_kg_m2 * r.transpose();
                 inertia +=
                     i_k + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * b.mass();
                 momentum += i_k * from_r(b.angvel()) + d.cross(&(from_r(b.linvel()) * b.mass()));
@@ -168,7 +187,7 @@ impl Multibody {
             let a = force / m;
             let w_dot = inverse * (torque - w.cross(&(inertia * w)));
             for &k in set {
-                let mp = Self::segment_mass(v, k, &self.propellant);
+                let mp = self.segment_mass_at(v, k, &self.propellant);
                 let Some(b) = self.world.bodies.get_mut(self.handles[k]) else {
                     continue;
                 };
