@@ -282,6 +282,26 @@ impl EventEngine {
     /// therefore taken as dry once it holds no more than twice that worth, so that the
     /// instant located always leaves it at or above empty (by at most 2·ṁ·1e-9 s), and a
     /// tank below empty can only be a modelling error, which the mass guard reports.
+    fn tank_dry(&self, tank: usize, v: &Vehicle, cfg: &Config, prop: &[f64], t: f64) -> f64 {
+        let Some(fed) = self.fed.get(tank) else {
+            return f64::INFINITY;
+        };
+        let mut burning = false;
+        let mut flow = 0.0;
+        for &e in fed {
+            if let Some(tb) = cfg.burn_time(e, t) {
+                burning = true;
+                flow += v.engines[e].mass_flow_kg_s(tb, t);
+            }
+        }
+        if burning {
+            prop[tank] - 2.0 * flow * LOCATE_TOLERANCE_S
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// [`EventEngine::tank_dry`] through `memo`, the tanks' values of this state so far.
     fn tank_dry_memo(
         &self,
         tank: usize,
@@ -300,25 +320,6 @@ impl EventEngine {
                 }
                 dry
             }
-        }
-    }
-
-    fn tank_dry(&self, tank: usize, v: &Vehicle, cfg: &Config, prop: &[f64], t: f64) -> f64 {
-        let Some(fed) = self.fed.get(tank) else {
-            return f64::INFINITY;
-        };
-        let mut burning = false;
-        let mut flow = 0.0;
-        for &e in fed {
-            if let Some(tb) = cfg.burn_time(e, t) {
-                burning = true;
-                flow += v.engines[e].mass_flow_kg_s(tb, t);
-            }
-        }
-        if burning {
-            prop[tank] - 2.0 * flow * LOCATE_TOLERANCE_S
-        } else {
-            f64::INFINITY
         }
     }
 }

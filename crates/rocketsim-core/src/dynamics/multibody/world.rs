@@ -90,9 +90,17 @@ impl Multibody {
         self.mass_set[k] = true;
         let mp = Self::segment_mass(v, k, &self.propellant);
         self.seg_mass[k] = mp;
+        // A lone body is not stepped by rapier, which then needs only its mass and centre of
+        // mass (its inertia is the segment's own, `coast_lone`): rapier's diagonalisation of
+        // the inertia, a sixth of a burning lone body's step, is skipped.
+        let given = if self.lone[k] {
+            RMass::new(to_r(&mp.cg_m), mp.mass_kg, RVec::ONE)
+        } else {
+            Self::rapier_mass(&mp)
+        };
         let colliders = &self.world.colliders;
         if let Some(b) = self.world.bodies.get_mut(self.handles[k]) {
-            b.set_additional_mass_properties(Self::rapier_mass(&mp), true);
+            b.set_additional_mass_properties(given, true);
             b.recompute_mass_properties_from_colliders(colliders);
         }
     }
