@@ -325,7 +325,7 @@ impl Multibody {
 impl Dynamics for Multibody {
     fn checkpoint(&mut self) {
         // Every step takes one: the buffers of the last are written over (`clone_from`), not
-        // allocated and freed again, which for a lone body was an eighth of its step.
+        // allocated and freed again (8 % of a lone body's flight, measured).
         let Some(s) = self.saved.as_mut() else {
             self.saved = Some(Saved {
                 bodies: self.world.bodies.clone(),

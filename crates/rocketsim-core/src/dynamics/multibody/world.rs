@@ -92,7 +92,7 @@ impl Multibody {
         self.seg_mass[k] = mp;
         // A lone body is not stepped by rapier, which then needs only its mass and centre of
         // mass (its inertia is the segment's own, `coast_lone`): rapier's diagonalisation of
-        // the inertia, a sixth of a burning lone body's step, is skipped.
+        // the inertia (5 % of a burning lone body's flight, measured) is skipped.
         let given = if self.lone[k] {
             RMass::new(to_r(&mp.cg_m), mp.mass_kg, RVec::ONE)
         } else {
