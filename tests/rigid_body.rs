@@ -44,6 +44,26 @@ fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(rocketsim::na::Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
+/// The largest relative drift over the recorded samples of a torque-free body's angular
+/// momentum in L (|ΔH|/H) and of its rotational energy (|ΔT|/T), inertia `i` (body axes).
+fn conservation_drift(f: &rocketsim::Flight, i: &Matrix3<f64>) -> (f64, f64) {
+    let h = |k: usize| {
+        let s = &f.samples[k];
+        quat(s.quaternion_l_to_b) * (i * s.body_rates_rad_s)
+    };
+    let e = |k: usize| {
+        let w = f.samples[k].body_rates_rad_s;
+        0.5 * w.dot(&(i * w))
+    };
+    let (h0, e0) = (h(0), e(0));
+    (0..f.samples.len()).fold((0.0f64, 0.0f64), |(dh, de), k| {
+        (
+            dh.max((h(k) - h0).norm() / h0.norm()),
+            de.max((e(k) - e0).abs() / e0),
+        )
+    })
+}
+
 #[test]
 fn torque_free_rotation_conserves_angular_momentum_and_energy() {
     let i = Matrix3::from_diagonal(&Vector3::from(INERTIA));
@@ -60,21 +80,7 @@ fn torque_free_rotation_conserves_angular_momentum_and_energy() {
             &[],
         );
         assert!(f.samples.last().unwrap().time_s >= 100.0);
-        let h = |k: usize| {
-            let s = &f.samples[k];
-            let hb: Vector3<f64> = i * s.body_rates_rad_s;
-            quat(s.quaternion_l_to_b) * hb
-        };
-        let e = |k: usize| -> f64 {
-            let w = f.samples[k].body_rates_rad_s;
-            0.5 * w.dot(&(i * w))
-        };
-        let (h0, e0) = (h(0), e(0));
-        let (mut dh, mut de) = (0.0f64, 0.0f64);
-        for k in 0..f.samples.len() {
-            dh = dh.max((h(k) - h0).norm() / h0.norm());
-            de = de.max((e(k) - e0).abs() / e0);
-        }
+        let (dh, de) = conservation_drift(&f, &i);
         println!("ω0 {w0:?}: max |ΔH|/H = {dh:.2e}, max |ΔT|/T = {de:.2e} over 100 s at 10 ms");
         assert!(dh < 1e-7 && de < 1e-7, "ω0 {w0:?}: {dh:e} {de:e}");
     }
@@ -293,20 +299,7 @@ fn a_lone_multibody_body_coasts_torque_free_to_second_order() {
         let text = spinning_brick(w0, 20.0).replace("dt_s = 0.01", &format!("dt_s = {dt}"));
         let f = fly_as(&load(&text), Fidelity::Multibody, None, &[]);
         assert!(f.samples.last().unwrap().time_s >= 20.0 - 1e-9);
-        let h = |k: usize| {
-            let s = &f.samples[k];
-            quat(s.quaternion_l_to_b) * (i * s.body_rates_rad_s)
-        };
-        let e = |k: usize| {
-            let w = f.samples[k].body_rates_rad_s;
-            0.5 * w.dot(&(i * w))
-        };
-        let (h0, e0) = (h(0), e(0));
-        let (mut dh, mut de) = (0.0f64, 0.0f64);
-        for k in 0..f.samples.len() {
-            dh = dh.max((h(k) - h0).norm() / h0.norm());
-            de = de.max((e(k) - e0).abs() / e0);
-        }
+        let (dh, de) = conservation_drift(&f, &i);
         println!(
             "multibody, lone body, dt {dt}: max |ΔH|/H = {dh:.2e}, max |ΔT|/T = {de:.2e} over 20 s"
         );

@@ -19,13 +19,13 @@ use std::time::Instant;
 
 use rapier3d_f64::math::{Pose, Rotation, Vector as RVec};
 use rapier3d_f64::prelude::{
-    FixedJointBuilder, ImpulseJointHandle, MassProperties as RMass, PhysicsWorld, RigidBodyBuilder,
-    RigidBodyHandle, SpringCoefficients,
+    FixedJointBuilder, ImpulseJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    SpringCoefficients,
 };
 use rocketsim_core::Vehicle;
 use rocketsim_core::dynamics::Multibody;
+use rocketsim_core::dynamics::multibody::JOINT_NATURAL_FREQUENCY_RAD_S;
 use rocketsim_core::na::Vector3;
-use rocketsim_core::parts::MassProperties;
 
 const DT_S: f64 = 0.01;
 const SEPARATION_S: f64 = 64.1;
@@ -37,13 +37,6 @@ const EXHAUST_M_S: f64 = 2900.0;
 
 fn r(v: &Vector3<f64>) -> RVec {
     RVec::new(v.x, v.y, v.z)
-}
-
-fn rapier_mass(m: &MassProperties) -> RMass {
-    let i = &m.inertia_kg_m2;
-    let col = |c: usize| RVec::new(i[(0, c)], i[(1, c)], i[(2, c)]);
-    let mat = rapier3d_f64::math::Matrix::from_cols(col(0), col(1), col(2));
-    RMass::with_inertia_matrix(r(&m.cg_m), m.mass_kg, mat)
 }
 
 struct Floor {
@@ -70,7 +63,7 @@ impl Floor {
                     ))
                     .can_sleep(false)
                     .gyroscopic_forces_enabled(false)
-                    .additional_mass_properties(rapier_mass(
+                    .additional_mass_properties(Multibody::rapier_mass(
                         &v.segment_mass_properties(k, &propellant),
                     ))
                     .build();
@@ -85,7 +78,7 @@ impl Floor {
                 let joint = FixedJointBuilder::new()
                     .local_anchor1(r(&j.at_m))
                     .local_anchor2(r(&(j.at_m - (c.origin_in_stack_m - p.origin_in_stack_m))))
-                    .softness(SpringCoefficients::new(1.0e8, 1.0))
+                    .softness(SpringCoefficients::new(JOINT_NATURAL_FREQUENCY_RAD_S, 1.0))
                     .build();
                 Some(
                     world
@@ -139,7 +132,7 @@ impl Floor {
             let mp = v.segment_mass_properties(k, &self.propellant);
             let colliders = &self.world.colliders;
             let b = &mut self.world.bodies[self.bodies[k]];
-            b.set_additional_mass_properties(rapier_mass(&mp), true);
+            b.set_additional_mass_properties(Multibody::rapier_mass(&mp), true);
             b.recompute_mass_properties_from_colliders(colliders);
         }
         for (k, &h) in self.bodies.iter().enumerate() {

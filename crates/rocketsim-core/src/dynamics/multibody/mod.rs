@@ -55,7 +55,7 @@ use crate::record::{Impact, Sample};
 /// Natural frequency of the fixed joints' constraint regularisation, rad/s (rapier's default
 /// is 1e6): bolted interfaces are stiff. (The solver iterations, not this, set the drift
 /// measured under load; see `parameters`.)
-const JOINT_NATURAL_FREQUENCY_RAD_S: f64 = 1.0e8;
+pub const JOINT_NATURAL_FREQUENCY_RAD_S: f64 = 1.0e8;
 
 /// The part of the state rapier does not hold, saved with its sets for a trial step.
 #[derive(Clone)]

@@ -58,7 +58,9 @@ impl Multibody {
         v.segment_mass_properties(k, prop)
     }
 
-    pub(super) fn rapier_mass(m: &MassProperties) -> RMass {
+    /// rapier's mass properties of `m` (its inertia diagonalised by rapier): public so that
+    /// a standalone rapier run (`examples/rapier_floor.rs`) gives its bodies the same.
+    pub fn rapier_mass(m: &MassProperties) -> RMass {
         let i = &m.inertia_kg_m2;
         let mat = rapier3d_f64::math::Matrix::from_cols(
             to_r(&i.column(0).into_owned()),
